@@ -1,0 +1,420 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""One quasi-static catenary segment between two end points, with seabed contact.
+
+A segment runs from end ``a`` to end ``b`` in its own vertical plane. It has an unstretched
+length ``L`` [m], a weight in water ``w`` [N/m] and an axial stiffness ``EA`` [N]
+(``math.inf``: inextensible, the default of the paper). The seabed is flat, horizontal and
+frictionless at ``z = seabed_z``.
+
+Every regime of MODEL.md §2 is solved, continuously:
+
+- ``free``: the whole segment hangs; this covers a sag point inside the span, a monotone
+  segment (no sag point) and anchor uplift (no grounded length, vertical load at the anchor);
+- ``seabed``: part of the chain rests on the seabed, between two suspended parts rising to the
+  ends (an end resting on the seabed has no suspended part: the classic touchdown);
+- ``slack``: no horizontal tension, the chain hangs vertically from the ends and piles on the
+  seabed;
+- taut (inextensible and shorter than the chord): :class:`LineSolveError`.
+
+Sign convention of the result: the segment pulls end ``a`` with ``(H e, V_a)`` and end ``b``
+with ``(-H e, -V_b)``, where ``e`` is the horizontal unit vector from ``a`` to ``b``, ``H`` the
+horizontal tension and ``V_a``/``V_b`` the vertical tension components at the ends (``V`` grows
+by ``w`` per metre of arc from ``a`` to ``b``).
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .errors import LineSolveError
+
+MAX_ITERATIONS = 100
+"""Bound on every iterative solve in this module."""
+
+_ON_SEABED = 1e-6  # [m] an end this close to the seabed rests on it
+
+
+@dataclass(frozen=True)
+class SegmentSolution:
+    """Static solution of one segment.
+
+    Attributes:
+        regime: ``'free'``, ``'seabed'`` or ``'slack'``.
+        horizontal_tension: H [N], the same all along the segment.
+        vertical_a: V_a [N], vertical tension component at end a (> 0: pulls a up).
+        vertical_b: V_b [N], vertical tension component at end b (> 0: pulls b down).
+        grounded_length: unstretched length resting on the seabed [m].
+        direction: horizontal unit vector (e_x, e_y) from a to b.
+        span: horizontal distance X from a to b [m].
+        partials: 3x3 array, d(H, V_a, V_b)/d(X, z_a, z_b) [N/m].
+        iterations: iterations the solve took.
+    """
+
+    regime: str
+    horizontal_tension: float
+    vertical_a: float
+    vertical_b: float
+    grounded_length: float
+    direction: tuple
+    span: float
+    partials: np.ndarray
+    iterations: int
+
+    @property
+    def force_a(self) -> np.ndarray:
+        """Force of the segment on end a [N], inertial axes."""
+        ex, ey = self.direction
+        h = self.horizontal_tension
+        return np.array([h * ex, h * ey, self.vertical_a])
+
+    @property
+    def force_b(self) -> np.ndarray:
+        """Force of the segment on end b [N], inertial axes."""
+        ex, ey = self.direction
+        h = self.horizontal_tension
+        return np.array([-h * ex, -h * ey, -self.vertical_b])
+
+    @property
+    def tension_a(self) -> float:
+        """Tension magnitude at end a [N]."""
+        return math.hypot(self.horizontal_tension, self.vertical_a)
+
+    @property
+    def tension_b(self) -> float:
+        """Tension magnitude at end b [N]."""
+        return math.hypot(self.horizontal_tension, self.vertical_b)
+
+    def stiffness(self) -> np.ndarray:
+        """Return d(force_a, force_b)/d(p_a, p_b), a 6x6 matrix [N/m].
+
+        Rows: the force on a (x, y, z) then on b; columns: the position of a then of b.
+        An end resting on the seabed is treated as pinned there (its vertical partials are 0).
+        """
+        ex, ey = self.direction
+        e = np.array([ex, ey])
+        h = self.horizontal_tension
+        dh, dva, dvb = self.partials
+        proj = (np.eye(2) - np.outer(e, e)) * (h / self.span if self.span > 0.0 else 0.0)
+        dhe_dpb = np.outer(e, e) * dh[0] + proj  # d(H e)/d(p_b xy)
+        k = np.zeros((6, 6))
+        # force on a: (H e, V_a)
+        k[0:2, 3:5] = dhe_dpb
+        k[0:2, 0:2] = -dhe_dpb
+        k[0:2, 2] = e * dh[1]
+        k[0:2, 5] = e * dh[2]
+        k[2, 3:5] = dva[0] * e
+        k[2, 0:2] = -dva[0] * e
+        k[2, 2] = dva[1]
+        k[2, 5] = dva[2]
+        # force on b: (-H e, -V_b)
+        k[3:5, :] = -k[0:2, :]
+        k[5, 3:5] = -dvb[0] * e
+        k[5, 0:2] = dvb[0] * e
+        k[5, 2] = -dvb[1]
+        k[5, 5] = -dvb[2]
+        return k
+
+
+def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
+                  axial_stiffness: float = math.inf) -> SegmentSolution:
+    """Solve one catenary segment between two end points.
+
+    Args:
+        p_a: end a (x, y, z) [m], inertial, z up.
+        p_b: end b (x, y, z) [m].
+        length: unstretched length L [m], > 0.
+        weight: weight in water per unit length w [N/m], > 0.
+        seabed_z: height of the seabed [m]; an end below it is taken as resting on it.
+        axial_stiffness: EA [N]; ``math.inf`` for an inextensible chain.
+
+    Returns:
+        The :class:`SegmentSolution`.
+
+    Raises:
+        LineSolveError: the segment is taut (inextensible and shorter than its chord), or a
+            solve did not converge within :data:`MAX_ITERATIONS`.
+    """
+    dx = p_b[0] - p_a[0]
+    dy = p_b[1] - p_a[1]
+    span = math.hypot(dx, dy)
+    direction = (dx / span, dy / span) if span > 0.0 else (1.0, 0.0)
+    h_a = max(p_a[2] - seabed_z, 0.0)
+    h_b = max(p_b[2] - seabed_z, 0.0)
+    seg = _Segment(length, weight, axial_stiffness)
+    for name, value in (('p_a', p_a), ('p_b', p_b)):
+        if not all(math.isfinite(c) for c in value):
+            raise LineSolveError(f'segment end {name} = {tuple(value)} is not finite')
+    # Hanging straight down from both ends with H = 0.
+    p_a0, p_b0 = seg.hang(h_a), seg.hang(h_b)
+    grounded0 = length - (p_a0 + p_b0) / weight
+    if grounded0 > 0.0 and span <= grounded0:
+        return seg.slack(h_a, h_b, p_a0, p_b0, span, direction)
+    if grounded0 > 0.0:
+        h_star, it0 = seg.contact_limit(h_a, h_b)
+        if h_star is None or span <= seg.contact_span(h_star, h_a, h_b)[0]:
+            return seg.contact(h_a, h_b, span, direction, h_star, it0)
+    return seg.free(span, p_b[2] - p_a[2], direction)
+
+
+class _Segment:
+    """The equations of one segment; internal to :func:`solve_segment`."""
+
+    def __init__(self, length, weight, axial_stiffness):
+        self.length = length
+        self.weight = weight
+        self.ea = axial_stiffness
+        self.compliance = 0.0 if math.isinf(axial_stiffness) else 1.0 / axial_stiffness
+
+    # --- hanging parts rising from a vertex on the seabed (V = 0) to an end -------------------
+
+    def hang(self, height):
+        """Vertical pull P [N] of a chain hanging straight from an end ``height`` above seabed."""
+        if height <= _ON_SEABED:
+            return 0.0
+        w, c = self.weight, self.compliance
+        # height = s + w s^2 c / 2 with s = P / w
+        return w * 2.0 * height / (1.0 + math.sqrt(1.0 + 2.0 * w * c * height))
+
+    def rise(self, pull, htens):
+        """Height [m] and d/dH, d/dP of a part from a seabed vertex to an end pulled by P."""
+        w, c = self.weight, self.compliance
+        q = pull / htens
+        root = math.sqrt(1.0 + q * q)
+        height = htens / w * (root - 1.0) + c * pull * pull / (2.0 * w)
+        return height, (1.0 / root - 1.0) / w, q / root / w + c * pull / w
+
+    def pull_for(self, height, htens):
+        """Pull P [N] at an end ``height`` above a seabed vertex, for horizontal tension H."""
+        if height <= _ON_SEABED:
+            return 0.0
+        w = self.weight
+        pull = w * math.sqrt(height * height + 2.0 * htens / w * height)  # inextensible
+        if self.compliance == 0.0:
+            return pull
+        for _ in range(MAX_ITERATIONS):  # convex increasing: Newton from above is monotone
+            value, _, d_pull = self.rise(pull, htens)
+            step = (value - height) / d_pull
+            pull -= step
+            if abs(step) <= 1e-12 * max(pull, 1.0):
+                return pull
+        raise LineSolveError(f'hanging-part solve did not converge (height {height:.6g} m)')
+
+    def contact_span(self, htens, h_a, h_b):
+        """Span X [m] of the seabed regime at H, and dX/dH along it (pulls following H)."""
+        w, c, length = self.weight, self.compliance, self.length
+        span = length + htens * length * c
+        d_span = length * c
+        for height in (h_a, h_b):
+            pull = self.pull_for(height, htens)
+            if pull == 0.0:
+                continue
+            q = pull / htens
+            root = math.sqrt(1.0 + q * q)
+            span += htens / w * math.asinh(q) - pull / w
+            dx_dh = (math.asinh(q) - q / root) / w
+            dx_dp = (1.0 / root - 1.0) / w
+            _, dz_dh, dz_dp = self.rise(pull, htens)
+            d_span += dx_dh - dx_dp * dz_dh / dz_dp
+        return span, d_span
+
+    def pull_slope(self, pull, htens):
+        """dP/dH [-] of a hanging part at fixed end height."""
+        if pull == 0.0:
+            return 0.0
+        _, dz_dh, dz_dp = self.rise(pull, htens)
+        return -dz_dh / dz_dp
+
+    def contact_limit(self, h_a, h_b):
+        """Horizontal tension H* [N] at which the grounded length vanishes (None: never)."""
+        w, length = self.weight, self.length
+        if h_a <= _ON_SEABED and h_b <= _ON_SEABED:
+            return None, 0
+        if self.compliance == 0.0 and min(h_a, h_b) <= _ON_SEABED:
+            height = max(h_a, h_b)  # sqrt(h^2 + 2 a h) = L
+            return w * (length * length - height * height) / (2.0 * height), 0
+
+        def excess(htens):
+            p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
+            return (p_a + p_b - w * length,
+                    self.pull_slope(p_a, htens) + self.pull_slope(p_b, htens))
+
+        return _increasing_root(excess, w * length, 'touchdown limit of the seabed regime',
+                                tol=1e-12 * w * length)
+
+    # --- the three regimes ---------------------------------------------------------------------
+
+    def slack(self, h_a, h_b, p_a, p_b, span, direction):
+        w, c = self.weight, self.compliance
+        partials = np.zeros((3, 3))
+        if p_a > 0.0:
+            partials[1, 1] = -w / (1.0 + c * p_a)
+        if p_b > 0.0:
+            partials[2, 2] = w / (1.0 + c * p_b)
+        return SegmentSolution('slack', 0.0, -p_a, p_b, self.length - (p_a + p_b) / w,
+                               direction, span, partials, 0)
+
+    def contact(self, h_a, h_b, span, direction, h_star, iterations):
+        w, c, length = self.weight, self.compliance, self.length
+        if h_star is None:  # both ends on the seabed: the chain lies straight
+            if c == 0.0:
+                raise LineSolveError(
+                    f'segment lying on the seabed is taut: span {span:.3f} m > length '
+                    f'{length:.3f} m')
+            htens = (span / length - 1.0) / c
+            partials = np.zeros((3, 3))
+            partials[0, 0] = 1.0 / (length * c)
+            return SegmentSolution('seabed', htens, 0.0, 0.0, length, direction, span,
+                                   partials, 0)
+        htens, it = _increasing_root(
+            lambda hh: _shift(self.contact_span(hh, h_a, h_b), span), 0.5 * h_star,
+            'seabed-regime solve', tol=1e-10 * length, hi=h_star)
+        p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
+        # Implicit partials of (H, P_a, P_b) w.r.t. (X, z_a, z_b): R = (X_c - X, h_a - ., h_b - .)
+        jac = np.zeros((3, 3))
+        jac[0, 0] = length * c
+        active = [0]
+        for k, pull in ((1, p_a), (2, p_b)):
+            if pull == 0.0:
+                continue
+            active.append(k)
+            q = pull / htens
+            root = math.sqrt(1.0 + q * q)
+            jac[0, 0] += (math.asinh(q) - q / root) / w
+            jac[0, k] = (1.0 / root - 1.0) / w
+            _, jac[k, 0], jac[k, k] = self.rise(pull, htens)
+        sub = np.ix_(active, active)
+        du = np.zeros((3, 3))
+        du[sub] = np.linalg.inv(jac[sub])  # R_g = -I, so du/dg = R_u^-1
+        partials = np.array([du[0], -du[1], du[2]])
+        return SegmentSolution('seabed', htens, -p_a, p_b, length - (p_a + p_b) / w,
+                               direction, span, partials, iterations + it)
+
+    def free(self, span, rise, direction):
+        w, c, length = self.weight, self.compliance, self.length
+        chord = math.hypot(span, rise)
+        if chord >= length and c == 0.0:
+            raise LineSolveError(
+                f'segment is taut: chord {chord:.3f} m >= length {length:.3f} m')
+        iterations = 0
+        if chord < length:
+            htens, v_b, iterations = _free_inextensible(span, rise, length, w)
+        else:  # elastic and stretched beyond its length: start from the straight line
+            htens = max((chord / length - 1.0) / c * span / chord, 1e-6 * w * length)
+            v_b = htens * rise / max(span, 1e-9) + 0.5 * w * length
+        if c > 0.0 or span <= 0.0:
+            htens, v_b, it = self._free_newton(span, rise, htens, v_b)
+            iterations += it
+        jac = self._free_jacobian(htens, v_b)
+        inv = np.linalg.inv(jac)
+        # R = (X_f - X, Z_f - (z_b - z_a)): R_g = [[-1, 0, 0], [0, 1, -1]]
+        du = np.column_stack((inv[:, 0], -inv[:, 1], inv[:, 1]))
+        partials = np.array([du[0], du[1], du[1]])
+        return SegmentSolution('free', htens, v_b - w * length, v_b, 0.0, direction, span,
+                               partials, iterations)
+
+    def _free_residual(self, htens, v_b):
+        w, c, length = self.weight, self.compliance, self.length
+        v_a = v_b - w * length
+        qa, qb = v_a / htens, v_b / htens
+        x = htens / w * (math.asinh(qb) - math.asinh(qa)) + htens * length * c
+        z = (htens / w * (math.sqrt(1.0 + qb * qb) - math.sqrt(1.0 + qa * qa))
+             + c * (v_b * v_b - v_a * v_a) / (2.0 * w))
+        return x, z
+
+    def _free_jacobian(self, htens, v_b):
+        w, c, length = self.weight, self.compliance, self.length
+        qa, qb = (v_b - w * length) / htens, v_b / htens
+        ra, rb = math.sqrt(1.0 + qa * qa), math.sqrt(1.0 + qb * qb)
+        dx_dh = (math.asinh(qb) - math.asinh(qa) - qb / rb + qa / ra) / w + length * c
+        dx_dv = (1.0 / rb - 1.0 / ra) / w
+        dz_dv = (qb / rb - qa / ra) / w + length * c
+        return np.array([[dx_dh, dx_dv], [dx_dv, dz_dv]])
+
+    def _free_newton(self, span, rise, htens, v_b):
+        length = self.length
+        htens = max(htens, 1e-9 * self.weight * length)
+        for it in range(MAX_ITERATIONS):
+            x, z = self._free_residual(htens, v_b)
+            rx, rz = x - span, z - rise
+            if max(abs(rx), abs(rz)) <= 1e-10 * length:
+                return htens, v_b, it
+            step = np.linalg.solve(self._free_jacobian(htens, v_b), [rx, rz])
+            scale = 1.0
+            while htens - scale * step[0] <= 0.0:
+                scale *= 0.5
+            htens -= scale * step[0]
+            v_b -= scale * step[1]
+        raise LineSolveError(f'free-segment solve did not converge (span {span:.6g} m)')
+
+
+def _shift(value_slope, target):
+    return value_slope[0] - target, value_slope[1]
+
+
+def _increasing_root(fun, guess, what, tol, hi=None):
+    """Root of an increasing function on (0, inf) by Newton safeguarded with bisection.
+
+    Args:
+        fun: x -> (value, slope), increasing in x, negative near 0.
+        guess: starting point (> 0).
+        what: name of the solve for the error message.
+        hi: a known point where fun >= 0, if any.
+        tol: absolute tolerance on the value.
+
+    Returns:
+        (root, iterations).
+    """
+    lo = 0.0
+    x = guess
+    for it in range(MAX_ITERATIONS):
+        value, slope = fun(x)
+        if value < 0.0:
+            lo = x
+        else:
+            hi = x
+        if abs(value) <= tol or (hi is not None and hi - lo <= 1e-14 * hi):
+            return x, it + 1
+        trial = x - value / slope if slope > 0.0 else -1.0
+        if abs(trial - x) <= 1e-15 * x:
+            return x, it + 1
+        if hi is None:
+            x = trial if trial > lo else 4.0 * x
+        else:
+            x = trial if lo < trial < hi else 0.5 * (lo + hi)
+    raise LineSolveError(f'{what} did not converge in {MAX_ITERATIONS} iterations')
+
+
+def _free_inextensible(span, rise, length, weight):
+    """Closed-form inextensible catenary through (0, 0) and (span, rise); returns (H, V_b, it).
+
+    With t = X / (2a): sinh(t) / t = sqrt(L^2 - Z^2) / X, monotone in t, solved by Newton on
+    its logarithm; then V_b = w (L + Z coth t) / 2.
+    """
+    if span <= 0.0:  # hanging vertically: a tiny H keeps the Newton polish regular
+        return 1e-9 * weight * length, 0.5 * weight * (length + rise), 0
+    target = math.log(math.sqrt((length - rise) * (length + rise)) / span)
+    t = math.sqrt(6.0 * target) if target < 0.5 else target + math.log(2.0 * target + 1.0)
+    for it in range(MAX_ITERATIONS):
+        g, dg = _log_sinhc(t)
+        step = (g - target) / dg
+        t_new = t - step
+        t = t_new if t_new > 0.0 else 0.5 * t
+        if abs(step) <= 1e-14 * max(t, 1e-300) or abs(g - target) <= 1e-15:
+            break
+    else:
+        raise LineSolveError('free-segment shape solve did not converge')
+    a = span / (2.0 * t)
+    return weight * a, 0.5 * weight * (length + rise / math.tanh(t)), it + 1
+
+
+def _log_sinhc(t):
+    """ln(sinh t / t) and its derivative coth t - 1/t, accurate for small and large t."""
+    if t < 1e-2:
+        t2 = t * t
+        return (t2 / 6.0 - t2 * t2 / 180.0 + t2 * t2 * t2 / 2835.0,
+                t / 3.0 - t2 * t / 45.0 + 2.0 * t2 * t2 * t / 945.0)
+    if t > 20.0:
+        return t - math.log(2.0 * t) + math.log1p(-math.exp(-2.0 * t)), 1.0 / math.tanh(t) - 1.0 / t
+    return math.log(math.sinh(t) / t), 1.0 / math.tanh(t) - 1.0 / t

@@ -1,0 +1,115 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Quadratic drag on buoys and on the suspended arcs of chain segments (MODEL §3)."""
+
+import numpy as np
+
+from .catenary import SegmentSolution
+from .line import Chain
+
+_GAUSS_POINTS, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(8)
+
+
+def quadratic_drag(coefficient: float, relative: np.ndarray):
+    """Drag k |u| u [N] of a body with ``k = rho C_D A / 2`` [kg/m] and its d/du [kg/s].
+
+    Args:
+        coefficient: k [kg/m].
+        relative: velocity of the water relative to the body u [m/s], shape (3,).
+    """
+    speed = float(np.linalg.norm(relative))
+    force = coefficient * speed * relative
+    if speed == 0.0:
+        return force, np.zeros((3, 3))
+    return force, coefficient * (speed * np.eye(3) + np.outer(relative, relative) / speed)
+
+
+def _arc_samples(seg: SegmentSolution, length: float, weight: float):
+    """Quadrature nodes over the suspended arc: (s [m], ds weights [m], V(s) [N])."""
+    if seg.regime == 'free':
+        pieces = [(0.0, length, seg.vertical_a)]
+    else:  # parts rising from the seabed to each end; V = 0 at the touchdown points
+        s_a = -seg.vertical_a / weight
+        s_b = seg.vertical_b / weight
+        pieces = [(0.0, s_a, seg.vertical_a), (length - s_b, length, 0.0)]
+    s_all, w_all, v_all = [], [], []
+    for start, stop, v_start in pieces:
+        if stop <= start:
+            continue
+        half = 0.5 * (stop - start)
+        s = start + half * (_GAUSS_POINTS + 1.0)
+        s_all.append(s)
+        w_all.append(half * _GAUSS_WEIGHTS)
+        v_all.append(v_start + weight * (s - start))
+    if not s_all:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    return np.concatenate(s_all), np.concatenate(w_all), np.concatenate(v_all)
+
+
+def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
+                 current: np.ndarray, v_a: np.ndarray, v_b: np.ndarray, mode: str):
+    """Morison drag on a segment's suspended arc, lumped onto its two ends.
+
+    The chain's velocity along the arc is interpolated linearly between the end velocities;
+    normal and tangential drag use ``cd_normal``/``cd_tangential`` on the nominal diameter.
+
+    Args:
+        seg: the segment's static solution (gives the shape).
+        length: unstretched length [m].
+        chain: chain properties.
+        rho: water density [kg/m^3].
+        current: current velocity (3,) [m/s].
+        v_a: velocity of end a (3,) [m/s].
+        v_b: velocity of end b (3,) [m/s].
+        mode: ``'current'`` (full relative velocity) or ``'motion'`` (only the change that the
+            line's motion makes: F(U_c - v) - F(U_c)).
+
+    Returns:
+        (F_a, F_b, D) with the lumped forces [N] and D[i][j] = dF_i/dv_j [kg/s], 3x3 blocks for
+        ends i, j in (a, b).
+    """
+    s, ds, vert = _arc_samples(seg, length, chain.weight)
+    zero = np.zeros(3)
+    if s.size == 0:
+        return zero, zero.copy(), [[np.zeros((3, 3))] * 2] * 2
+    ex, ey = seg.direction
+    h = seg.horizontal_tension
+    tangent = np.column_stack((np.full_like(vert, h * ex), np.full_like(vert, h * ey), vert))
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    sigma = s / length
+    vel = (1.0 - sigma)[:, None] * v_a + sigma[:, None] * v_b
+    rel = current - vel
+    kn = 0.5 * rho * chain.cd_normal * chain.diameter
+    kt = 0.5 * rho * chain.cd_tangential * chain.diameter
+    force, dforce = _morison(rel, tangent, kn, kt)
+    if mode == 'motion':
+        still, _ = _morison(np.broadcast_to(current, rel.shape), tangent, kn, kt)
+        force = force - still
+    wa = ds * (1.0 - sigma)
+    wb = ds * sigma
+    f_a = wa @ force
+    f_b = wb @ force
+    # d(rel)/d(v_a) = -(1 - sigma) I, d(rel)/d(v_b) = -sigma I
+    d_aa = -np.einsum('q,qij->ij', wa * (1.0 - sigma), dforce)
+    d_ab = -np.einsum('q,qij->ij', wa * sigma, dforce)
+    d_bb = -np.einsum('q,qij->ij', wb * sigma, dforce)
+    return f_a, f_b, [[d_aa, d_ab], [d_ab, d_bb]]
+
+
+def _morison(rel, tangent, kn, kt):
+    """Per-unit-length drag at each node (q, 3) [N/m] and its d/d(rel) (q, 3, 3) [kg/(m s)]."""
+    along = np.einsum('qi,qi->q', rel, tangent)
+    u_t = along[:, None] * tangent
+    u_n = rel - u_t
+    speed_n = np.linalg.norm(u_n, axis=1)
+    speed_t = np.abs(along)
+    force = kn * speed_n[:, None] * u_n + kt * speed_t[:, None] * u_t
+    eye = np.eye(3)
+    proj_t = np.einsum('qi,qj->qij', tangent, tangent)
+    proj_n = eye - proj_t
+    safe_n = np.where(speed_n > 0.0, speed_n, 1.0)
+    d_n = kn * (speed_n[:, None, None] * eye
+                + np.einsum('qi,qj->qij', u_n, u_n) / safe_n[:, None, None])
+    d_n = np.einsum('qij,qjk->qik', d_n, proj_n)
+    d_t = (2.0 * kt) * speed_t[:, None, None] * proj_t
+    return force, d_n + d_t

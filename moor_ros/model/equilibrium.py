@@ -1,0 +1,217 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Equilibria of the moored system: principal and mirror (MODEL §6).
+
+At rest in the current the body velocities follow from the heading
+(u = -U_c cos(alpha - psi), v = -U_c sin(alpha - psi), r = 0, buoys still); the unknowns are
+the vessel's x, y, psi and every buoy position, solved by Newton on the analytic Jacobian with a
+backtracking line search. If Newton fails from the given start, the current is ramped up from
+zero (continuation), each step starting from the previous equilibrium.
+"""
+
+from dataclasses import dataclass, replace
+import math
+
+import numpy as np
+
+from .errors import LineSolveError
+from .stability import analyse, Stability
+from .statics import solve_buoys
+from .system import MooringSystem
+
+MAX_NEWTON = 60
+FORCE_TOL = 1e-2  # [N] on every force balance
+MOMENT_TOL = 1.0  # [N m] on the yaw moment
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """An equilibrium found (or not).
+
+    Attributes:
+        converged: whether the force balance was met within tolerance.
+        message: what happened, for people.
+        state: the full state vector at the equilibrium (or the last iterate).
+        iterations: Newton iterations, all stages together.
+        residual: largest remaining force [N] (moment in N m).
+        stability: the linear stability there (None if not converged).
+    """
+
+    converged: bool
+    message: str
+    state: np.ndarray
+    iterations: int
+    residual: float
+    stability: Stability = None
+
+
+def _unknown_columns(system: MooringSystem):
+    return [3, 4, 5] + [6 + 6 * j + k for j in range(system.n_buoys) for k in (3, 4, 5)]
+
+
+def _balance_rows(system: MooringSystem):
+    return [0, 1, 2] + [6 + 6 * j + k for j in range(system.n_buoys) for k in (0, 1, 2)]
+
+
+def at_rest(system: MooringSystem, positions: np.ndarray) -> np.ndarray:
+    """Full state at rest in the current for given (x, y, psi, buoy positions)."""
+    x = np.zeros(system.dimension)
+    cols = _unknown_columns(system)
+    x[cols] = positions
+    rel, _ = system.relative_velocity(x[5])
+    x[0:2] = rel
+    return x
+
+
+def default_start(system: MooringSystem, pose=None) -> np.ndarray:
+    """Vessel at its initial pose, each buoy where its line puts it with the vessel held there."""
+    pose = system.scenario.vessel.initial_pose if pose is None else pose
+    x = np.zeros(system.dimension)
+    x[3:6] = pose
+    fair = system.fairlead_positions(x)
+    sc = system.scenario
+    for i, line in enumerate(system.lines):
+        if not line.buoys:
+            continue
+        pts, _ = solve_buoys(line, fair[i], system.seabed_z, sc.rho, sc.g)
+        for k, p in enumerate(pts):
+            j = system.buoy_start[i] + k
+            x[system.buoy_columns(j)] = p + (0.0, 0.0, system.buoys[j].radius)
+    return at_rest(system, x[_unknown_columns(system)])
+
+
+def _scaled_forces(system, f):
+    """Residual forces [N] (moment [N m]) from the accelerations f[rows]."""
+    masses = [system.mass_surge, system.mass_sway, system.inertia]
+    masses += [m for m in system.buoy_mass for _ in range(3)]
+    return f[_balance_rows(system)] * np.array(masses)
+
+
+def _merit(system, forces):
+    tol = np.full(forces.shape, FORCE_TOL)
+    tol[2] = MOMENT_TOL
+    return float(np.max(np.abs(forces) / tol))
+
+
+def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON) -> Equilibrium:
+    """Newton's method on the static balance from ``start`` (a full state)."""
+    cols = _unknown_columns(system)
+    rows = _balance_rows(system)
+    q = np.asarray(start, dtype=float)[cols].copy()
+    try:
+        ev = system.evaluate(at_rest(system, q))
+    except LineSolveError as err:
+        return Equilibrium(False, f'start state has no line solution: {err}',
+                           at_rest(system, q), 0, math.inf)
+    forces = _scaled_forces(system, ev.rates)
+    merit = _merit(system, forces)
+    for it in range(max_iter):
+        if merit <= 1.0:
+            return Equilibrium(True, f'converged in {it} Newton iterations',
+                               at_rest(system, q), it, float(np.abs(forces).max()))
+        _, d_rel = system.relative_velocity(q[2])
+        jac = ev.jacobian[np.ix_(rows, cols)]
+        jac[:, 2] += ev.jacobian[rows, 0] * d_rel[0] + ev.jacobian[rows, 1] * d_rel[1]
+        try:
+            step = -np.linalg.solve(jac, ev.rates[rows])
+        except np.linalg.LinAlgError:
+            return Equilibrium(False, 'singular Jacobian in Newton', at_rest(system, q), it,
+                               float(np.abs(forces).max()))
+        if not np.all(np.isfinite(step)):
+            return Equilibrium(False, 'non-finite Newton step', at_rest(system, q), it,
+                               float(np.abs(forces).max()))
+        limit = max(np.abs(step[[0, 1]]).max() / 50.0, abs(step[2]) / 0.2,
+                    np.abs(step[3:]).max() / 50.0 if len(step) > 3 else 0.0, 1.0)
+        step /= limit  # at most 50 m / 0.2 rad per iteration
+        scale, accepted = 1.0, False
+        for _ in range(30):
+            trial = q + scale * step
+            try:
+                t_ev = system.evaluate(at_rest(system, trial))
+            except LineSolveError:
+                scale *= 0.5
+                continue
+            t_forces = _scaled_forces(system, t_ev.rates)
+            t_merit = _merit(system, t_forces)
+            if t_merit < merit * (1.0 - 1e-4 * scale) or scale < 1e-6:
+                accepted = True
+                break
+            scale *= 0.5
+        if not accepted:
+            return Equilibrium(False, 'line search failed (no feasible step)',
+                               at_rest(system, q), it, float(np.abs(forces).max()))
+        q, ev, forces, merit = trial, t_ev, t_forces, t_merit
+    return Equilibrium(False, f'no convergence in {max_iter} Newton iterations',
+                       at_rest(system, q), max_iter, float(np.abs(forces).max()))
+
+
+def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equilibrium:
+    """The principal equilibrium (or the one near ``start``), with its stability.
+
+    Args:
+        system: the moored system.
+        start: a full state to start from; default :func:`default_start`.
+        steps: number of current-speed continuation steps of the fallback.
+    """
+    try:
+        first = default_start(system) if start is None else np.asarray(start, dtype=float)
+    except LineSolveError as err:
+        return Equilibrium(False, f'no static line solution at the initial pose: {err}',
+                           np.zeros(system.dimension), 0, math.inf)
+    result = newton(system, first)
+    total = result.iterations
+    if not result.converged:
+        state = first
+        speed = system.scenario.current_speed
+        for k in range(steps + 1):
+            sub = MooringSystem(replace(system.scenario, current_speed=speed * k / steps))
+            stage = newton(sub, state)
+            total += stage.iterations
+            if not stage.converged:
+                return replace(result, iterations=total,
+                               message=f'{result.message}; continuation in current speed '
+                                       f'failed at {speed * k / steps:.4g} m/s: '
+                                       f'{stage.message}')
+            state = stage.state
+        result = replace(newton(system, state), message='converged by continuation in '
+                                                        'current speed')
+        total += result.iterations
+    if not result.converged:
+        return replace(result, iterations=total)
+    stability = analyse(system.jacobian(result.state))
+    return replace(result, iterations=total, stability=stability)
+
+
+def mirror_equilibria(system: MooringSystem, principal: Equilibrium,
+                      amplitudes=(2.0, 5.0, 10.0, 20.0, 40.0)) -> list:
+    """The two equilibria that branch off a statically unstable principal one (pitchfork).
+
+    Newton is started from the principal equilibrium displaced along the unstable real mode's
+    positions, with growing amplitude (largest position component [m or rad scaled]), both
+    ways, until it lands on an equilibrium distinct from the principal one.
+
+    Returns:
+        A list of :class:`Equilibrium` (empty when the principal one is not statically
+        unstable or none was found).
+    """
+    st = principal.stability
+    if st is None or not st.static_loss:
+        return []
+    k = next(i for i, v in enumerate(st.eigenvalues) if v.real > 0.0 and abs(v.imag) == 0.0)
+    _, vectors = np.linalg.eig(system.jacobian(principal.state))
+    values = np.linalg.eigvals(system.jacobian(principal.state))
+    idx = int(np.argmin(np.abs(values - st.eigenvalues[k])))
+    mode = np.real(vectors[:, idx])
+    cols = _unknown_columns(system)
+    shape = mode[cols] / np.abs(mode[cols][[0, 1] + list(range(3, len(cols)))]).max()
+    found = []
+    base = principal.state[cols]
+    for sign in (1.0, -1.0):
+        for amp in amplitudes:
+            result = newton(system, at_rest(system, base + sign * amp * shape))
+            if result.converged and np.abs(result.state[cols] - base).max() > 1.0:
+                stability = analyse(system.jacobian(result.state))
+                found.append(replace(result, stability=stability,
+                                     message=f'mirror equilibrium ({result.message})'))
+                break
+    return found

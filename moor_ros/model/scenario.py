@@ -1,0 +1,399 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Scenario files: a spread mooring system in YAML, validated on load, with overrides.
+
+A scenario is read with ``yaml.safe_load`` into a plain dictionary (:func:`load_raw`), the
+canonical overrides are applied to that dictionary (:func:`apply_overrides`), and
+:func:`parse` validates every field and returns a frozen :class:`Scenario`. Every error is a
+:class:`ScenarioError` naming the field, its value and the allowed range.
+"""
+
+import copy
+from dataclasses import dataclass
+from importlib import resources
+import math
+from pathlib import Path
+
+import yaml
+
+from .errors import ScenarioError
+from .hull import HullCoefficients
+from .line import Buoy, Chain
+
+CANONICAL = ('water_depth', 'buoy_diameter', 'suspended_length', 'current_speed',
+             'current_direction')
+"""The override names shared by the CLI (``--set``), ROS parameters and scenario files."""
+
+LINE_DRAG_MODES = ('off', 'current', 'motion')
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """Rigid-body and hull data of the moored vessel (SI units, body frame FLU)."""
+
+    mass: float
+    added_mass_surge: float
+    added_mass_sway: float
+    inertia_yaw: float
+    added_inertia_yaw: float
+    hull: HullCoefficients
+    external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
+    initial_pose: tuple  # (x [m], y [m], heading [rad])
+
+
+@dataclass(frozen=True)
+class LineSpec:
+    """One line as the scenario gives it (anchor possibly still to be placed)."""
+
+    name: str
+    fairlead: tuple  # body frame [m]
+    orientation: float  # [rad] from the vessel X axis
+    length: float  # [m]
+    chain: Chain
+    buoy_distances: tuple  # [m] from the fairlead, nearest first
+    buoys: tuple  # Buoy, nearest to the fairlead first
+    anchor: tuple  # inertial [m], or None when placed by pretension
+    pretension: float  # [N] horizontal, or None
+    reference_buoys: tuple  # design buoys the pretension is given for
+    reference_distances: tuple  # [m] their distances from the fairlead
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario."""
+
+    name: str
+    water_depth: float  # [m]
+    rho: float  # [kg/m^3]
+    g: float  # [m/s^2]
+    current_speed: float  # [m/s]
+    current_direction: float  # [rad] the water flows toward, inertial
+    vessel: Vessel
+    lines: tuple
+    buoy_drag: bool
+    line_drag: str
+    source: dict  # the (overridden) raw dictionary, for re-publishing
+
+
+def builtin_names():
+    """Names of the built-in scenarios."""
+    folder = resources.files('moor_ros.model') / 'scenarios'
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith('.yaml'))
+
+
+def load_raw(name_or_path: str) -> dict:
+    """Read a built-in scenario by name, or a YAML file by path, with a safe loader."""
+    if name_or_path in builtin_names():
+        text = (resources.files('moor_ros.model') / 'scenarios' /
+                f'{name_or_path}.yaml').read_text()
+        origin = f'built-in scenario {name_or_path}'
+    else:
+        path = Path(name_or_path)
+        if not path.suffix and not path.exists():
+            raise ScenarioError(f'unknown scenario {name_or_path!r} (built-ins: '
+                                f'{", ".join(builtin_names())}; or give a YAML file)')
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ScenarioError(f'cannot read scenario file {name_or_path}: '
+                                f'{err.strerror or err}') from None
+        origin = str(path)
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f' at line {mark.line + 1}' if mark is not None else ''
+        raise ScenarioError(f'{origin}: malformed YAML{where}: '
+                            f'{getattr(err, "problem", None) or err}') from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f'{origin}: a scenario must be a YAML mapping, got '
+                            f'{type(data).__name__}')
+    return data
+
+
+def load(name_or_path: str, overrides=None) -> Scenario:
+    """Load, override and validate a scenario."""
+    return parse(apply_overrides(load_raw(name_or_path), overrides or {}))
+
+
+def parse_override(text: str):
+    """Split a ``key=value`` override; the value must be a finite number."""
+    key, sep, value = text.partition('=')
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError(f'malformed override {text!r}: expected key=value')
+    if key not in CANONICAL:
+        raise ScenarioError(f'unknown override key {key!r} (allowed: {", ".join(CANONICAL)})')
+    try:
+        number = float(value)
+    except ValueError:
+        raise ScenarioError(f'override {key}={value!r}: not a number') from None
+    if not math.isfinite(number):
+        raise ScenarioError(f'override {key}={value!r}: must be finite')
+    return key, number
+
+
+def apply_overrides(raw: dict, overrides: dict) -> dict:
+    """Return a copy of the raw scenario with canonical overrides applied to all lines/buoys.
+
+    ``suspended_length`` sets the distance of each line's fairlead-nearest buoy from the
+    fairlead and moves the line's other buoys with it; ``buoy_diameter`` sets every buoy's
+    diameter (their weight follows when given per diameter squared). The anchors placed by
+    pretension depend only on the depth and the reference design, so they move only with
+    ``water_depth``.
+    """
+    data = copy.deepcopy(raw)
+    for key, value in overrides.items():
+        if key not in CANONICAL:
+            raise ScenarioError(f'unknown override key {key!r} (allowed: '
+                                f'{", ".join(CANONICAL)})')
+        if key == 'water_depth':
+            _section(data, 'water')['depth'] = value
+        elif key == 'current_speed':
+            _section(data, 'current')['speed'] = value
+        elif key == 'current_direction':
+            _section(data, 'current')['direction'] = value
+        else:
+            for line in data.get('lines') or []:
+                buoys = line.get('buoys') if isinstance(line, dict) else None
+                if not isinstance(buoys, list) or not buoys:
+                    continue
+                if key == 'buoy_diameter':
+                    for buoy in buoys:
+                        if isinstance(buoy, dict):
+                            buoy['diameter'] = value
+                elif isinstance(buoys[0], dict):
+                    shift = value - _number_or(buoys[0].get('distance_from_fairlead'), value)
+                    for buoy in buoys:
+                        if isinstance(buoy, dict):
+                            buoy['distance_from_fairlead'] = \
+                                _number_or(buoy.get('distance_from_fairlead'), 0.0) + shift
+    return data
+
+
+def _float_or_text(text, allow_inf):
+    if allow_inf and text.strip().lower() in ('inf', '.inf'):
+        return math.inf
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _number_or(value, default):
+    return value if isinstance(value, (int, float)) and not isinstance(value, bool) else default
+
+
+def _section(data, name):
+    if not isinstance(data.get(name), dict):
+        data[name] = {}
+    return data[name]
+
+
+class _Fields:
+    """Typed, range-checked access to one mapping of the raw scenario."""
+
+    def __init__(self, data, path):
+        if not isinstance(data, dict):
+            raise ScenarioError(f'{path or "scenario"}: expected a mapping, got '
+                                f'{type(data).__name__} {data!r}')
+        self.data = data
+        self.path = path
+
+    def name(self, key):
+        return f'{self.path}.{key}' if self.path else key
+
+    def has(self, key):
+        return self.data.get(key) is not None
+
+    def raw(self, key, default=...):
+        if key not in self.data or self.data[key] is None:
+            if default is ...:
+                raise ScenarioError(f'{self.name(key)}: required field is missing')
+            return default
+        return self.data[key]
+
+    def number(self, key, default=..., minimum=None, maximum=None, positive=False,
+               allow_inf=False):
+        value = self.raw(key, default)
+        if isinstance(value, str):  # YAML 1.1 reads 1.5e8 (no exponent sign) as a string
+            value = _float_or_text(value, allow_inf)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be a number')
+        value = float(value)
+        if math.isnan(value) or (math.isinf(value) and not allow_inf):
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
+        if positive and not value > 0.0:
+            raise ScenarioError(f'{self.name(key)} = {value:g}: must be > 0')
+        if minimum is not None and value < minimum:
+            raise ScenarioError(f'{self.name(key)} = {value:g}: must be >= {minimum:g}')
+        if maximum is not None and value > maximum:
+            raise ScenarioError(f'{self.name(key)} = {value:g}: must be <= {maximum:g}')
+        return value
+
+    def vector(self, key, size, default=...):
+        value = self.raw(key, default)
+        if (not isinstance(value, (list, tuple)) or len(value) != size
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           for v in value)):
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be a list of {size} '
+                                f'numbers')
+        if not all(math.isfinite(v) for v in value):
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
+        return tuple(float(v) for v in value)
+
+    def section(self, key, default=...):
+        return _Fields(self.raw(key, default), self.name(key))
+
+    def choice(self, key, options, default=...):
+        value = self.raw(key, default)
+        if value is False:
+            value = 'off'
+        if value not in options:
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be one of '
+                                f'{", ".join(map(str, options))}')
+        return value
+
+    def flag(self, key, default=...):
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise ScenarioError(f'{self.name(key)} = {value!r}: must be true or false')
+        return value
+
+
+def parse(raw: dict) -> Scenario:
+    """Validate a raw scenario dictionary and build the :class:`Scenario`."""
+    top = _Fields(raw, '')
+    name = str(top.raw('name', 'unnamed'))
+    water = top.section('water')
+    rho = water.number('density', positive=True, maximum=2000.0)
+    g = water.number('gravity', positive=True, maximum=100.0)
+    depth = water.number('depth', positive=True, maximum=12000.0)
+    current = top.section('current')
+    speed = current.number('speed', minimum=0.0, maximum=10.0)
+    direction = math.radians(current.number('direction', minimum=-360.0, maximum=360.0))
+    vessel = _parse_vessel(top.section('vessel'), rho)
+    chains = top.section('chains')
+    chain_types = {key: _parse_chain(chains.section(key)) for key in chains.data}
+    lines_raw = top.raw('lines')
+    if not isinstance(lines_raw, list) or not lines_raw:
+        raise ScenarioError(f'lines = {lines_raw!r}: must be a non-empty list')
+    lines = tuple(_parse_line(_Fields(item, f'lines[{i}]'), chain_types, rho, g, depth)
+                  for i, item in enumerate(lines_raw))
+    names = [line.name for line in lines]
+    if len(set(names)) != len(names):
+        raise ScenarioError(f'lines: names must be unique, got {names}')
+    drag = top.section('drag', {})
+    return Scenario(name=name, water_depth=depth, rho=rho, g=g, current_speed=speed,
+                    current_direction=direction, vessel=vessel, lines=lines,
+                    buoy_drag=drag.flag('buoys', True),
+                    line_drag=drag.choice('lines', LINE_DRAG_MODES, 'off'),
+                    source=copy.deepcopy(raw))
+
+
+def _parse_vessel(f: _Fields, rho: float) -> Vessel:
+    hull = f.section('hull')
+    try:
+        coeffs = HullCoefficients(
+            rho=rho, length=f.number('length', positive=True),
+            draft=f.number('draft', positive=True), x0=hull.number('x0'),
+            xvr=hull.number('xvr'), yv=hull.number('yv'), yr=hull.number('yr'),
+            nv=hull.number('nv'), nr=hull.number('nr'),
+            cross_flow_drag=hull.number('cross_flow_drag', minimum=0.0))
+    except ScenarioError:
+        raise
+    except ValueError as err:
+        raise ScenarioError(f'vessel.hull: {err}') from None
+    load = f.section('external_load', {})
+    pose = f.section('initial_pose', {})
+    return Vessel(
+        mass=f.number('mass', positive=True),
+        added_mass_surge=f.number('added_mass_surge', minimum=0.0),
+        added_mass_sway=f.number('added_mass_sway', minimum=0.0),
+        inertia_yaw=f.number('inertia_yaw', positive=True),
+        added_inertia_yaw=f.number('added_inertia_yaw', minimum=0.0),
+        hull=coeffs,
+        external_load=(load.number('surge', 0.0), load.number('sway', 0.0),
+                       load.number('yaw', 0.0)),
+        initial_pose=(pose.number('x', 0.0), pose.number('y', 0.0),
+                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))))
+
+
+def _parse_chain(f: _Fields) -> Chain:
+    return Chain(weight=f.number('weight', positive=True),
+                 axial_stiffness=f.number('axial_stiffness', math.inf, positive=True,
+                                          allow_inf=True),
+                 diameter=f.number('diameter', positive=True, maximum=2.0),
+                 cd_normal=f.number('cd_normal', minimum=0.0, maximum=10.0),
+                 cd_tangential=f.number('cd_tangential', minimum=0.0, maximum=10.0))
+
+
+def _parse_buoy(f: _Fields) -> Buoy:
+    diameter = f.number('diameter', positive=True, maximum=50.0)
+    if f.has('weight') == f.has('weight_per_diameter_squared'):
+        raise ScenarioError(f'{f.path}: give exactly one of weight [N] and '
+                            f'weight_per_diameter_squared [N/m^2]')
+    if f.has('weight'):
+        weight = f.number('weight', minimum=0.0)
+    else:
+        weight = f.number('weight_per_diameter_squared', minimum=0.0) * diameter ** 2
+    return Buoy(diameter=diameter, weight=weight,
+                drag_coefficient=f.number('drag_coefficient', minimum=0.0, maximum=10.0))
+
+
+def _parse_line(f: _Fields, chains: dict, rho: float, g: float, depth: float) -> LineSpec:
+    name = str(f.raw('name'))
+    chain_name = f.raw('chain')
+    if chain_name not in chains:
+        raise ScenarioError(f'{f.name("chain")} = {chain_name!r}: not one of the chains '
+                            f'{sorted(chains)}')
+    length = f.number('length', positive=True)
+    fairlead = f.vector('fairlead', 3)
+    if not -depth < fairlead[2] <= 0.0:
+        raise ScenarioError(f'{f.name("fairlead")} z = {fairlead[2]:g}: must lie in the '
+                            f'water column (-{depth:g} < z <= 0)')
+    buoys, distances = _parse_buoys(f, 'buoys', length)
+    anchor = f.section('anchor')
+    if anchor.has('position') == anchor.has('pretension'):
+        raise ScenarioError(f'{anchor.path}: give exactly one of position [x, y, z] and '
+                            f'pretension [N]')
+    position = pretension = None
+    ref_buoys, ref_distances = buoys, distances
+    if anchor.has('position'):
+        position = anchor.vector('position', 3)
+        if not -depth - 1e-9 <= position[2] < 0.0:
+            raise ScenarioError(f'{anchor.name("position")} z = {position[2]:g}: must be on '
+                                f'or above the seabed at -{depth:g} m')
+    else:
+        pretension = anchor.number('pretension', positive=True)
+        if anchor.has('reference_buoys'):
+            ref_buoys, ref_distances = _parse_buoys(anchor, 'reference_buoys', length)
+    for buoy in buoys:
+        if buoy.net_buoyancy(rho, g) <= 0.0:
+            raise ScenarioError(f'{f.path}.buoys: a buoy of diameter {buoy.diameter:g} m is '
+                                f'not buoyant (net buoyancy {buoy.net_buoyancy(rho, g):g} N)')
+    return LineSpec(name=name, fairlead=fairlead,
+                    orientation=math.radians(f.number('orientation', minimum=-360.0,
+                                                      maximum=360.0)),
+                    length=length, chain=chains[chain_name], buoy_distances=distances,
+                    buoys=buoys, anchor=position, pretension=pretension,
+                    reference_buoys=ref_buoys, reference_distances=ref_distances)
+
+
+def _parse_buoys(f: _Fields, key: str, length: float):
+    items = f.raw(key, [])
+    if not isinstance(items, list):
+        raise ScenarioError(f'{f.name(key)} = {items!r}: must be a list')
+    buoys, distances = [], []
+    for i, item in enumerate(items):
+        b = _Fields(item, f'{f.name(key)}[{i}]')
+        buoys.append(_parse_buoy(b))
+        distances.append(b.number('distance_from_fairlead', positive=True))
+    for i, dist in enumerate(distances):
+        previous = distances[i - 1] if i else 0.0
+        if dist <= previous or dist >= length:
+            what = 'suspended_length' if i == 0 else 'distance_from_fairlead'
+            raise ScenarioError(
+                f'{f.name(key)}[{i}].distance_from_fairlead ({what}) = {dist:g} m: must lie '
+                f'between {previous:g} m and the line length {length:g} m, increasing')
+    return tuple(buoys), tuple(distances)

@@ -1,0 +1,56 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Packaging for moor_ros (ament_python)."""
+
+from setuptools import find_packages, setup
+
+PACKAGE_NAME = 'moor_ros'
+
+setup(
+    name=PACKAGE_NAME,
+    version='0.1.0',
+    description=(
+        'Live stability monitoring of a buoy-supported spread mooring for ROS 2 Jazzy.'
+    ),
+    license='Apache-2.0',
+    maintainer='moor_ros maintainers',
+    maintainer_email='maintainers@moor-ros.org',
+    packages=find_packages(exclude=['test']),
+    package_data={
+        PACKAGE_NAME: [
+            'model/scenarios/*.yaml',
+            'config/*.xml',
+        ],
+    },
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE_NAME]),
+        ('share/' + PACKAGE_NAME, ['package.xml']),
+    ],
+    python_requires='>=3.11',
+    install_requires=[
+        'numpy',
+        'scipy',
+        'PyYAML',
+        'matplotlib',
+        'mcap',
+        'mcap-ros2-support',
+        'ros-jazzy-rclpy',
+        'ros-jazzy-common-interfaces',
+        'ros-jazzy-rmw-fastrtps-cpp',
+    ],
+    extras_require={
+        'test': [
+            'pytest',
+            'pytest-timeout',
+            'moorpy',
+            'rosbags',
+            'hypothesis',
+        ],
+    },
+    zip_safe=False,
+    entry_points={
+        'console_scripts': [
+            'moor = moor_ros.tools.cli:main',
+        ],
+    },
+)
