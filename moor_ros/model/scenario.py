@@ -143,6 +143,8 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
     ``water_depth``.
     """
     data = copy.deepcopy(raw)
+    if any(key in ('buoy_diameter', 'suspended_length') for key in overrides):
+        _freeze_reference_design(data)
     for key, value in overrides.items():
         if key not in CANONICAL:
             raise ScenarioError(f'unknown override key {key!r} (allowed: '
@@ -169,6 +171,16 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
                             buoy['distance_from_fairlead'] = \
                                 _number_or(buoy.get('distance_from_fairlead'), 0.0) + shift
     return data
+
+
+def _freeze_reference_design(data):
+    """Keep the buoys a pretension was given for as the anchors' reference design."""
+    for line in data.get('lines') or []:
+        if not isinstance(line, dict) or not isinstance(line.get('anchor'), dict):
+            continue
+        anchor = line['anchor']
+        if anchor.get('pretension') is not None and anchor.get('reference_buoys') is None:
+            anchor['reference_buoys'] = copy.deepcopy(line.get('buoys') or [])
 
 
 def _float_or_text(text, allow_inf):

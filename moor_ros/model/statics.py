@@ -15,21 +15,14 @@ MAX_NEWTON = 100
 def initial_attachments(line: Line, fairlead_position, seabed_z: float) -> np.ndarray:
     """A feasible first guess of the buoy attachment points [m], anchor to fairlead.
 
-    Each buoy is put on the anchor-fairlead chord at the fraction of the line's length it sits
-    at, lifted so that every segment is clearly slack.
+    Each buoy is put on the straight anchor-fairlead chord at the fraction of the line's length
+    it sits at: every segment's chord is then that fraction of the whole chord, so no segment
+    is taut unless the whole line is.
     """
     anchor = np.asarray(line.anchor, dtype=float)
     fair = np.asarray(fairlead_position, dtype=float)
-    total = line.length
-    points = []
-    along = 0.0
-    for length in line.segment_lengths[:-1]:
-        along += length
-        frac = along / total
-        p = anchor + 0.8 * frac * (fair - anchor)
-        p[2] = seabed_z + 0.5 * (fair[2] - seabed_z)
-        points.append(p)
-    return np.array(points).reshape(-1, 3)
+    cuts = np.cumsum(line.segment_lengths[:-1]) / line.length
+    return (anchor + cuts[:, None] * (fair - anchor)).reshape(-1, 3)
 
 
 def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: float,

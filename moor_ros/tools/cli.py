@@ -1,0 +1,173 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The `moor` command line: offline analysis of a spread mooring with subsurface buoys.
+
+Every subcommand takes ``--scenario NAME|FILE`` and repeated ``--set key=value``; bad input ends
+with exit status 2 and one line on stderr.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+from moor_ros.model.errors import ModelError
+from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
+from moor_ros.tools.outputs import OutputError
+
+DEFAULT_SCENARIO = 'paper-g2'
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line instead of exiting with a usage block."""
+
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _common(parser):
+    parser.add_argument('--scenario', default=DEFAULT_SCENARIO,
+                        help=f'built-in scenario ({", ".join(builtin_names())}) or a YAML file '
+                             f'(default {DEFAULT_SCENARIO})')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help=f'override, repeatable; keys: {", ".join(CANONICAL)}')
+    parser.add_argument('--json', action='store_true', help='print results as JSON')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog='moor', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
+    eq = sub.add_parser('equilibrium', help='principal equilibrium and its stability',
+                        description='Find the principal equilibrium, its stability (region, '
+                                    'margin, eigenvalues) and, in region II, the two mirror '
+                                    'equilibria.')
+    _common(eq)
+    sim = sub.add_parser('simulate', help='time-domain simulation to CSV',
+                         description='Integrate the slow-motion dynamics from the equilibrium '
+                                     '(plus a perturbation) and write the state over time.')
+    _common(sim)
+    sim.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
+    sim.add_argument('--interval', type=float, default=1.0, help='output interval [s]')
+    sim.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
+                     help='add VALUE to a state entry at the start, e.g. vessel.y=2 or '
+                          'vessel.psi=0.01 (labels as in the CSV header); repeatable')
+    sim.add_argument('--start', choices=('equilibrium', 'initial'), default='equilibrium',
+                     help='start from the equilibrium (default) or the initial pose with '
+                          'buoys at their static positions')
+    sim.add_argument('--output', default='moor_simulation.csv', help='CSV file to write')
+    sim.add_argument('--force', action='store_true', help='overwrite an existing output')
+    return parser
+
+
+def _overrides(items):
+    return dict(parse_override(item) for item in items)
+
+
+def _system(args):
+    from moor_ros.model.system import MooringSystem
+    return MooringSystem(load(args.scenario, _overrides(args.set)))
+
+
+def cmd_equilibrium(args) -> int:
+    from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
+    from moor_ros.tools.results import equilibrium_dict, equilibrium_text
+    system = _system(args)
+    eq = find_equilibrium(system)
+    mirrors = mirror_equilibria(system, eq) if eq.converged else []
+    doc = equilibrium_dict(system, eq, mirrors)
+    print(json.dumps(doc, indent=2) if args.json else equilibrium_text(doc))
+    if not eq.converged:
+        print(f'moor equilibrium: no equilibrium found: {eq.message}', file=sys.stderr)
+        return 1
+    return 0
+
+
+def _perturbation(system, items):
+    labels = system.labels()
+    delta = [0.0] * len(labels)
+    for item in items:
+        key, sep, value = item.partition('=')
+        if not sep or key.strip() not in labels:
+            raise UsageError(f'--perturb {item!r}: expected LABEL=VALUE with LABEL one of '
+                             f'{", ".join(labels[:6])}, ... (see the CSV header)')
+        try:
+            number = float(value)
+        except ValueError:
+            raise UsageError(f'--perturb {item!r}: {value!r} is not a number') from None
+        if not math.isfinite(number):
+            raise UsageError(f'--perturb {item!r}: must be finite')
+        delta[labels.index(key.strip())] += number
+    return delta
+
+
+def cmd_simulate(args) -> int:
+    import numpy as np
+
+    from moor_ros.model.equilibrium import default_start, find_equilibrium
+    from moor_ros.model.integrate import simulate
+    from moor_ros.tools.outputs import check_writable, write_csv
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f'--duration {args.duration}: must be a positive number of seconds')
+    if not (math.isfinite(args.interval) and args.interval > 0):
+        raise UsageError(f'--interval {args.interval}: must be a positive number of seconds')
+    check_writable(args.output, args.force)
+    system = _system(args)
+    delta = _perturbation(system, args.perturb)
+    if args.start == 'equilibrium':
+        eq = find_equilibrium(system)
+        if not eq.converged:
+            raise ModelError(f'no equilibrium to start from: {eq.message}')
+        start = eq.state
+    else:
+        start = default_start(system)
+    start = start + np.array(delta)
+    result = simulate(system, start, args.duration, args.interval)
+    write_csv(args.output, ['t'] + system.labels(),
+              np.column_stack((result.times, result.states)), args.force)
+    summary = {'success': result.success, 'message': result.message,
+               'output': args.output, 'samples': int(len(result.times)),
+               'simulated_s': float(result.times[-1]), 'steps': result.n_steps,
+               'rhs_evaluations': result.n_rhs}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"{args.output}: {summary['samples']} samples over {summary['simulated_s']:g} s "
+              f"({result.message}; {result.n_steps} steps)")
+    if not result.success:
+        print(f'moor simulate: {result.message}', file=sys.stderr)
+        return 1
+    return 0
+
+
+COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate}
+
+
+def main(argv=None) -> int:
+    """Entry point of `moor`; returns the exit status."""
+    parser = build_parser()
+    name = 'moor'
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        name = f'moor {args.command}'
+        return COMMANDS[args.command](args)
+    except (UsageError, ModelError, OutputError) as err:
+        print(f'{name}: error: {_one_line(err)}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f'{name}: interrupted', file=sys.stderr)
+        return 130
+
+
+def _one_line(err) -> str:
+    return ' '.join(str(err).split())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,49 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Output files written atomically (temporary file + rename), never clobbered silently."""
+
+import os
+from pathlib import Path
+import tempfile
+
+
+class OutputError(Exception):
+    """An output file cannot be written (exit 2)."""
+
+
+def check_writable(path, force: bool):
+    """Refuse an existing output without ``force`` and a folder that does not exist."""
+    target = Path(path)
+    if target.exists() and not force:
+        raise OutputError(f'{path} exists; pass --force to overwrite it')
+    parent = target.parent if str(target.parent) else Path('.')
+    if not parent.is_dir():
+        raise OutputError(f'cannot write {path}: folder {parent} does not exist')
+
+
+def write_atomic(path, write, force: bool):
+    """Call ``write(file)`` on a temporary file beside ``path``, then rename it into place."""
+    check_writable(path, force)
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f'.{target.name}.', suffix='.tmp',
+                               dir=str(target.parent) if str(target.parent) else '.')
+    try:
+        with os.fdopen(fd, 'w', newline='') as handle:
+            write(handle)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(path, header, rows, force: bool):
+    """Write a CSV of floats with a header row."""
+    def write(handle):
+        handle.write(','.join(header) + '\n')
+        for row in rows:
+            handle.write(','.join(f'{v:.10g}' for v in row) + '\n')
+    try:
+        write_atomic(path, write, force)
+    except OSError as err:
+        raise OutputError(f'cannot write {path}: {err.strerror or err}') from None

@@ -1,0 +1,112 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Turn model results into plain dictionaries (the `--json` output) and readable text."""
+
+import math
+
+import numpy as np
+
+from moor_ros.model.equilibrium import Equilibrium
+from moor_ros.model.lines_report import line_report
+from moor_ros.model.stability import Stability
+from moor_ros.model.system import MooringSystem
+
+
+def stability_dict(st: Stability) -> dict:
+    """The ``stability`` object of the JSON output."""
+    return {'region': st.region, 'margin': st.margin, 'static_loss': st.static_loss,
+            'dynamic_loss': st.dynamic_loss,
+            'eigenvalues': [[float(v.real), float(v.imag)] for v in st.eigenvalues]}
+
+
+def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict:
+    """The JSON document of ``moor equilibrium`` (DESIGN §4 plus what rebuilds the case)."""
+    sc = system.scenario
+    out = {'scenario': sc.name, 'converged': eq.converged, 'message': eq.message,
+           'g': sc.g, 'water_depth': sc.water_depth, 'rho': sc.rho,
+           'current': {'speed': sc.current_speed,
+                       'direction_deg': math.degrees(sc.current_direction)},
+           'line_drag': sc.line_drag, 'buoy_drag': sc.buoy_drag}
+    out.update(state_dict(system, eq.state))
+    out['stability'] = stability_dict(eq.stability) if eq.stability is not None else None
+    out['mirror_equilibria'] = [
+        {'vessel': state_dict(system, m.state)['vessel'],
+         'stability': stability_dict(m.stability)} for m in mirrors]
+    return out
+
+
+def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
+    """Vessel pose, per-line report and buoys at a state (no stability)."""
+    try:
+        sols, fair = system.solve_lines(state)
+    except ValueError:
+        sols, fair = None, system.fairlead_positions(state)
+    lines = []
+    for i, line in enumerate(system.lines):
+        entry = {'name': line.name, 'anchor': [float(c) for c in line.anchor],
+                 'fairlead': [float(c) for c in fair[i]],
+                 'length_ac': float(line.segment_lengths[0]),
+                 'length_sc': float(line.segment_lengths[-1]),
+                 'segment_lengths': [float(s) for s in line.segment_lengths],
+                 'weight_per_length': line.chain.weight}
+        if sols is not None:
+            rep = line_report(line, sols[i], system.seabed_z)
+            entry.update({'h1': rep.h1, 'h2A': rep.h2A, 'h2B': rep.h2B,
+                          'tension_fairlead': rep.tension_fairlead,
+                          'tension_anchor': rep.tension_anchor,
+                          'horizontal_tension_ac': rep.horizontal_tension_ac,
+                          'horizontal_tension_sc': rep.horizontal_tension_sc,
+                          'regimes': [s.regime for s in sols[i].segments]})
+        lines.append(entry)
+    buoys = []
+    for j, buoy in enumerate(system.buoys):
+        centre = state[system.buoy_columns(j)]
+        line_index = max(i for i, s in enumerate(system.buoy_start) if s <= j)
+        buoys.append({'line': system.lines[line_index].name, 'x': float(centre[0]),
+                      'y': float(centre[1]), 'z': float(centre[2]),
+                      'position': [float(c) for c in centre],
+                      'attachment': [float(centre[0]), float(centre[1]),
+                                     float(centre[2] - buoy.radius)],
+                      'diameter': buoy.diameter,
+                      'net_buoyancy': buoy.net_buoyancy(system.rho, system.g)})
+    return {'vessel': {'x': float(state[3]), 'y': float(state[4]), 'yaw': float(state[5])},
+            'lines': lines, 'buoys': buoys}
+
+
+def equilibrium_text(doc: dict) -> str:
+    """A readable report of :func:`equilibrium_dict`."""
+    v = doc['vessel']
+    rows = [f"scenario {doc['scenario']}: water depth {doc['water_depth']:g} m, current "
+            f"{doc['current']['speed']:.4g} m/s toward {doc['current']['direction_deg']:g} deg, "
+            f"line drag {doc['line_drag']}",
+            f"equilibrium: {'converged' if doc['converged'] else 'NOT converged'} "
+            f"({doc['message']})",
+            f"vessel: x = {v['x']:.3f} m, y = {v['y']:.3f} m, "
+            f"yaw = {math.degrees(v['yaw']):.4f} deg"]
+    st = doc['stability']
+    if st is not None:
+        lam = st['eigenvalues'][0]
+        rows.append(f"stability: region {st['region']}, margin {st['margin']:.4e} 1/s "
+                    f"(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)")
+    rows.append(f"{'line':8} {'h1 [m]':>9} {'h2A [m]':>9} {'h2B [m]':>9} {'T_F [kN]':>10} "
+                f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10}")
+    for line in doc['lines']:
+        if 'tension_fairlead' not in line:
+            rows.append(f"{line['name']:8} (no line solution)")
+            continue
+
+        def m(value):
+            return f'{value:9.2f}' if value is not None else f"{'-':>9}"
+        rows.append(f"{line['name']:8} {m(line['h1'])} {m(line['h2A'])} {m(line['h2B'])} "
+                    f"{line['tension_fairlead'] / 1e3:10.2f} {line['tension_anchor'] / 1e3:10.2f} "
+                    f"{line['horizontal_tension_ac'] / 1e3:10.2f} "
+                    f"{line['horizontal_tension_sc'] / 1e3:10.2f}")
+    for b in doc['buoys']:
+        rows.append(f"buoy on {b['line']}: ({b['x']:.2f}, {b['y']:.2f}, {b['z']:.2f}) m, "
+                    f"D = {b['diameter']:g} m, net buoyancy {b['net_buoyancy'] / 1e3:.1f} kN")
+    for k, mirror in enumerate(doc['mirror_equilibria']):
+        mv = mirror['vessel']
+        rows.append(f"mirror equilibrium {k + 1}: x = {mv['x']:.3f} m, y = {mv['y']:.3f} m, "
+                    f"yaw = {math.degrees(mv['yaw']):.3f} deg, region "
+                    f"{mirror['stability']['region']}")
+    return '\n'.join(rows)
