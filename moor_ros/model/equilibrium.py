@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .errors import LineSolveError
-from .stability import analyse, Stability
+from .stability import analyse, is_real, Stability
 from .statics import solve_buoys
 from .system import MooringSystem
 
@@ -183,12 +183,13 @@ def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equil
 
 
 def mirror_equilibria(system: MooringSystem, principal: Equilibrium,
-                      amplitudes=(2.0, 5.0, 10.0, 20.0, 40.0)) -> list:
+                      amplitudes=(10.0, 30.0, 100.0, 200.0, 400.0)) -> list:
     """The two equilibria that branch off a statically unstable principal one (pitchfork).
 
-    Newton is started from the principal equilibrium displaced along the unstable real mode's
-    positions, with growing amplitude (largest position component [m or rad scaled]), both
-    ways, until it lands on an equilibrium distinct from the principal one.
+    Newton is started from the principal equilibrium displaced along the unstable real mode,
+    both ways, with growing amplitude [m of the largest displacement], until it lands on an
+    equilibrium distinct from the principal one. (The paper's mirror equilibria lie far out:
+    G1 with D_B = 5 m settles about 210 m to the side, yawed 6 degrees.)
 
     Returns:
         A list of :class:`Equilibrium` (empty when the principal one is not statically
@@ -197,19 +198,20 @@ def mirror_equilibria(system: MooringSystem, principal: Equilibrium,
     st = principal.stability
     if st is None or not st.static_loss:
         return []
-    k = next(i for i, v in enumerate(st.eigenvalues) if v.real > 0.0 and abs(v.imag) == 0.0)
-    _, vectors = np.linalg.eig(system.jacobian(principal.state))
-    values = np.linalg.eigvals(system.jacobian(principal.state))
-    idx = int(np.argmin(np.abs(values - st.eigenvalues[k])))
-    mode = np.real(vectors[:, idx])
+    k = next(i for i, v in enumerate(st.eigenvalues) if v.real > 0.0 and is_real(v))
+    values, vectors = np.linalg.eig(system.jacobian(principal.state))
+    mode = np.real(vectors[:, int(np.argmin(np.abs(values - st.eigenvalues[k])))])
     cols = _unknown_columns(system)
-    shape = mode[cols] / np.abs(mode[cols][[0, 1] + list(range(3, len(cols)))]).max()
-    found = []
+    spatial = [0, 1] + list(range(3, len(cols)))
+    shape = mode[cols] / np.abs(mode[cols][spatial]).max()
     base = principal.state[cols]
+    found = []
     for sign in (1.0, -1.0):
         for amp in amplitudes:
             result = newton(system, at_rest(system, base + sign * amp * shape))
-            if result.converged and np.abs(result.state[cols] - base).max() > 1.0:
+            known = [principal.state] + [m.state for m in found]
+            if result.converged and all(np.abs(result.state[cols] - kn[cols]).max() > 1e-2
+                                        for kn in known):
                 stability = analyse(system.jacobian(result.state))
                 found.append(replace(result, stability=stability,
                                      message=f'mirror equilibrium ({result.message})'))

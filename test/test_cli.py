@@ -1,0 +1,121 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The `moor` command line: JSON contract, CSV output, and one-line errors with exit 2."""
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+
+
+def run(*args, cwd=None):
+    return subprocess.run(MOOR + list(args), capture_output=True, text=True, timeout=300,
+                          cwd=cwd, env=dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1])))
+
+
+@pytest.fixture(scope='module')
+def g1_json():
+    proc = run('equilibrium', '--scenario', 'paper-g1', '--json')
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_equilibrium_json_has_the_contract_keys(g1_json):
+    doc = g1_json
+    assert doc['converged'] is True
+    assert set(doc['vessel']) == {'x', 'y', 'yaw'}
+    assert doc['g'] == 9.81 and doc['water_depth'] == 750.0
+    keys = {'name', 'h1', 'h2A', 'h2B', 'tension_fairlead', 'tension_anchor',
+            'horizontal_tension_ac', 'horizontal_tension_sc', 'anchor', 'fairlead',
+            'length_ac', 'length_sc', 'weight_per_length'}
+    assert len(doc['lines']) == 4
+    for line in doc['lines']:
+        assert keys <= set(line)
+        assert line['length_ac'] + line['length_sc'] == 1500.0
+        assert line['anchor'][2] == -750.0 and line['fairlead'][2] == 0.0
+    for buoy in doc['buoys']:
+        assert {'x', 'y', 'z', 'diameter', 'net_buoyancy', 'position'} <= set(buoy)
+    st = doc['stability']
+    assert st['region'] in ('I', 'II', 'III')
+    assert st['margin'] == pytest.approx(-st['eigenvalues'][0][0])
+    assert len(st['eigenvalues']) == 30
+    reals = [e[0] for e in st['eigenvalues']]
+    assert reals == sorted(reals, reverse=True)
+
+
+def test_equilibrium_text_report(g1_json):
+    proc = run('equilibrium', '--scenario', 'paper-g1')
+    assert proc.returncode == 0
+    assert 'region I' in proc.stdout and 'line1' in proc.stdout
+    assert f"x = {g1_json['vessel']['x']:.3f} m" in proc.stdout
+
+
+def test_region_two_reports_its_mirror_equilibria():
+    proc = run('equilibrium', '--scenario', 'paper-g1', '--set', 'buoy_diameter=5.5', '--json')
+    doc = json.loads(proc.stdout)
+    assert doc['stability']['region'] == 'II'
+    yaws = sorted(m['vessel']['yaw'] for m in doc['mirror_equilibria'])
+    assert len(yaws) == 2 and yaws[0] == pytest.approx(-yaws[1]) and yaws[1] > 0.01
+
+
+def test_simulate_writes_csv_atomically_and_refuses_to_overwrite(tmp_path):
+    out = tmp_path / 'run.csv'
+    proc = run('simulate', '--scenario', 'paper-g2', '--duration', '60', '--interval', '5',
+               '--perturb', 'vessel.y=2', '--output', str(out))
+    assert proc.returncode == 0, proc.stderr
+    rows = out.read_text().splitlines()
+    header = rows[0].split(',')
+    assert header[:7] == ['t', 'vessel.u', 'vessel.v', 'vessel.r', 'vessel.x', 'vessel.y',
+                          'vessel.psi'] and len(header) == 31
+    assert len(rows) == 1 + 13
+    first = dict(zip(header, map(float, rows[1].split(','))))
+    last = dict(zip(header, map(float, rows[-1].split(','))))
+    assert first['t'] == 0.0 and last['t'] == 60.0
+    assert first['vessel.y'] == pytest.approx(2.0, abs=1e-9)
+    assert abs(last['vessel.y']) < 2.0  # region I: the sway offset starts to decay
+    before = out.read_text()
+    again = run('simulate', '--duration', '10', '--output', str(out))
+    assert again.returncode == 2 and 'exists' in again.stderr and '--force' in again.stderr
+    assert out.read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ['run.csv']  # no temporary left behind
+
+
+BAD_YAML = 'name: x\nwater: {density: 1025\n'
+
+
+@pytest.mark.parametrize('args,needle', [
+    (['equilibrium', '--set', 'buoy_diameter=-1'], 'diameter = -1: must be > 0'),
+    (['equilibrium', '--set', 'buoy_diameter=0'], 'diameter = 0: must be > 0'),
+    (['equilibrium', '--set', 'suspended_length=1600'], 'suspended_length'),
+    (['equilibrium', '--set', 'water_depth=3000'], 'cannot reach the seabed'),
+    (['equilibrium', '--set', 'current_speed=-1'], 'current.speed = -1: must be >= 0'),
+    (['equilibrium', '--set', 'current_speed=nan'], 'must be finite'),
+    (['equilibrium', '--set', 'wind=3'], "unknown override key 'wind'"),
+    (['equilibrium', '--set', 'buoy_diameter'], 'expected key=value'),
+    (['equilibrium', '--set', 'buoy_diameter=big'], 'not a number'),
+    (['equilibrium', '--scenario', 'paper-g9'], "unknown scenario 'paper-g9'"),
+    (['equilibrium', '--scenario', '/nonexistent/file.yaml'], 'cannot read scenario file'),
+    (['equilibrium', '--scenario', 'BAD'], 'malformed YAML'),
+    (['equilibrium', '--nonsense'], 'unrecognized arguments'),
+    (['simulate', '--duration', '-5'], '--duration'),
+    (['simulate', '--perturb', 'vessel.q=1', '--output', 'OUT'], '--perturb'),
+    (['simulate', '--output', '/nonexistent/dir/x.csv'], 'does not exist'),
+    (['teleport'], 'invalid choice'),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(BAD_YAML)
+    args = [str(bad) if a == 'BAD' else str(tmp_path / 'o.csv') if a == 'OUT' else a
+            for a in args]
+    proc = run(*args, cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert needle in lines[0]
+    assert 'Traceback' not in proc.stderr
+    assert not (tmp_path / 'o.csv').exists()

@@ -1,0 +1,120 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The paper's system at equilibrium: identities, anchors, symmetry, offset, mirrors."""
+
+import math
+
+import numpy as np
+import pytest
+
+from moor_ros.model import equilibrium, scenario, system
+from moor_ros.model.lines_report import line_report
+
+DEPTHS = (700.0, 750.0, 800.0)
+# MODEL §8 check values of the pretension rule: fairlead-anchor distance, lines 1-2 / 3-4 [m]
+ANCHOR_DISTANCES = {700.0: (1028.97, 765.04), 750.0: (1008.47, 747.57),
+                    800.0: (986.62, 729.54)}
+
+
+def solved(name, **overrides):
+    ms = system.MooringSystem(scenario.load(name, overrides))
+    eq = equilibrium.find_equilibrium(ms)
+    assert eq.converged, eq.message
+    return ms, eq
+
+
+@pytest.mark.parametrize('depth', DEPTHS)
+def test_anchors_follow_the_pretension_rule(depth):
+    ms = system.MooringSystem(scenario.load('paper-g1', {'water_depth': depth}))
+    distances = [math.hypot(line.anchor[0] - line.fairlead[0], line.anchor[1] - line.fairlead[1])
+                 for line in ms.lines]
+    near, far = ANCHOR_DISTANCES[depth]
+    np.testing.assert_allclose(distances, [near, near, far, far], atol=0.011)
+    assert all(line.anchor[2] == -depth for line in ms.lines)
+
+
+def test_anchors_stay_put_when_the_buoys_change():
+    base = system.MooringSystem(scenario.load('paper-g2'))
+    other = system.MooringSystem(scenario.load('paper-g2', {'buoy_diameter': 5.5,
+                                                            'suspended_length': 620.0}))
+    for a, b in zip(base.lines, other.lines):
+        assert a.anchor == b.anchor
+        assert b.segment_lengths == (880.0, 620.0)
+        assert b.buoys[0].diameter == 5.5
+        assert b.buoys[0].weight == pytest.approx(12760.0 * 5.5 ** 2)
+
+
+@pytest.mark.parametrize('name', ['paper-g1', 'paper-g2'])
+@pytest.mark.parametrize('depth', DEPTHS)
+def test_paper_identities_at_equilibrium(name, depth):
+    ms, eq = solved(name, water_depth=depth)
+    sols, _ = ms.solve_lines(eq.state)
+    for line, sol, buoy in zip(ms.lines, sols, ms.buoys):
+        rep = line_report(line, sol, ms.seabed_z)
+        ac, sc = sol.segments
+        # hanging weight: the chain weight hanging from the buoy equals its net buoyancy
+        # (buoy drag is horizontal at rest, so it does not enter the vertical balance)
+        assert sc.vertical_a < 0.0  # SC has a sag point
+        s1 = ac.vertical_b / line.chain.weight
+        s2a = -sc.vertical_a / line.chain.weight
+        assert line.chain.weight * (s1 + s2a) == pytest.approx(
+            buoy.net_buoyancy(ms.rho, ms.g), rel=1e-9)
+        # depths: h = h1 - h2A + h2B with the fairlead at the surface
+        assert rep.h1 - rep.h2A + rep.h2B == pytest.approx(depth, abs=1e-6)
+        assert 0.0 < rep.h2A < rep.h1 and rep.h2B > 0.0
+
+
+@pytest.mark.parametrize('name', ['paper-g1', 'paper-g2'])
+def test_symmetric_equilibrium_under_head_current(name):
+    ms, eq = solved(name)
+    assert abs(eq.state[4]) < 1e-6 and abs(eq.state[5]) < 1e-9
+    buoys = eq.state[6:].reshape(-1, 6)[:, 3:]
+    # lines 1/2 and 3/4 are mirror images about the x axis
+    np.testing.assert_allclose(buoys[0] * (1, -1, 1), buoys[1], atol=1e-6)
+    np.testing.assert_allclose(buoys[2] * (1, -1, 1), buoys[3], atol=1e-6)
+    rates = ms.rates(eq.state)
+    assert np.abs(rates).max() < 1e-7
+
+
+@pytest.mark.parametrize('depth', DEPTHS)
+def test_head_current_moves_the_vessel_tens_of_metres_forward(depth):
+    _, eq = solved('paper-g1', water_depth=depth)
+    assert 20.0 < eq.state[3] < 150.0  # MODEL §8: forward by tens of metres (paper ~90 m)
+    _, still = solved('paper-g1', water_depth=depth, current_speed=0.0)
+    assert still.state[3] > eq.state[3]  # the current pushes aft, against the line imbalance
+
+
+def test_equilibrium_from_a_poor_start_converges_to_the_same_point():
+    ms, eq = solved('paper-g2')
+    poor = eq.state.copy()
+    poor[3:6] += (-60.0, 25.0, 0.15)
+    again = equilibrium.find_equilibrium(ms, start=poor)
+    assert again.converged
+    np.testing.assert_allclose(again.state, eq.state, atol=1e-5)
+
+
+def test_static_loss_has_two_mirror_equilibria_yawed_both_ways():
+    ms, eq = solved('paper-g1', buoy_diameter=5.0)
+    assert eq.stability.region == 'II' and eq.stability.static_loss
+    mirrors = equilibrium.mirror_equilibria(ms, eq)
+    assert len(mirrors) == 2
+    (a, b) = mirrors
+    # mirror images of each other about the x axis, clearly yawed and swayed
+    assert a.state[4] == pytest.approx(-b.state[4], rel=1e-6)
+    assert a.state[5] == pytest.approx(-b.state[5], rel=1e-6)
+    assert abs(a.state[5]) > math.radians(1.0) and abs(a.state[4]) > 10.0
+    assert a.stability.region == 'I' and b.stability.region == 'I'
+
+
+def test_no_mirrors_for_a_stable_equilibrium():
+    ms, eq = solved('paper-g1')
+    assert eq.stability.region == 'I'
+    assert equilibrium.mirror_equilibria(ms, eq) == []
+
+
+def test_unreachable_start_is_a_result_not_an_exception():
+    ms = system.MooringSystem(scenario.load('paper-g2'))
+    bad = equilibrium.default_start(ms)
+    bad[3] += 2000.0  # vessel far beyond the lines' reach
+    result = equilibrium.newton(ms, bad)
+    assert not result.converged and 'taut' in result.message
