@@ -51,6 +51,10 @@ setup(
     entry_points={
         'console_scripts': [
             'moor = moor_ros.tools.cli:main',
+            'moor_simulator = moor_ros.ros.simulator_node:main',
+            'moor_monitor = moor_ros.ros.monitor_node:main',
+            'moor_recorder = moor_ros.ros.recorder:main',
+            'moor_replay = moor_ros.ros.replay:main',
         ],
     },
 )

@@ -1,55 +1,65 @@
-"""Independent oracle: solve an anchor -> subsurface buoy -> fairlead spread
-mooring with NREL's MoorPy (PyPI ``moorpy``), fairleads and anchors fixed,
-buoys free.
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Independent oracle: an anchor -> subsurface buoy -> fairlead spread mooring solved by MoorPy.
 
-MoorPy conventions this module relies on (checked against MoorPy 1.3.0 source):
+NREL's MoorPy (PyPI ``moorpy``, a test dependency) solves the same anchors, chain and buoys
+with the anchors and the fairleads fixed and the buoys free; :func:`solve_with_moorpy` returns
+the buoy positions and the line tensions it finds.
 
-* ``System(depth=h, rho=, g=)``; z = 0 at the free surface, seabed at z = -h.
-* Line wet weight is NOT taken from a ``w`` key: ``Line.staticSolve``
-  recomputes ``w = (m - pi/4*d_vol**2*rho)*g`` on every solve.  We therefore
-  give the line type ``m = w/g`` and ``d_vol = 0`` (wet weight == dry weight),
-  which reproduces the requested wet weight exactly.
-* Points: type 1 fixed, 0 free, -1 coupled.  A free point gets
-  ``-m*g + v*rho*g`` vertical force (the buoyancy only while
-  ``r_z + zSpan[1] < 0``, i.e. fully submerged; default zSpan = [-1, 1],
-  here set to [0, diameter] so it means "sphere top below the surface") plus
-  a seabed reaction ``max(m - v*rho, 0)*g*...`` that is zero for a buoyant
-  point, plus ``fExt`` (zero here) plus the attached line end forces.
-* ``Line.fA`` / ``Line.fB`` are the forces the line exerts ON the points at
-  its ends A / B (global frame); ``Line.TA`` / ``Line.TB`` are their norms.
-* Seabed contact is only modelled at end A, and the friction coefficient
-  passed to ``addLine(cb=...)`` is overwritten in ``staticSolve`` by
-  ``-depth - rA_z``; for an anchor lying exactly on the seabed this is 0, i.e.
-  frictionless touchdown (what we want).  So the anchor must be end A of the
-  anchor->buoy line.  A suspended line that would dip onto the seabed is
-  handled by Catenary's "U" profile.
-* ``solveEquilibrium(tol=..., maxIter=..., no_fail=True)`` returns False only
-  when it hits maxIter; its other early exits ("going in circles") still return
-  True, so convergence is additionally checked via the residual force on the
-  free points.
+MoorPy conventions this module relies on (checked against the MoorPy 1.3.0 source):
+
+* ``System(depth=h, rho=, g=)``; z = 0 at the free surface, seabed at z = -h. Its default
+  line and point property libraries (YAML files parsed on every ``System()``) are not needed
+  here, so empty ones are passed.
+* Line wet weight is NOT taken from a ``w`` key: ``Line.staticSolve`` recomputes
+  ``w = (m - pi/4*d_vol**2*rho)*g`` on every solve. We therefore give the line type
+  ``m = w/g`` and ``d_vol = 0`` (wet weight == dry weight), which reproduces the requested wet
+  weight exactly.
+* Points: type 1 fixed, 0 free, -1 coupled. A free point gets ``-m*g + v*rho*g`` vertical
+  force (the buoyancy only while ``r_z + zSpan[1] < 0``, i.e. fully submerged; default
+  zSpan = [-1, 1], here set to [0, diameter] so it means "sphere top below the surface") plus
+  a seabed reaction ``max(m - v*rho, 0)*g*...`` that is zero for a buoyant point, plus
+  ``fExt`` (zero here) plus the attached line end forces.
+* ``Line.fA`` / ``Line.fB`` are the forces the line exerts ON the points at its ends A / B
+  (global frame); ``Line.TA`` / ``Line.TB`` are their norms.
+* Seabed contact is only modelled at end A, and the friction coefficient passed to
+  ``addLine(cb=...)`` is overwritten in ``staticSolve`` by ``-depth - rA_z``; for an anchor
+  lying exactly on the seabed this is 0, i.e. frictionless touchdown (what we want). So the
+  anchor must be end A of the anchor->buoy line. A suspended line that would dip onto the
+  seabed is handled by Catenary's "U" profile.
+* ``solveEquilibrium(tol=..., maxIter=..., no_fail=True)`` returns False only when it hits
+  maxIter; its other early exits ("going in circles") still return True, so convergence is
+  additionally checked via the residual force on the free points.
+* MoorPy calls ``breakpoint()`` on some of its error paths. While it runs,
+  ``PYTHONBREAKPOINT=0`` is set and ``sys.breakpointhook`` is a no-op that counts the calls
+  (reported as ``breakpoints``), so a test never stops in a debugger.
 """
 
 import contextlib
 import io
 import math
 import os
+import sys
 
-os.environ.setdefault("PYTHONBREAKPOINT", "0")  # MoorPy calls breakpoint() on some error paths
-os.environ.setdefault("MPLBACKEND", "Agg")      # MoorPy imports matplotlib
+os.environ.setdefault('MPLBACKEND', 'Agg')  # MoorPy imports matplotlib
 
 # Inextensible chain: EA large enough that stretch is negligible (<1e-4 m)
 # (0.02 mm vs. the exact inextensible solution in the reference case).
 EA_INEXTENSIBLE = 1.0e13
 
-POSITION_TOL = 1.0e-5   # m, step-size tolerance passed to solveEquilibrium
+POSITION_TOL = 1.0e-5  # m, step-size tolerance passed to solveEquilibrium
 MAX_ITER = 1000
 RESIDUAL_TOL_REL = 1.0e-6  # residual force tolerance relative to the load scale
+
+# MoorPy's property libraries, empty: line types and point masses are given explicitly.
+_NO_LINE_PROPS = {}
+_NO_POINT_PROPS = {'AnchorProps': {}, 'BuoyProps': {}, 'ConnectProps': {}, 'DesignProps': {}}
 
 
 def _buoy_mass_volume(buoy, rho, g):
     """Return (m [kg], v [m^3]) such that v*rho*g - m*g == net_buoyancy."""
-    net = float(buoy["net_buoyancy"])
-    d = buoy.get("diameter")
+    net = float(buoy['net_buoyancy'])
+    d = buoy.get('diameter')
     if d is not None and d > 0:
         v = math.pi * float(d) ** 3 / 6.0
         m = (v * rho * g - net) / g
@@ -60,81 +70,114 @@ def _buoy_mass_volume(buoy, rho, g):
     return 0.0, net / (rho * g)
 
 
-def solve_with_moorpy(case: dict) -> dict:
-    """case = {'water_depth': h [m], 'g': 9.81, 'rho': 1025.0,
-               'lines': [{'name': str, 'anchor': [x,y,z], 'fairlead': [x,y,z],
-                          'length_ac': m, 'length_sc': m, 'weight_per_length': N/m}],
-               'buoys': [{'diameter': m, 'net_buoyancy': N, 'position': [x,y,z]}]}
-       One buoy per line, same order; 'position' is the buoy's lower point
-       (where both segments attach), used as the initial guess.
-       z = 0 at the surface, seabed at z = -h, anchors on the seabed.
+@contextlib.contextmanager
+def _moorpy_guard(counter):
+    """Silence MoorPy: no output, ``breakpoint()`` disabled (calls counted in counter[0])."""
+    def hook(*args, **kwargs):
+        counter[0] += 1
 
-       Returns {'converged': bool, 'buoys': [[x,y,z], ...],
-                'tension_fairlead': [N per line], 'tension_anchor': [N per line],
-                plus extra diagnostics: 'horizontal_tension_fairlead',
-                'vertical_tension_fairlead', 'tension_buoy_ac', 'tension_buoy_sc',
-                'touchdown_length', 'residual', 'error'}."""
-    import numpy as np
-
-    h = float(case["water_depth"])
-    g = float(case.get("g", 9.81))
-    rho = float(case.get("rho", 1025.0))
-    lines = case["lines"]
-    buoys = case["buoys"]
-    if len(lines) != len(buoys):
-        raise ValueError("one buoy per line is required")
-
-    n = len(lines)
-    out = {
-        "converged": False,
-        "buoys": [list(map(float, b["position"])) for b in buoys],
-        "tension_fairlead": [float("nan")] * n,
-        "tension_anchor": [float("nan")] * n,
-        "horizontal_tension_fairlead": [float("nan")] * n,
-        "vertical_tension_fairlead": [float("nan")] * n,
-        "tension_buoy_ac": [float("nan")] * n,
-        "tension_buoy_sc": [float("nan")] * n,
-        "touchdown_length": [float("nan")] * n,
-        "residual": float("nan"),
-        "error": None,
-    }
-
+    saved_env = os.environ.get('PYTHONBREAKPOINT')
+    saved_hook = sys.breakpointhook
+    os.environ['PYTHONBREAKPOINT'] = '0'
+    sys.breakpointhook = hook
     sink = io.StringIO()
     try:
         with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+            yield
+    finally:
+        sys.breakpointhook = saved_hook
+        if saved_env is None:
+            os.environ.pop('PYTHONBREAKPOINT', None)
+        else:
+            os.environ['PYTHONBREAKPOINT'] = saved_env
+
+
+def solve_with_moorpy(case: dict) -> dict:
+    """Solve the buoy equilibrium of a case with MoorPy, anchors and fairleads fixed.
+
+    ``case`` is::
+
+        {'water_depth': h [m], 'g': 9.81, 'rho': 1025.0,
+         'lines': [{'name': str, 'anchor': [x, y, z], 'fairlead': [x, y, z],
+                    'length_ac': m, 'length_sc': m, 'weight_per_length': N/m}],
+         'buoys': [{'diameter': m, 'net_buoyancy': N, 'position': [x, y, z]}]}
+
+    One buoy per line, same order; a buoy's ``position`` is its lower point (where both
+    segments attach), used only as the initial guess. z = 0 at the surface, seabed at z = -h,
+    anchors on the seabed.
+
+    Returns ``{'converged': bool, 'buoys': [[x, y, z], ...] (attachment points),
+    'tension_fairlead': [N per line], 'tension_anchor': [N per line]}`` plus diagnostics:
+    ``horizontal_tension_fairlead``, ``vertical_tension_fairlead``, ``tension_buoy_ac``,
+    ``tension_buoy_sc``, ``touchdown_length`` (per line), ``residual`` [N], ``breakpoints``
+    (MoorPy ``breakpoint()`` calls) and ``error`` (None, or the exception MoorPy raised).
+    """
+    import numpy as np
+
+    h = float(case['water_depth'])
+    g = float(case.get('g', 9.81))
+    rho = float(case.get('rho', 1025.0))
+    lines = case['lines']
+    buoys = case['buoys']
+    if len(lines) != len(buoys):
+        raise ValueError('one buoy per line is required')
+
+    n = len(lines)
+    nan = [float('nan')] * n
+    out = {
+        'converged': False,
+        'buoys': [list(map(float, b['position'])) for b in buoys],
+        'tension_fairlead': list(nan),
+        'tension_anchor': list(nan),
+        'horizontal_tension_fairlead': list(nan),
+        'vertical_tension_fairlead': list(nan),
+        'tension_buoy_ac': list(nan),
+        'tension_buoy_sc': list(nan),
+        'touchdown_length': list(nan),
+        'residual': float('nan'),
+        'breakpoints': 0,
+        'error': None,
+    }
+
+    breakpoints = [0]
+    try:
+        with _moorpy_guard(breakpoints):
             import moorpy as mp
 
-            ms = mp.System(depth=h, rho=rho, g=g)
+            ms = mp.System(depth=h, rho=rho, g=g, lineProps=_NO_LINE_PROPS,
+                           pointProps=_NO_POINT_PROPS)
             buoy_pts, ac_lines, sc_lines = [], [], []
             load_scale = 0.0
             for i, (ln, bu) in enumerate(zip(lines, buoys)):
-                w = float(ln["weight_per_length"])
-                tname = f"seg{i}"
+                w = float(ln['weight_per_length'])
+                tname = f'seg{i}'
                 # w = (m - pi/4 d_vol^2 rho) g  ->  d_vol = 0, m = w/g
-                ms.setLineType(name=tname, lineType=dict(
-                    name=tname, m=w / g, d_vol=0.0, w=w, EA=EA_INEXTENSIBLE,
-                    material="chain", d_nom=0.0, MBL=0.0, cost=0.0))
-                anchor = np.array(ln["anchor"], dtype=float)
+                ms.setLineType(name=tname, lineType={
+                    'name': tname, 'm': w / g, 'd_vol': 0.0, 'w': w, 'EA': EA_INEXTENSIBLE,
+                    'material': 'chain', 'd_nom': 0.0, 'MBL': 0.0, 'cost': 0.0})
+                anchor = np.array(ln['anchor'], dtype=float)
                 anchor[2] = max(anchor[2], -h)  # exactly on the seabed
-                fair = np.array(ln["fairlead"], dtype=float)
+                fair = np.array(ln['fairlead'], dtype=float)
                 m_b, v_b = _buoy_mass_volume(bu, rho, g)
 
                 pa = ms.addPoint(1, anchor)
-                pb = ms.addPoint(0, np.array(bu["position"], dtype=float), m=m_b, v=v_b)
+                pb = ms.addPoint(0, np.array(bu['position'], dtype=float), m=m_b, v=v_b)
                 # keep the buoyancy "fully submerged" unless the sphere itself
                 # (above its lower attachment point) reaches the surface
-                d_b = bu.get("diameter") or 0.0
+                d_b = bu.get('diameter') or 0.0
                 pb.zSpan = np.array([0.0, max(float(d_b), 1e-6)])
                 pf = ms.addPoint(1, fair)
 
                 # anchor must be end A (only end A gets seabed contact)
-                lac = ms.addLine(float(ln["length_ac"]), tname, pointA=pa.number, pointB=pb.number)
-                lsc = ms.addLine(float(ln["length_sc"]), tname, pointA=pb.number, pointB=pf.number)
+                lac = ms.addLine(float(ln['length_ac']), tname, pointA=pa.number,
+                                 pointB=pb.number)
+                lsc = ms.addLine(float(ln['length_sc']), tname, pointA=pb.number,
+                                 pointB=pf.number)
                 buoy_pts.append(pb)
                 ac_lines.append(lac)
                 sc_lines.append(lsc)
-                load_scale = max(load_scale, abs(float(bu["net_buoyancy"])),
-                                 w * (float(ln["length_ac"]) + float(ln["length_sc"])))
+                load_scale = max(load_scale, abs(float(bu['net_buoyancy'])),
+                                 w * (float(ln['length_ac']) + float(ln['length_sc'])))
 
             ms.initialize()
             ok = ms.solveEquilibrium(tol=POSITION_TOL, maxIter=MAX_ITER, no_fail=True)
@@ -143,74 +186,81 @@ def solve_with_moorpy(case: dict) -> dict:
             for pb in buoy_pts:
                 f = np.array(pb.getForces(), dtype=float)
                 if pb.r[2] <= -h + 1e-6 and f[2] < 0.0:
-                    f[2] = 0.0  # resting on the seabed: the seabed carries Fz (as in MoorPy's solver)
+                    # resting on the seabed: the seabed carries Fz (as in MoorPy's solver)
+                    f[2] = 0.0
                 resid = max(resid, float(np.max(np.abs(f))))
-            out["residual"] = resid
-            out["converged"] = bool(ok) and resid <= RESIDUAL_TOL_REL * max(load_scale, 1.0)
+            out['residual'] = resid
+            out['converged'] = bool(ok) and resid <= RESIDUAL_TOL_REL * max(load_scale, 1.0)
 
             for i in range(n):
                 lac, lsc = ac_lines[i], sc_lines[i]
-                out["buoys"][i] = [float(c) for c in buoy_pts[i].r]
-                out["tension_fairlead"][i] = float(lsc.TB)
-                out["horizontal_tension_fairlead"][i] = float(np.hypot(lsc.fB[0], lsc.fB[1]))
-                out["vertical_tension_fairlead"][i] = float(-lsc.fB[2])  # downward pull on the vessel, as positive
-                out["tension_anchor"][i] = float(lac.TA)
-                out["tension_buoy_ac"][i] = float(lac.TB)
-                out["tension_buoy_sc"][i] = float(lsc.TA)
-                out["touchdown_length"][i] = float(lac.LBot)
+                out['buoys'][i] = [float(c) for c in buoy_pts[i].r]
+                out['tension_fairlead'][i] = float(lsc.TB)
+                out['horizontal_tension_fairlead'][i] = float(np.hypot(lsc.fB[0], lsc.fB[1]))
+                # downward pull on the vessel, as positive
+                out['vertical_tension_fairlead'][i] = float(-lsc.fB[2])
+                out['tension_anchor'][i] = float(lac.TA)
+                out['tension_buoy_ac'][i] = float(lac.TB)
+                out['tension_buoy_sc'][i] = float(lsc.TA)
+                out['touchdown_length'][i] = float(lac.LBot)
     except Exception as exc:  # MoorPy raises on catenary / solver failures
-        out["converged"] = False
-        out["error"] = f"{type(exc).__name__}: {exc}"
+        out['converged'] = False
+        out['error'] = f'{type(exc).__name__}: {exc}'
+    out['breakpoints'] = breakpoints[0]
     return out
 
 
 # ---------------------------------------------------------------------------
 # Reference case used for validation.
 def reference_case(guess=None):
-    """4-line case: h = 750 m, w = 1563 N/m, L_ac = 800 m, L_sc = 700 m,
-    7 m buoys with net buoyancy rho*g*pi*7^3/6 - 12760*49."""
+    """Return the 4-line reference case.
+
+    h = 750 m, w = 1563 N/m, L_ac = 800 m, L_sc = 700 m, 7 m buoys with net buoyancy
+    rho*g*pi*7^3/6 - 12760*49; ``guess`` = (fraction of the way from fairlead to anchor,
+    z) of the initial buoy positions.
+    """
     rho, g, h = 1025.0, 9.81, 750.0
     net = rho * g * math.pi * 7.0 ** 3 / 6.0 - 12760.0 * 49.0
     fairs = [(125.0, -4.1023), (125.0, 4.1023), (-129.69, 0.0), (-129.69, 0.0)]
     heads = [350.0, 10.0, 170.0, 190.0]
     dists = [1008.47, 1008.47, 747.57, 747.57]
     lines, buoys = [], []
-    for k, ((fx, fy), hd, D) in enumerate(zip(fairs, heads, dists)):
+    for k, ((fx, fy), hd, dist) in enumerate(zip(fairs, heads, dists)):
         c, s = math.cos(math.radians(hd)), math.sin(math.radians(hd))
-        ax, ay = fx + D * c, fy + D * s
-        lines.append({"name": f"line{k + 1}", "anchor": [ax, ay, -h],
-                      "fairlead": [fx, fy, 0.0], "length_ac": 800.0,
-                      "length_sc": 700.0, "weight_per_length": 1563.0})
+        ax, ay = fx + dist * c, fy + dist * s
+        lines.append({'name': f'line{k + 1}', 'anchor': [ax, ay, -h],
+                      'fairlead': [fx, fy, 0.0], 'length_ac': 800.0,
+                      'length_sc': 700.0, 'weight_per_length': 1563.0})
         if guess is None:
             # crude guess: 60 % of the way from fairlead to anchor, mid-depth
             frac, zg = 0.6, -h / 2
         else:
             frac, zg = guess
-        buoys.append({"diameter": 7.0, "net_buoyancy": net,
-                      "position": [fx + frac * D * c, fy + frac * D * s, zg]})
-    return {"water_depth": h, "g": g, "rho": rho, "lines": lines, "buoys": buoys}
+        buoys.append({'diameter': 7.0, 'net_buoyancy': net,
+                      'position': [fx + frac * dist * c, fy + frac * dist * s, zg]})
+    return {'water_depth': h, 'g': g, 'rho': rho, 'lines': lines, 'buoys': buoys}
 
 
-if __name__ == "__main__":
-    import time
-
+if __name__ == '__main__':
     from importlib.metadata import version
+    import time
 
     case = reference_case()
     t0 = time.perf_counter()
-    solve_with_moorpy(case)          # first call includes importing moorpy
+    solve_with_moorpy(case)  # first call includes importing moorpy
     t1 = time.perf_counter()
     res = solve_with_moorpy(case)
     t2 = time.perf_counter()
     print(f"MoorPy {version('moorpy')}  first call {t1 - t0:.3f} s, "
-          f"warm solve {t2 - t1:.3f} s")
-    print(f"converged={res['converged']}  residual={res['residual']:.3e} N  error={res['error']}")
+          f'warm solve {t2 - t1:.3f} s')
+    print(f"converged={res['converged']}  residual={res['residual']:.3e} N  "
+          f"breakpoints={res['breakpoints']}  error={res['error']}")
     expected_h = [260.56e3, 260.56e3, 104.23e3, 104.23e3]
-    for i, ln in enumerate(case["lines"]):
-        b = res["buoys"][i]
+    for i, ln in enumerate(case['lines']):
+        b = res['buoys'][i]
         print(f"{ln['name']}: buoy=({b[0]:9.3f}, {b[1]:9.3f}, {b[2]:9.3f})  "
               f"H_fair={res['horizontal_tension_fairlead'][i] / 1e3:8.3f} kN "
-              f"(expect ~{expected_h[i] / 1e3:.2f})  "
+              f'(expect ~{expected_h[i] / 1e3:.2f})  '
               f"T_fair={res['tension_fairlead'][i] / 1e3:9.3f} kN  "
               f"T_anchor={res['tension_anchor'][i] / 1e3:8.3f} kN  "
               f"LBot={res['touchdown_length'][i]:7.2f} m")

@@ -86,6 +86,37 @@ class SegmentSolution:
         """Tension magnitude at end b [N]."""
         return math.hypot(self.horizontal_tension, self.vertical_b)
 
+    def shape(self, p_a, length: float, weight: float, samples: int = 20) -> np.ndarray:
+        """Points along the segment [m], (samples, 3), from end a (for drawing; inextensible).
+
+        Args:
+            p_a: position of end a [m].
+            length: unstretched length [m].
+            weight: weight in water per length [N/m].
+            samples: number of points.
+        """
+        h = self.horizontal_tension
+        arc = np.linspace(0.0, length, samples)
+        if self.regime == 'free':
+            vert = self.vertical_a + weight * arc
+        else:  # hanging parts at the ends, grounded in between (V = 0 there)
+            s_a = -self.vertical_a / weight
+            s_b = self.vertical_b / weight
+            vert = np.where(arc < s_a, -weight * (s_a - arc),
+                            np.where(arc > length - s_b, weight * (arc - (length - s_b)), 0.0))
+        if h > 0.0:
+            q = vert / h
+            dx = h / np.sqrt(h * h + vert * vert)
+            dz = q * dx
+        else:
+            dx = (vert == 0.0).astype(float)
+            dz = np.sign(vert)
+        step = np.diff(arc)
+        x = np.concatenate(([0.0], np.cumsum(0.5 * (dx[1:] + dx[:-1]) * step)))
+        z = np.concatenate(([0.0], np.cumsum(0.5 * (dz[1:] + dz[:-1]) * step)))
+        ex, ey = self.direction
+        return np.column_stack((p_a[0] + x * ex, p_a[1] + x * ey, p_a[2] + z))
+
     def stiffness(self) -> np.ndarray:
         """Return d(force_a, force_b)/d(p_a, p_b), a 6x6 matrix [N/m].
 

@@ -37,6 +37,7 @@ class Vessel:
     inertia_yaw: float
     added_inertia_yaw: float
     hull: HullCoefficients
+    beam: float  # [m], for drawing
     external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
     initial_pose: tuple  # (x [m], y [m], heading [rad])
 
@@ -325,6 +326,7 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
         inertia_yaw=f.number('inertia_yaw', positive=True),
         added_inertia_yaw=f.number('added_inertia_yaw', minimum=0.0),
         hull=coeffs,
+        beam=f.number('beam', positive=True),
         external_load=(load.number('surge', 0.0), load.number('sway', 0.0),
                        load.number('yaw', 0.0)),
         initial_pose=(pose.number('x', 0.0), pose.number('y', 0.0),

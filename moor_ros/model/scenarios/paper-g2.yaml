@@ -27,6 +27,7 @@ vessel:
   added_inertia_yaw: 5.430e11 # [kg m^2] J_z
   length: 259.4            # [m] LWL
   draft: 16.15             # [m] T
+  beam: 43.1               # [m] B (drawing only)
   hull:
     # Not the paper's (its fifth-order coefficients are unavailable): consensus of Clarke 1983,
     # Kijima 1990, Yoshimura 2012, KVLCC2 MMG and Esso 190k, as MODEL 8 lists them.

@@ -1,0 +1,248 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The one module that converts between model objects and ROS messages.
+
+Frames: the model's inertial frame is ``odom`` (z up, z = 0 at the surface, REP 105) and the
+vessel body frame is ``base_link`` (FLU, REP 103). The model's vessel velocities are relative to
+the water; odometry carries the velocity over ground, in ``base_link``.
+
+Labelled arrays (``std_msgs/Float64MultiArray``) have one layout dimension whose ``label`` lists
+the entries' names, comma-separated, in data order (eigenvalues: two dimensions, ``eigenvalue``
+and ``re,im``).
+"""
+
+import math
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
+from visualization_msgs.msg import Marker, MarkerArray
+import yaml
+
+from moor_ros.model.lines_report import line_report
+
+ODOM_FRAME = 'odom'
+BODY_FRAME = 'base_link'
+TENSION_FIELDS = ('tension_fairlead', 'tension_anchor', 'horizontal_tension_ac',
+                  'horizontal_tension_sc')
+LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
+          'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
+
+
+def stamp(seconds: float) -> Time:
+    """builtin_interfaces/Time from seconds."""
+    nanos = int(round(seconds * 1e9))
+    return Time(sec=nanos // 1_000_000_000, nanosec=nanos % 1_000_000_000)
+
+
+def seconds(time_msg: Time) -> float:
+    """Seconds from builtin_interfaces/Time."""
+    return time_msg.sec + time_msg.nanosec * 1e-9
+
+
+def clock(t: float) -> Clock:
+    """rosgraph_msgs/Clock at t [s]."""
+    return Clock(clock=stamp(t))
+
+
+def labelled_array(labels, values) -> Float64MultiArray:
+    """Float64MultiArray with one dimension naming every entry."""
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=','.join(labels), size=len(labels),
+                                          stride=len(labels))]
+    msg.data = [float(v) for v in values]
+    return msg
+
+
+def array_labels(msg: Float64MultiArray) -> list:
+    """Entry names of a labelled array (empty when it carries none)."""
+    if not msg.layout.dim or not msg.layout.dim[0].label:
+        return []
+    return msg.layout.dim[0].label.split(',')
+
+
+def state_message(system, x) -> Float64MultiArray:
+    """/moor/state: the full state vector, labelled."""
+    return labelled_array(system.labels(), x)
+
+
+def state_from_message(system, msg: Float64MultiArray) -> np.ndarray:
+    """State vector from /moor/state, matched by label; raises ValueError on a mismatch."""
+    labels = array_labels(msg)
+    expected = system.labels()
+    data = np.asarray(msg.data, dtype=float)
+    if labels and labels != expected:
+        raise ValueError(f'state layout {labels[:3]}... does not match the scenario '
+                         f'({len(expected)} entries expected)')
+    if data.shape != (len(expected),):
+        raise ValueError(f'state has {data.size} entries, the scenario needs {len(expected)}')
+    if not np.all(np.isfinite(data)):
+        raise ValueError('state has non-finite entries')
+    return data
+
+
+def _yaw_quaternion(yaw):
+    return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+
+
+def odometry(system, x, t: float) -> Odometry:
+    """/moor/vessel/odom: pose in odom, velocity over ground in base_link."""
+    msg = Odometry()
+    msg.header.stamp = stamp(t)
+    msg.header.frame_id = ODOM_FRAME
+    msg.child_frame_id = BODY_FRAME
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(x[3]), float(x[4])
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = _yaw_quaternion(float(x[5]))
+    c, s = math.cos(x[5]), math.sin(x[5])
+    cx, cy = system.current[0], system.current[1]
+    msg.twist.twist.linear.x = float(x[0] + c * cx + s * cy)
+    msg.twist.twist.linear.y = float(x[1] - s * cx + c * cy)
+    msg.twist.twist.angular.z = float(x[2])
+    return msg
+
+
+def buoys(system, x, t: float) -> PoseArray:
+    """/moor/buoys: buoy centres in odom."""
+    msg = PoseArray()
+    msg.header.stamp = stamp(t)
+    msg.header.frame_id = ODOM_FRAME
+    for j in range(system.n_buoys):
+        centre = x[system.buoy_columns(j)]
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = (float(c) for c in centre)
+        pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def state_from_odometry(system, odom: Odometry, poses: PoseArray) -> np.ndarray:
+    """A state vector from odometry and buoy poses (buoy velocities taken as zero)."""
+    x = np.zeros(system.dimension)
+    p, q = odom.pose.pose.position, odom.pose.pose.orientation
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    c, s = math.cos(yaw), math.sin(yaw)
+    cx, cy = system.current[0], system.current[1]
+    lin = odom.twist.twist.linear
+    x[0] = lin.x - (c * cx + s * cy)
+    x[1] = lin.y - (-s * cx + c * cy)
+    x[2] = odom.twist.twist.angular.z
+    x[3:6] = (p.x, p.y, yaw)
+    if len(poses.poses) != system.n_buoys:
+        raise ValueError(f'{len(poses.poses)} buoy poses, the scenario has {system.n_buoys}')
+    for j, pose in enumerate(poses.poses):
+        x[system.buoy_columns(j)] = (pose.position.x, pose.position.y, pose.position.z)
+    if not np.all(np.isfinite(x)):
+        raise ValueError('odometry or buoy poses have non-finite entries')
+    return x
+
+
+def tensions(system, sols) -> Float64MultiArray:
+    """/moor/lines/tension: per line fairlead, anchor, horizontal AC and SC tension [N]."""
+    labels, values = [], []
+    for line, sol in zip(system.lines, sols):
+        rep = line_report(line, sol, system.seabed_z)
+        for field in TENSION_FIELDS:
+            labels.append(f'{line.name}.{field}')
+            values.append(getattr(rep, field))
+    return labelled_array(labels, values)
+
+
+def current(system, t: float) -> Vector3Stamped:
+    """/moor/current: the current velocity in odom [m/s]."""
+    msg = Vector3Stamped()
+    msg.header.stamp = stamp(t)
+    msg.header.frame_id = ODOM_FRAME
+    msg.vector.x, msg.vector.y, msg.vector.z = (float(c) for c in system.current)
+    return msg
+
+
+def scenario_message(scenario) -> String:
+    """/moor/scenario: the active scenario (overrides applied) as YAML."""
+    return String(data=yaml.safe_dump(scenario.source, sort_keys=False))
+
+
+def scenario_from_message(msg: String) -> dict:
+    """Raw scenario dictionary from /moor/scenario (safe loader)."""
+    data = yaml.safe_load(msg.data)
+    if not isinstance(data, dict):
+        raise ValueError('scenario message is not a YAML mapping')
+    return data
+
+
+def margin(value: float) -> Float64:
+    """/moor/stability/margin [1/s]."""
+    return Float64(data=float(value))
+
+
+def region(name: str) -> String:
+    """/moor/stability/region."""
+    return String(data=name)
+
+
+def eigenvalues(values) -> Float64MultiArray:
+    """/moor/stability/eigenvalues: (re, im) pairs, largest real part first."""
+    msg = Float64MultiArray()
+    n = len(values)
+    msg.layout.dim = [MultiArrayDimension(label='eigenvalue', size=n, stride=2 * n),
+                      MultiArrayDimension(label='re,im', size=2, stride=2)]
+    msg.data = [float(part) for v in values for part in (v.real, v.imag)]
+    return msg
+
+
+def diagnostics(name: str, hardware_id: str, level: str, message: str, values: dict,
+                t: float) -> DiagnosticArray:
+    """/diagnostics with one status."""
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp(t)
+    status = DiagnosticStatus(level=LEVELS[level], name=name, message=message,
+                              hardware_id=hardware_id)
+    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
+    msg.status = [status]
+    return msg
+
+
+def markers(system, x, sols, t: float) -> MarkerArray:
+    """/moor/markers: catenaries, buoys and the vessel for Foxglove/RViz (frame odom)."""
+    out = MarkerArray()
+    when = stamp(t)
+
+    def marker(ns, ident, kind):
+        m = Marker()
+        m.header.stamp = when
+        m.header.frame_id = ODOM_FRAME
+        m.ns, m.id, m.type, m.action = ns, ident, kind, Marker.ADD
+        m.pose.orientation.w = 1.0
+        m.color.a = 1.0
+        return m
+
+    for i, (line, sol) in enumerate(zip(system.lines, sols)):
+        m = marker('lines', i, Marker.LINE_STRIP)
+        m.scale.x = 2.0
+        m.color.r, m.color.g, m.color.b = 0.9, 0.6, 0.1
+        for k, seg in enumerate(sol.segments):
+            pts = seg.shape(sol.nodes[k], line.segment_lengths[k], line.chain.weight)
+            m.points.extend(Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in pts)
+        out.markers.append(m)
+    for j, buoy in enumerate(system.buoys):
+        m = marker('buoys', j, Marker.SPHERE)
+        centre = x[system.buoy_columns(j)]
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(c) for c in centre)
+        m.scale.x = m.scale.y = m.scale.z = float(buoy.diameter)
+        m.color.r, m.color.g, m.color.b = 1.0, 0.85, 0.0
+        out.markers.append(m)
+    vessel = system.scenario.vessel
+    hull = vessel.hull
+    m = marker('vessel', 0, Marker.CUBE)
+    m.pose.position.x, m.pose.position.y = float(x[3]), float(x[4])
+    m.pose.position.z = -0.5 * hull.draft
+    q = m.pose.orientation
+    q.x, q.y, q.z, q.w = _yaw_quaternion(float(x[5]))
+    m.scale.x, m.scale.y, m.scale.z = hull.length, vessel.beam, hull.draft
+    m.color.r, m.color.g, m.color.b = 0.3, 0.3, 0.35
+    out.markers.append(m)
+    return out

@@ -1,0 +1,241 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Simulator node: integrates the moored system and publishes its state (DESIGN §5)."""
+
+import math
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray, Vector3Stamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, String
+from visualization_msgs.msg import MarkerArray
+
+from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.errors import ModelError
+from moor_ros.model.integrate import Simulation
+from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse
+from moor_ros.model.system import MooringSystem
+from moor_ros.ros import convert, topics
+from moor_ros.ros.params import (CANONICAL_RANGES, changed_overrides, double,
+                                 scenario_defaults, text)
+
+TICK = 0.02  # [s] wall period of the integration timer
+TICK_BUDGET = 0.6 * TICK  # [s] wall time one tick may spend, so other callbacks get their turn
+
+
+class SimulatorNode(Node):
+    """Integrates the slow-motion dynamics and publishes vessel, buoy and line states."""
+
+    def __init__(self, **kwargs):
+        super().__init__('moor_simulator', namespace=kwargs.pop('namespace', topics.NAMESPACE),
+                         **kwargs)
+        self.declare_parameter('scenario', 'paper-g2',
+                               text('built-in scenario name or YAML file'))
+        self.declare_parameter('time_scale', 1.0,
+                               double('simulated seconds per wall second [-]', 0.01, 1e5))
+        self.declare_parameter('publish_rate', 10.0,
+                               double('state publication rate, simulated time [Hz]', 0.1, 100.0))
+        self.declare_parameter('marker_rate', 1.0,
+                               double('marker publication rate, simulated time [Hz]', 0.0, 100.0))
+        self.declare_parameter('max_steps_per_tick', 200, ParameterDescriptor(
+            description='bound on integrator steps per timer tick',
+            type=ParameterType.PARAMETER_INTEGER))
+        self.declare_parameter('perturbation', [''], ParameterDescriptor(
+            description='initial perturbation of the equilibrium, LABEL=VALUE entries, e.g. '
+                        'vessel.y=5 (labels as in /moor/state)',
+                        type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True))
+        name = self.get_parameter('scenario').value
+        raw = load_raw(name)
+        defaults = scenario_defaults(raw)
+        for key in CANONICAL:
+            desc, low, high = CANONICAL_RANGES[key]
+            self.declare_parameter(key, defaults.get(key, low), double(desc, low, high))
+        self._raw, self._defaults = raw, defaults
+        system = self._build(raw, self._canonical_values())
+        self._pub = {
+            'odom': self.create_publisher(Odometry, topics.VESSEL_ODOM, topics.RELIABLE_10),
+            'buoys': self.create_publisher(PoseArray, topics.BUOYS, topics.RELIABLE_10),
+            'state': self.create_publisher(Float64MultiArray, topics.STATE, topics.RELIABLE_10),
+            'tension': self.create_publisher(Float64MultiArray, topics.LINE_TENSION,
+                                             topics.RELIABLE_10),
+            'markers': self.create_publisher(MarkerArray, topics.MARKERS, topics.RELIABLE_1),
+            'current': self.create_publisher(Vector3Stamped, topics.CURRENT, topics.RELIABLE_10),
+            'scenario': self.create_publisher(String, topics.SCENARIO, topics.LATCHED),
+            'diagnostics': self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
+                                                 topics.RELIABLE_10),
+            'clock': self.create_publisher(Clock, topics.CLOCK, 10),
+        }
+        self._pending = None
+        self.failure = None
+        self._start(system, self._initial_state(system))
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._wall = time.monotonic()
+        self.timer = self.create_timer(TICK, self._tick)
+
+    # --- scenario and state ------------------------------------------------------------------
+
+    def _canonical_values(self, changes=None):
+        values = {k: self.get_parameter(k).value for k in CANONICAL}
+        values.update(changes or {})
+        return values
+
+    def _build(self, raw, values):
+        for key, value in values.items():
+            if not isinstance(value, float) or not math.isfinite(value):
+                raise ModelError(f'{key} = {value!r}: must be a finite number')
+        scenario = parse(apply_overrides(raw, changed_overrides(values, scenario_defaults(raw))))
+        system = MooringSystem(scenario)
+        return system
+
+    def _initial_state(self, system):
+        eq = find_equilibrium(system)
+        if not eq.converged:
+            raise ModelError(f'no equilibrium to start from: {eq.message}')
+        state = eq.state.copy()
+        labels = system.labels()
+        for item in self.get_parameter('perturbation').value:
+            if not item:
+                continue
+            key, sep, value = item.partition('=')
+            if not sep or key.strip() not in labels:
+                raise ModelError(f'perturbation {item!r}: expected LABEL=VALUE with a label of '
+                                 f'/moor/state')
+            state[labels.index(key.strip())] += float(value)
+        return state
+
+    def _start(self, system, state, t0=0.0):
+        self.system = system
+        self.sim = Simulation(system, state, t0)
+        period = 1.0 / self.get_parameter('publish_rate').value
+        self._next_sample = t0 if t0 == 0.0 else (math.floor(t0 / period) + 1) * period
+        self._next_marker = self._next_sample
+        self._last_state = state
+        self._pub['scenario'].publish(convert.scenario_message(system.scenario))
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated time reached [s]."""
+        return self.sim.t
+
+    # --- parameters --------------------------------------------------------------------------
+
+    def _check_parameters(self, params):
+        changes = {p.name: p.value for p in params}
+        physics = {k: float(v) if isinstance(v, int) else v for k, v in changes.items()
+                   if k in CANONICAL}
+        try:
+            if 'scenario' in changes:
+                raw = load_raw(changes['scenario'])
+                system = self._build(raw, {**scenario_defaults(raw), **physics})
+                self._pending = (raw, system, self._initial_state(system))
+            elif physics:
+                system = self._build(self._raw, self._canonical_values(physics))
+                self._pending = (self._raw, system, None)
+        except (ModelError, OSError) as err:
+            self._pending = None
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params):
+        if self._pending is None:
+            return
+        raw, system, state = self._pending
+        self._pending = None
+        self._raw = raw
+        if state is None:
+            state = self._last_state
+        self.failure = None
+        self._start(system, state, self.sim.t)
+        self.get_logger().info(f'parameters changed: {", ".join(p.name for p in params)}')
+
+    # --- the loop ----------------------------------------------------------------------------
+
+    def _tick(self):
+        now = time.monotonic()
+        wall, self._wall = min(now - self._wall, 5.0 * TICK), now
+        if self.failure is not None:
+            self._diagnose('ERROR', self.failure)
+            return
+        # best effort: when integrating and publishing cannot keep up, simulated time lags
+        # behind time_scale x wall time instead of piling up work
+        target = self._next_sample + self.get_parameter('time_scale').value * wall
+        period = 1.0 / self.get_parameter('publish_rate').value
+        budget = self.get_parameter('max_steps_per_tick').value
+        steps0 = self.sim.n_steps
+        while (self._next_sample <= target and self.sim.n_steps - steps0 < budget
+               and time.monotonic() - now < TICK_BUDGET):
+            t = self._next_sample
+            state = self.sim.advance(t, max_steps=budget - (self.sim.n_steps - steps0))
+            if self.sim.status != 'running':
+                self.failure = self.sim.message
+                self.get_logger().error(f'integration stopped: {self.failure}')
+                self._diagnose('ERROR', self.failure)
+                return
+            if self.sim.t < t:
+                break  # step budget used up: continue at the next tick
+            self._publish(t, state)
+            self._next_sample = t + period
+
+    def _publish(self, t, state):
+        if not np.all(np.isfinite(state)):
+            self.failure = f'non-finite state at t = {t:.3f} s'
+            self._diagnose('ERROR', self.failure)
+            return
+        system = self.system
+        try:
+            sols, _ = system.solve_lines(state)
+        except ModelError as err:
+            self.failure = f'line solve failed at t = {t:.3f} s: {err}'
+            self._diagnose('ERROR', self.failure)
+            return
+        self._last_state = state
+        self._pub['clock'].publish(convert.clock(t))
+        self._pub['state'].publish(convert.state_message(system, state))
+        self._pub['odom'].publish(convert.odometry(system, state, t))
+        self._pub['buoys'].publish(convert.buoys(system, state, t))
+        self._pub['tension'].publish(convert.tensions(system, sols))
+        self._pub['current'].publish(convert.current(system, t))
+        marker_rate = self.get_parameter('marker_rate').value
+        if marker_rate > 0.0 and t >= self._next_marker:
+            self._pub['markers'].publish(convert.markers(system, state, sols, t))
+            self._next_marker = t + 1.0 / marker_rate
+        self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
+
+    def _diagnose(self, level, message, t=None):
+        values = {'simulated_time_s': f'{self.sim.t:.3f}', 'steps': self.sim.n_steps,
+                  'scenario': self.system.scenario.name}
+        self._pub['diagnostics'].publish(convert.diagnostics(
+            'moor_simulator: integration', self.system.scenario.name, level, message, values,
+            self.sim.t if t is None else t))
+
+
+def main(args=None):
+    """Entry point of `moor_simulator`."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimulatorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ModelError as err:
+        print(f'moor_simulator: error: {err}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
