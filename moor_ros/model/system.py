@@ -23,21 +23,29 @@ VESSEL_LABELS = ('u', 'v', 'r', 'x', 'y', 'psi')
 BUOY_LABELS = ('vx', 'vy', 'vz', 'x', 'y', 'z')
 
 
-def _line_nodes(spec, buoys, distances):
+def _line_nodes(length, buoys, distances):
     """Segment lengths and buoys ordered from the anchor to the fairlead."""
-    cuts = [spec.length] + list(reversed(distances)) + [0.0]
+    cuts = [length] + list(reversed(distances)) + [0.0]
     lengths = tuple(cuts[k] - cuts[k + 1] for k in range(len(cuts) - 1))
     return lengths, tuple(reversed(buoys))
 
 
-@functools.lru_cache(maxsize=256)
 def _placed_anchor(spec, depth, rho, g, pose):
-    lengths, buoys = _line_nodes(spec, spec.reference_buoys, spec.reference_distances)
-    ref = Line(spec.name, (0.0, 0.0, -depth), spec.fairlead, spec.chain, lengths, buoys)
+    """Anchor of a pretension-defined line; cached on what the rule depends on only."""
+    return _anchor_by_rule(spec.name, spec.fairlead, spec.orientation, spec.length, spec.chain,
+                           spec.reference_buoys, spec.reference_distances, spec.pretension,
+                           depth, rho, g, pose)
+
+
+@functools.lru_cache(maxsize=1024)
+def _anchor_by_rule(name, fairlead, orientation, length, chain, buoys, distances, pretension,
+                    depth, rho, g, pose):
+    lengths, ordered = _line_nodes(length, buoys, distances)
+    ref = Line(name, (0.0, 0.0, -depth), fairlead, chain, lengths, ordered)
     c, s = math.cos(pose[2]), math.sin(pose[2])
-    fx, fy, fz = spec.fairlead
+    fx, fy, fz = fairlead
     fair = (pose[0] + c * fx - s * fy, pose[1] + s * fx + c * fy, fz)
-    return place_anchor(ref, fair, pose[2] + spec.orientation, spec.pretension, -depth, rho, g)
+    return place_anchor(ref, fair, pose[2] + orientation, pretension, -depth, rho, g)
 
 
 def build_lines(scenario: Scenario) -> tuple:
@@ -49,7 +57,7 @@ def build_lines(scenario: Scenario) -> tuple:
         else:
             anchor = _placed_anchor(spec, scenario.water_depth, scenario.rho, scenario.g,
                                     scenario.vessel.initial_pose)
-        lengths, buoys = _line_nodes(spec, spec.buoys, spec.buoy_distances)
+        lengths, buoys = _line_nodes(spec.length, spec.buoys, spec.buoy_distances)
         lines.append(Line(spec.name, tuple(anchor), spec.fairlead, spec.chain, lengths, buoys))
     return tuple(lines)
 

@@ -60,6 +60,25 @@ def build_parser() -> argparse.ArgumentParser:
                           'buoys at their static positions')
     sim.add_argument('--output', default='moor_simulation.csv', help='CSV file to write')
     sim.add_argument('--force', action='store_true', help='overwrite an existing output')
+    demo = sub.add_parser('demo', help='simulator + monitor + recorder, recorded to a bag',
+                          description='Run the simulator, the stability monitor and the MCAP '
+                                      'recorder in one process (loopback DDS) for DURATION '
+                                      'simulated seconds, faster than real time, and print a '
+                                      'summary of the recording.')
+    _common(demo)
+    demo.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
+    demo.add_argument('--output', default='moor_run', help='bag directory to write')
+    demo.add_argument('--time-scale', type=float, default=100.0,
+                      help='simulated seconds per wall second (best effort)')
+    demo.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
+                      help='initial perturbation of the equilibrium (default vessel.y=5)')
+    demo.add_argument('--force', action='store_true', help='replace an existing bag')
+    report = sub.add_parser('report', help='plots and summary of a recorded bag',
+                            description='Read a recorded bag (rosbag2 directory with MCAP) and '
+                                        'write PNG plots and a summary.')
+    report.add_argument('bag', help='bag directory')
+    report.add_argument('--output', help='folder for the plots (default BAG/report)')
+    report.add_argument('--json', action='store_true', help='print the summary as JSON')
     return parser
 
 
@@ -143,7 +162,55 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate}
+def cmd_demo(args) -> int:
+    from moor_ros.tools.demo import run_demo
+    from moor_ros.tools.report import summary_text
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f'--duration {args.duration}: must be a positive number of seconds')
+    if not (math.isfinite(args.time_scale) and 0.01 <= args.time_scale <= 1e5):
+        raise UsageError(f'--time-scale {args.time_scale}: must lie in [0.01, 1e5]')
+    overrides = _overrides(args.set)
+    load(args.scenario, overrides)  # bad input fails here, before any node starts
+    for item in args.perturb:
+        key, sep, value = item.partition('=')
+        try:
+            float(value)
+        except ValueError:
+            sep = ''
+        if not sep:
+            raise UsageError(f'--perturb {item!r}: expected LABEL=VALUE')
+    doc = run_demo(args.scenario, overrides, args.duration, args.output, args.time_scale,
+                   args.force, args.perturb or ['vessel.y=5'],
+                   progress=None if args.json else sys.stderr)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(f"moor demo: {args.scenario}, {doc.get('simulated_s', 0.0):.0f} s simulated in "
+              f"{doc['wall_s']:.1f} s wall; bag {doc['bag']}")
+        print(summary_text(doc))
+    if doc.get('failure'):
+        print(f"moor demo: simulation stopped: {doc['failure']}", file=sys.stderr)
+        return 1
+    return 130 if doc.get('interrupted') else 0
+
+
+def cmd_report(args) -> int:
+    from pathlib import Path
+
+    from moor_ros.tools.report import plot, read_run, summary, summary_text
+    run = read_run(args.bag)
+    folder = Path(args.output) if args.output else Path(args.bag) / 'report'
+    doc = summary(run)
+    doc['plots'] = [str(p) for p in plot(run, folder)]
+    (folder / 'summary.txt').write_text(summary_text(doc) + '\n')
+    doc['summary'] = str(folder / 'summary.txt')
+    print(json.dumps(doc, indent=2) if args.json else
+          summary_text(doc) + '\nplots: ' + ', '.join(doc['plots']))
+    return 0
+
+
+COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate, 'demo': cmd_demo,
+            'report': cmd_report}
 
 
 def main(argv=None) -> int:
