@@ -45,6 +45,8 @@ setup(
             'moorpy',
             'rosbags',
             'hypothesis',
+            'colcon-common-extensions',
+            'colcon-ros',
         ],
     },
     zip_safe=False,

@@ -47,7 +47,8 @@ def _arc_samples(seg: SegmentSolution, length: float, weight: float):
 
 
 def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
-                 current: np.ndarray, v_a: np.ndarray, v_b: np.ndarray, mode: str):
+                 current: np.ndarray, v_a: np.ndarray, v_b: np.ndarray, mode: str,
+                 derivative: bool = True):
     """Morison drag on a segment's suspended arc, lumped onto its two ends.
 
     The chain's velocity along the arc is interpolated linearly between the end velocities;
@@ -63,6 +64,7 @@ def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
         v_b: velocity of end b (3,) [m/s].
         mode: ``'current'`` (full relative velocity) or ``'motion'`` (only the change that the
             line's motion makes: F(U_c - v) - F(U_c)).
+        derivative: also compute the velocity derivatives (else D is None).
 
     Returns:
         (F_a, F_b, D) with the lumped forces [N] and D[i][j] = dF_i/dv_j [kg/s], 3x3 blocks for
@@ -71,7 +73,7 @@ def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
     s, ds, vert = _arc_samples(seg, length, chain.weight)
     zero = np.zeros(3)
     if s.size == 0:
-        return zero, zero.copy(), [[np.zeros((3, 3))] * 2] * 2
+        return zero, zero.copy(), ([[np.zeros((3, 3))] * 2] * 2 if derivative else None)
     ex, ey = seg.direction
     h = seg.horizontal_tension
     tangent = np.column_stack((np.full_like(vert, h * ex), np.full_like(vert, h * ey), vert))
@@ -81,14 +83,16 @@ def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
     rel = current - vel
     kn = 0.5 * rho * chain.cd_normal * chain.diameter
     kt = 0.5 * rho * chain.cd_tangential * chain.diameter
-    force, dforce = _morison(rel, tangent, kn, kt)
+    force, dforce = _morison(rel, tangent, kn, kt, derivative)
     if mode == 'motion':
-        still, _ = _morison(np.broadcast_to(current, rel.shape), tangent, kn, kt)
+        still, _ = _morison(np.broadcast_to(current, rel.shape), tangent, kn, kt, False)
         force = force - still
     wa = ds * (1.0 - sigma)
     wb = ds * sigma
     f_a = wa @ force
     f_b = wb @ force
+    if not derivative:
+        return f_a, f_b, None
     # d(rel)/d(v_a) = -(1 - sigma) I, d(rel)/d(v_b) = -sigma I
     d_aa = -np.einsum('q,qij->ij', wa * (1.0 - sigma), dforce)
     d_ab = -np.einsum('q,qij->ij', wa * sigma, dforce)
@@ -96,7 +100,7 @@ def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
     return f_a, f_b, [[d_aa, d_ab], [d_ab, d_bb]]
 
 
-def _morison(rel, tangent, kn, kt):
+def _morison(rel, tangent, kn, kt, derivative=True):
     """Per-unit-length drag at each node (q, 3) [N/m] and its d/d(rel) (q, 3, 3) [kg/(m s)]."""
     along = np.einsum('qi,qi->q', rel, tangent)
     u_t = along[:, None] * tangent
@@ -104,6 +108,8 @@ def _morison(rel, tangent, kn, kt):
     speed_n = np.linalg.norm(u_n, axis=1)
     speed_t = np.abs(along)
     force = kn * speed_n[:, None] * u_n + kt * speed_t[:, None] * u_t
+    if not derivative:
+        return force, None
     eye = np.eye(3)
     proj_t = np.einsum('qi,qj->qij', tangent, tangent)
     proj_n = eye - proj_t

@@ -293,7 +293,8 @@ class MooringSystem:
                               for k in range(nb)] + ['vessel']
             for k, seg in enumerate(sol.segments):
                 f_a, f_b, dd = segment_drag(seg, line.segment_lengths[k], line.chain, self.rho,
-                                            self.current, nodes[k], nodes[k + 1], mode)
+                                            self.current, nodes[k], nodes[k + 1], mode,
+                                            derivative=dbody is not None)
                 for end, force in ((k, f_a), (k + 1, f_b)):
                     d = None
                     if dbody is not None:

@@ -15,6 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, String
@@ -67,6 +68,11 @@ class MonitorNode(Node):
         self.create_subscription(PoseArray, topics.BUOYS, self._on_buoys, topics.RELIABLE_10)
         self.timer = self.create_timer(1.0 / self.get_parameter('update_rate').value,
                                        self._update)
+
+    @property
+    def publishers(self) -> list:
+        """The node's publishers (to check that a recorder has subscribed to all)."""
+        return list(self._pub.values())
 
     # --- inputs: keep only the newest ----------------------------------------------------------
 
@@ -168,7 +174,7 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ModelError as err:
+    except (ModelError, ParameterException) as err:
         print(f'moor_monitor: error: {err}', file=sys.stderr)
         return 2
     finally:

@@ -12,6 +12,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -45,6 +46,8 @@ class SimulatorNode(Node):
                                double('state publication rate, simulated time [Hz]', 0.1, 100.0))
         self.declare_parameter('marker_rate', 1.0,
                                double('marker publication rate, simulated time [Hz]', 0.0, 100.0))
+        self.declare_parameter('end_time', 0.0, double(
+            'stop integrating at this simulated time, 0: never [s]', 0.0, 1e9))
         self.declare_parameter('max_steps_per_tick', 200, ParameterDescriptor(
             description='bound on integrator steps per timer tick',
             type=ParameterType.PARAMETER_INTEGER))
@@ -75,11 +78,17 @@ class SimulatorNode(Node):
         }
         self._pending = None
         self.failure = None
+        self._published_t = -1.0
         self._start(system, self._initial_state(system))
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._wall = time.monotonic()
         self.timer = self.create_timer(TICK, self._tick)
+
+    @property
+    def publishers(self) -> list:
+        """The node's publishers (to check that a recorder has subscribed to all)."""
+        return list(self._pub.values())
 
     # --- scenario and state ------------------------------------------------------------------
 
@@ -115,16 +124,17 @@ class SimulatorNode(Node):
     def _start(self, system, state, t0=0.0):
         self.system = system
         self.sim = Simulation(system, state, t0)
-        period = 1.0 / self.get_parameter('publish_rate').value
-        self._next_sample = t0 if t0 == 0.0 else (math.floor(t0 / period) + 1) * period
-        self._next_marker = self._next_sample
+        rate = self.get_parameter('publish_rate').value
+        self._rate = rate
+        self._sample = 0 if t0 == 0.0 else math.floor(t0 * rate + 1e-9) + 1
+        self._next_marker = self._sample / rate
         self._last_state = state
         self._pub['scenario'].publish(convert.scenario_message(system.scenario))
 
     @property
     def sim_time(self) -> float:
-        """Simulated time reached [s]."""
-        return self.sim.t
+        """Simulated time of the last published sample [s] (-1 before the first)."""
+        return self._published_t
 
     # --- parameters --------------------------------------------------------------------------
 
@@ -167,13 +177,19 @@ class SimulatorNode(Node):
             return
         # best effort: when integrating and publishing cannot keep up, simulated time lags
         # behind time_scale x wall time instead of piling up work
-        target = self._next_sample + self.get_parameter('time_scale').value * wall
-        period = 1.0 / self.get_parameter('publish_rate').value
+        rate = self.get_parameter('publish_rate').value
+        if rate != self._rate:  # keep the sample times on the new grid, k / rate
+            self._sample = math.floor(self._sample / self._rate * rate - 1e-9) + 1
+            self._rate = rate
+        target = self._sample / rate + self.get_parameter('time_scale').value * wall
+        end = self.get_parameter('end_time').value
+        if end > 0.0:
+            target = min(target, end)
         budget = self.get_parameter('max_steps_per_tick').value
         steps0 = self.sim.n_steps
-        while (self._next_sample <= target and self.sim.n_steps - steps0 < budget
+        while (self._sample / rate <= target + 1e-9 and self.sim.n_steps - steps0 < budget
                and time.monotonic() - now < TICK_BUDGET):
-            t = self._next_sample
+            t = self._sample / rate
             state = self.sim.advance(t, max_steps=budget - (self.sim.n_steps - steps0))
             if self.sim.status != 'running':
                 self.failure = self.sim.message
@@ -183,7 +199,7 @@ class SimulatorNode(Node):
             if self.sim.t < t:
                 break  # step budget used up: continue at the next tick
             self._publish(t, state)
-            self._next_sample = t + period
+            self._sample += 1
 
     def _publish(self, t, state):
         if not np.all(np.isfinite(state)):
@@ -198,6 +214,7 @@ class SimulatorNode(Node):
             self._diagnose('ERROR', self.failure)
             return
         self._last_state = state
+        self._published_t = t
         self._pub['clock'].publish(convert.clock(t))
         self._pub['state'].publish(convert.state_message(system, state))
         self._pub['odom'].publish(convert.odometry(system, state, t))
@@ -227,7 +244,7 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ModelError as err:
+    except (ModelError, ParameterException) as err:
         print(f'moor_simulator: error: {err}', file=sys.stderr)
         return 2
     finally:

@@ -12,6 +12,7 @@ from pathlib import Path
 import shutil
 import signal
 import sys
+import threading
 import time
 
 from moor_ros.tools.outputs import OutputError
@@ -35,6 +36,29 @@ def prepare_output(output: str, force: bool) -> Path:
     return path
 
 
+def _wait_until(predicate, timeout):
+    deadline = time.monotonic() + timeout
+    while not predicate() and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
+def _wait_for_quiet(recorder, timeout=10.0):
+    """Wait until the recorder has taken every message in flight (its counts stop growing)."""
+    deadline = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < deadline:
+        counts = sum(recorder.message_counts().values())
+        if counts == last:
+            return
+        last = counts
+        time.sleep(0.3)
+
+
+def _spin(executor, stop):
+    while not stop['done']:
+        executor.spin_once(timeout_sec=0.05)
+
+
 def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_scale: float,
              force: bool, perturbation=(), progress=sys.stderr) -> dict:
     """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary."""
@@ -52,35 +76,44 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     from moor_ros.tools.report import read_run, summary
 
     params = [Parameter('scenario', value=scenario), Parameter('time_scale', value=time_scale),
+              Parameter('end_time', value=float(duration)),
               Parameter('perturbation', value=list(perturbation) or [''])]
     params += [Parameter(k, value=float(v)) for k, v in overrides.items()]
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     nodes = []
-    stop = {'signal': None}
+    stop = {'signal': None, 'done': False}
 
     def on_signal(signum, _frame):
         stop['signal'] = signum
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     start = time.monotonic()
+    recording = None
     try:
+        # The recorder spins in its own thread so that the simulator's work never starves its
+        # subscriptions (a starved reliable reader stops receiving).
         recorder = RecorderNode(output=str(bag), topics=RECORDED, context=context)
         nodes.append(recorder)
+        rec_executor = SingleThreadedExecutor(context=context)
+        rec_executor.add_node(recorder)
+        recording = threading.Thread(target=_spin, args=(rec_executor, stop), daemon=True)
+        recording.start()
+        time.sleep(1.0)  # the recorder's discovery runs every 0.5 s
         executor = SingleThreadedExecutor(context=context)
-        executor.add_node(recorder)
-        for _ in range(20):  # let the recorder's discovery timer run before data flows
-            executor.spin_once(timeout_sec=0.01)
         simulator = SimulatorNode(parameter_overrides=params, context=context)
         nodes.append(simulator)
         monitor = MonitorNode(parameter_overrides=[Parameter('update_rate', value=5.0)],
                               context=context)
         nodes.append(monitor)
+        _wait_until(lambda: all(p.get_subscription_count() > 0
+                                for node in (simulator, monitor) for p in node.publishers),
+                    10.0)  # the recorder has subscribed: nothing is published unrecorded
         executor.add_node(simulator)
         executor.add_node(monitor)
         shown = -1.0
         wall_limit = 120.0 + 20.0 * duration / time_scale
-        while (simulator.sim_time < duration and simulator.failure is None
+        while (simulator.sim_time < duration - 1e-9 and simulator.failure is None
                and stop['signal'] is None and time.monotonic() - start < wall_limit):
             executor.spin_once(timeout_sec=0.05)
             if progress is not None and simulator.sim_time - shown >= duration / 20.0:
@@ -88,13 +121,18 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
                 progress.write(f'\rmoor demo: {min(shown, duration):7.1f} / {duration:g} s '
                                f'simulated, region {monitor.last[0] if monitor.last else "-"}')
                 progress.flush()
-        for _ in range(40):  # let the last messages reach the recorder
+        executor.remove_node(simulator)
+        for _ in range(20):  # the monitor's last update
             executor.spin_once(timeout_sec=0.01)
+        _wait_for_quiet(recorder)
         if progress is not None:
             progress.write('\n')
         failure = simulator.failure
         interrupted = stop['signal']
     finally:
+        stop['done'] = True
+        if recording is not None:
+            recording.join(timeout=10.0)
         for node in reversed(nodes):
             if hasattr(node, 'close'):
                 node.close()
