@@ -308,7 +308,9 @@ def test_in_process_recorder_close(tmp_path):
         assert set(recorder.recorded_topics) == {'/moor/state', '/moor/scenario'}
         sent = 0
         deadline = time.monotonic() + START_TIMEOUT_S
-        while time.monotonic() < deadline and recorder.message_counts()['/moor/state'] < 50:
+        while time.monotonic() < deadline and (
+                recorder.message_counts().get('/moor/state', 0) < 50
+                or recorder.message_counts().get('/moor/scenario', 0) < 1):
             if sent < 50:
                 state.publish(Float64MultiArray(data=[float(sent)]))
                 sent += 1
