@@ -99,7 +99,7 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
     rows = _balance_rows(system)
     q = np.asarray(start, dtype=float)[cols].copy()
     try:
-        ev = system.evaluate(at_rest(system, q))
+        ev = system.evaluate(at_rest(system, q), static=True)
     except LineSolveError as err:
         return Equilibrium(False, f'start state has no line solution: {err}',
                            at_rest(system, q), 0, math.inf)
@@ -127,7 +127,7 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
         for _ in range(30):
             trial = q + scale * step
             try:
-                t_ev = system.evaluate(at_rest(system, trial))
+                t_ev = system.evaluate(at_rest(system, trial), static=True)
             except LineSolveError:
                 scale *= 0.5
                 continue

@@ -152,8 +152,17 @@ class MooringSystem:
                                           + len(line.buoys)], fair[i], self.seabed_z)
                      for i, line in enumerate(self.lines)), fair
 
-    def evaluate(self, x: np.ndarray, jacobian: bool = True) -> Evaluation:
-        """Compute f(x) and, if asked, J(x)."""
+    def evaluate(self, x: np.ndarray, jacobian: bool = True, static: bool = False) -> Evaluation:
+        """Compute f(x) and, if asked, J(x).
+
+        Args:
+            x: state.
+            jacobian: also compute J.
+            static: x is at rest in the current and only the static balance is wanted (its
+                value, and J along at-rest states). In ``motion`` line-drag mode the line drag
+                then vanishes identically, so it is skipped; J's velocity columns are then
+                incomplete, so do not use it for stability.
+        """
         n = self.dimension
         u, v, r, _, _, psi = x[:6]
         c, s = math.cos(psi), math.sin(psi)
@@ -165,7 +174,8 @@ class MooringSystem:
         buoy_force = np.zeros((self.n_buoys, 3))
         dbuoy = np.zeros((self.n_buoys, 3, n)) if jacobian else None
         self._add_line_forces(sols, fair, x, body, dbody, buoy_force, dbuoy)
-        if self.scenario.line_drag != 'off':
+        if self.scenario.line_drag == 'current' or (self.scenario.line_drag == 'motion'
+                                                      and not static):
             self._add_line_drag(sols, x, body, dbody, buoy_force, dbuoy)
             if jacobian:
                 self._add_line_drag_shape_partials(x, dbody, dbuoy, self._line_drag_moves(x))
