@@ -21,8 +21,8 @@ import sys
 import pytest
 
 from moor_ros.model import equilibrium, scenario, system
+from moor_ros.tools.moorpy_case import solve_with_moorpy
 from moor_ros.tools.results import equilibrium_dict
-from moorpy_oracle import solve_with_moorpy
 
 GEOMETRIES = ('paper-g1', 'paper-g2')
 DIAMETERS = (5.0, 6.0, 7.0)  # [m] D_B

@@ -1,10 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Independent oracle: an anchor -> subsurface buoy -> fairlead spread mooring solved by MoorPy.
+"""The same mooring in MoorPy: the tests' independent oracle and the benchmark's reference.
 
-NREL's MoorPy (PyPI ``moorpy``, a test dependency) solves the same anchors, chain and buoys
-with the anchors and the fairleads fixed and the buoys free; :func:`solve_with_moorpy` returns
-the buoy positions and the line tensions it finds.
+NREL's MoorPy (PyPI ``moorpy``, installed with the test extras) solves the same anchors, chain
+and buoys with the anchors and the fairleads fixed and the buoys free; :func:`build_moorpy`
+makes the MoorPy system from a ``moor equilibrium --json`` document and
+:func:`solve_with_moorpy` returns the buoy positions and the line tensions it finds.
 
 MoorPy conventions this module relies on (checked against the MoorPy 1.3.0 source):
 
@@ -41,8 +42,6 @@ import math
 import os
 import sys
 
-os.environ.setdefault('MPLBACKEND', 'Agg')  # MoorPy imports matplotlib
-
 # Inextensible chain: EA large enough that stretch is negligible (<1e-4 m)
 # (0.02 mm vs. the exact inextensible solution in the reference case).
 EA_INEXTENSIBLE = 1.0e13
@@ -71,7 +70,7 @@ def _buoy_mass_volume(buoy, rho, g):
 
 
 @contextlib.contextmanager
-def _moorpy_guard(counter):
+def moorpy_guard(counter):
     """Silence MoorPy: no output, ``breakpoint()`` disabled (calls counted in counter[0])."""
     def hook(*args, **kwargs):
         counter[0] += 1
@@ -90,6 +89,59 @@ def _moorpy_guard(counter):
             os.environ.pop('PYTHONBREAKPOINT', None)
         else:
             os.environ['PYTHONBREAKPOINT'] = saved_env
+
+
+def build_moorpy(case: dict):
+    """Build and initialise the MoorPy system of a case (see :func:`solve_with_moorpy`).
+
+    Call inside :func:`moorpy_guard`. Returns (system, buoy points, AC lines, SC lines, load
+    scale [N]).
+    """
+    import numpy as np
+    os.environ.setdefault('MPLBACKEND', 'Agg')  # MoorPy imports matplotlib
+    import moorpy as mp
+
+    h = float(case['water_depth'])
+    g = float(case.get('g', 9.81))
+    rho = float(case.get('rho', 1025.0))
+    lines, buoys = case['lines'], case['buoys']
+    if len(lines) != len(buoys):
+        raise ValueError('one buoy per line is required')
+    ms = mp.System(depth=h, rho=rho, g=g, lineProps=_NO_LINE_PROPS, pointProps=_NO_POINT_PROPS)
+    buoy_pts, ac_lines, sc_lines = [], [], []
+    load_scale = 0.0
+    for i, (ln, bu) in enumerate(zip(lines, buoys)):
+        w = float(ln['weight_per_length'])
+        tname = f'seg{i}'
+        # w = (m - pi/4 d_vol^2 rho) g  ->  d_vol = 0, m = w/g
+        ms.setLineType(name=tname, lineType={
+            'name': tname, 'm': w / g, 'd_vol': 0.0, 'w': w, 'EA': EA_INEXTENSIBLE,
+            'material': 'chain', 'd_nom': 0.0, 'MBL': 0.0, 'cost': 0.0})
+        anchor = np.array(ln['anchor'], dtype=float)
+        anchor[2] = max(anchor[2], -h)  # exactly on the seabed
+        fair = np.array(ln['fairlead'], dtype=float)
+        m_b, v_b = _buoy_mass_volume(bu, rho, g)
+
+        pa = ms.addPoint(1, anchor)
+        pb = ms.addPoint(0, np.array(bu['position'], dtype=float), m=m_b, v=v_b)
+        # keep the buoyancy "fully submerged" unless the sphere itself
+        # (above its lower attachment point) reaches the surface
+        d_b = bu.get('diameter') or 0.0
+        pb.zSpan = np.array([0.0, max(float(d_b), 1e-6)])
+        pf = ms.addPoint(1, fair)
+
+        # anchor must be end A (only end A gets seabed contact)
+        lac = ms.addLine(float(ln['length_ac']), tname, pointA=pa.number,
+                         pointB=pb.number)
+        lsc = ms.addLine(float(ln['length_sc']), tname, pointA=pb.number,
+                         pointB=pf.number)
+        buoy_pts.append(pb)
+        ac_lines.append(lac)
+        sc_lines.append(lsc)
+        load_scale = max(load_scale, abs(float(bu['net_buoyancy'])),
+                         w * (float(ln['length_ac']) + float(ln['length_sc'])))
+    ms.initialize()
+    return ms, buoy_pts, ac_lines, sc_lines, load_scale
 
 
 def solve_with_moorpy(case: dict) -> dict:
@@ -115,13 +167,8 @@ def solve_with_moorpy(case: dict) -> dict:
     import numpy as np
 
     h = float(case['water_depth'])
-    g = float(case.get('g', 9.81))
-    rho = float(case.get('rho', 1025.0))
     lines = case['lines']
     buoys = case['buoys']
-    if len(lines) != len(buoys):
-        raise ValueError('one buoy per line is required')
-
     n = len(lines)
     nan = [float('nan')] * n
     out = {
@@ -141,45 +188,8 @@ def solve_with_moorpy(case: dict) -> dict:
 
     breakpoints = [0]
     try:
-        with _moorpy_guard(breakpoints):
-            import moorpy as mp
-
-            ms = mp.System(depth=h, rho=rho, g=g, lineProps=_NO_LINE_PROPS,
-                           pointProps=_NO_POINT_PROPS)
-            buoy_pts, ac_lines, sc_lines = [], [], []
-            load_scale = 0.0
-            for i, (ln, bu) in enumerate(zip(lines, buoys)):
-                w = float(ln['weight_per_length'])
-                tname = f'seg{i}'
-                # w = (m - pi/4 d_vol^2 rho) g  ->  d_vol = 0, m = w/g
-                ms.setLineType(name=tname, lineType={
-                    'name': tname, 'm': w / g, 'd_vol': 0.0, 'w': w, 'EA': EA_INEXTENSIBLE,
-                    'material': 'chain', 'd_nom': 0.0, 'MBL': 0.0, 'cost': 0.0})
-                anchor = np.array(ln['anchor'], dtype=float)
-                anchor[2] = max(anchor[2], -h)  # exactly on the seabed
-                fair = np.array(ln['fairlead'], dtype=float)
-                m_b, v_b = _buoy_mass_volume(bu, rho, g)
-
-                pa = ms.addPoint(1, anchor)
-                pb = ms.addPoint(0, np.array(bu['position'], dtype=float), m=m_b, v=v_b)
-                # keep the buoyancy "fully submerged" unless the sphere itself
-                # (above its lower attachment point) reaches the surface
-                d_b = bu.get('diameter') or 0.0
-                pb.zSpan = np.array([0.0, max(float(d_b), 1e-6)])
-                pf = ms.addPoint(1, fair)
-
-                # anchor must be end A (only end A gets seabed contact)
-                lac = ms.addLine(float(ln['length_ac']), tname, pointA=pa.number,
-                                 pointB=pb.number)
-                lsc = ms.addLine(float(ln['length_sc']), tname, pointA=pb.number,
-                                 pointB=pf.number)
-                buoy_pts.append(pb)
-                ac_lines.append(lac)
-                sc_lines.append(lsc)
-                load_scale = max(load_scale, abs(float(bu['net_buoyancy'])),
-                                 w * (float(ln['length_ac']) + float(ln['length_sc'])))
-
-            ms.initialize()
+        with moorpy_guard(breakpoints):
+            ms, buoy_pts, ac_lines, sc_lines, load_scale = build_moorpy(case)
             ok = ms.solveEquilibrium(tol=POSITION_TOL, maxIter=MAX_ITER, no_fail=True)
 
             resid = 0.0
@@ -208,59 +218,3 @@ def solve_with_moorpy(case: dict) -> dict:
         out['error'] = f'{type(exc).__name__}: {exc}'
     out['breakpoints'] = breakpoints[0]
     return out
-
-
-# ---------------------------------------------------------------------------
-# Reference case used for validation.
-def reference_case(guess=None):
-    """Return the 4-line reference case.
-
-    h = 750 m, w = 1563 N/m, L_ac = 800 m, L_sc = 700 m, 7 m buoys with net buoyancy
-    rho*g*pi*7^3/6 - 12760*49; ``guess`` = (fraction of the way from fairlead to anchor,
-    z) of the initial buoy positions.
-    """
-    rho, g, h = 1025.0, 9.81, 750.0
-    net = rho * g * math.pi * 7.0 ** 3 / 6.0 - 12760.0 * 49.0
-    fairs = [(125.0, -4.1023), (125.0, 4.1023), (-129.69, 0.0), (-129.69, 0.0)]
-    heads = [350.0, 10.0, 170.0, 190.0]
-    dists = [1008.47, 1008.47, 747.57, 747.57]
-    lines, buoys = [], []
-    for k, ((fx, fy), hd, dist) in enumerate(zip(fairs, heads, dists)):
-        c, s = math.cos(math.radians(hd)), math.sin(math.radians(hd))
-        ax, ay = fx + dist * c, fy + dist * s
-        lines.append({'name': f'line{k + 1}', 'anchor': [ax, ay, -h],
-                      'fairlead': [fx, fy, 0.0], 'length_ac': 800.0,
-                      'length_sc': 700.0, 'weight_per_length': 1563.0})
-        if guess is None:
-            # crude guess: 60 % of the way from fairlead to anchor, mid-depth
-            frac, zg = 0.6, -h / 2
-        else:
-            frac, zg = guess
-        buoys.append({'diameter': 7.0, 'net_buoyancy': net,
-                      'position': [fx + frac * dist * c, fy + frac * dist * s, zg]})
-    return {'water_depth': h, 'g': g, 'rho': rho, 'lines': lines, 'buoys': buoys}
-
-
-if __name__ == '__main__':
-    from importlib.metadata import version
-    import time
-
-    case = reference_case()
-    t0 = time.perf_counter()
-    solve_with_moorpy(case)  # first call includes importing moorpy
-    t1 = time.perf_counter()
-    res = solve_with_moorpy(case)
-    t2 = time.perf_counter()
-    print(f"MoorPy {version('moorpy')}  first call {t1 - t0:.3f} s, "
-          f'warm solve {t2 - t1:.3f} s')
-    print(f"converged={res['converged']}  residual={res['residual']:.3e} N  "
-          f"breakpoints={res['breakpoints']}  error={res['error']}")
-    expected_h = [260.56e3, 260.56e3, 104.23e3, 104.23e3]
-    for i, ln in enumerate(case['lines']):
-        b = res['buoys'][i]
-        print(f"{ln['name']}: buoy=({b[0]:9.3f}, {b[1]:9.3f}, {b[2]:9.3f})  "
-              f"H_fair={res['horizontal_tension_fairlead'][i] / 1e3:8.3f} kN "
-              f'(expect ~{expected_h[i] / 1e3:.2f})  '
-              f"T_fair={res['tension_fairlead'][i] / 1e3:9.3f} kN  "
-              f"T_anchor={res['tension_anchor'][i] / 1e3:8.3f} kN  "
-              f"LBot={res['touchdown_length'][i]:7.2f} m")
