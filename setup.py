@@ -20,6 +20,7 @@ setup(
         PACKAGE_NAME: [
             'model/scenarios/*.yaml',
             'config/*.xml',
+            'docs/*.png',
         ],
     },
     data_files=[

@@ -28,6 +28,9 @@ import pytest
 PACKAGE = 'moor_ros'
 REPO = Path(__file__).resolve().parents[1]
 MARKER = 'MOOR_ROS_IN_COLCON'
+INNER_EXCLUDED = ' and '.join(f'not {m}' for m in (
+    'test_demo', 'test_reliability_load', 'test_catastrophe', 'test_distances',
+    'test_moorpy_oracle'))
 EXECUTABLES = {
     'moor_simulator': 'moor_ros.ros.simulator_node:main',
     'moor_monitor': 'moor_ros.ros.monitor_node:main',
@@ -250,9 +253,11 @@ def test_symlink_install_builds_too(workspace):
 def test_colcon_test_runs_the_suite_and_passes(workspace):
     root, env, colcon = workspace['root'], workspace['env'], workspace['colcon']
     # -x: the outer run has already reported every failure; stop the inner one at the first.
+    # The long-running modules (they take most of the outer run's time) are left to the outer
+    # run, so that CI stays within its time budget; a plain `colcon test` runs everything.
     tested = _run(
         [colcon, 'test', '--return-code-on-test-failure', '--event-handlers',
-         'console_cohesion+', '--pytest-args', '-x', '-q'],
+         'console_cohesion+', '--pytest-args', '-x', '-q', '-k', INNER_EXCLUDED],
         root, env, TEST_TIMEOUT,
     )
     results = _run(

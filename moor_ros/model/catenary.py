@@ -224,6 +224,9 @@ class _Segment:
         pull = w * math.sqrt(height * height + 2.0 * htens / w * height)  # inextensible
         if self.compliance == 0.0:
             return pull
+        # both the inextensible pull and the pull of the stretch alone, c P^2 / (2 w) = height,
+        # lie above the root; start from the lower one (the other can be far off for large H)
+        pull = min(pull, math.sqrt(2.0 * w * height / self.compliance))
         for _ in range(MAX_ITERATIONS):  # convex increasing: Newton from above is monotone
             value, _, d_pull = self.rise(pull, htens)
             step = (value - height) / d_pull
@@ -265,6 +268,13 @@ class _Segment:
         if self.compliance == 0.0 and min(h_a, h_b) <= _ON_SEABED:
             height = max(h_a, h_b)  # sqrt(h^2 + 2 a h) = L
             return w * (length * length - height * height) / (2.0 * height), 0
+        if self.compliance > 0.0:
+            # the pulls grow with H towards sqrt(2 w h EA) (the stretch alone reaching h): when
+            # even those cannot lift the whole chain, part of it always rests on the seabed
+            top = sum(math.sqrt(2.0 * w * h / self.compliance) for h in (h_a, h_b)
+                      if h > _ON_SEABED)
+            if top <= w * length:
+                return None, 0
 
         def excess(htens):
             p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
@@ -288,7 +298,7 @@ class _Segment:
 
     def contact(self, h_a, h_b, span, direction, h_star, iterations):
         w, c, length = self.weight, self.compliance, self.length
-        if h_star is None:  # both ends on the seabed: the chain lies straight
+        if h_a <= _ON_SEABED and h_b <= _ON_SEABED:  # the chain lies straight on the seabed
             if c == 0.0:
                 raise LineSolveError(
                     f'segment lying on the seabed is taut: span {span:.3f} m > length '
@@ -299,7 +309,8 @@ class _Segment:
             return SegmentSolution('seabed', htens, 0.0, 0.0, length, direction, span,
                                    partials, 0)
         htens, it = _increasing_root(
-            lambda hh: _shift(self.contact_span(hh, h_a, h_b), span), 0.5 * h_star,
+            lambda hh: _shift(self.contact_span(hh, h_a, h_b), span),
+            w * length if h_star is None else 0.5 * h_star,  # None: never fully lifted
             'seabed-regime solve', tol=1e-10 * length, hi=h_star)
         p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
         # Implicit partials of (H, P_a, P_b) w.r.t. (X, z_a, z_b): R = (X_c - X, h_a - ., h_b - .)
@@ -329,9 +340,16 @@ class _Segment:
             raise LineSolveError(
                 f'segment is taut: chord {chord:.3f} m >= length {length:.3f} m')
         iterations = 0
+        start = None
         if chord < length:
-            htens, v_b, iterations = _free_inextensible(span, rise, length, w)
-        else:  # elastic and stretched beyond its length: start from the straight line
+            try:
+                start = _free_inextensible(span, rise, length, w)
+            except LineSolveError:  # taut to rounding
+                if c == 0.0:
+                    raise
+        if start is not None:
+            htens, v_b, iterations = start
+        else:  # elastic and stretched to or beyond its length: start from the straight line
             htens = max((chord / length - 1.0) / c * span / chord, 1e-6 * w * length)
             v_b = htens * rise / max(span, 1e-9) + 0.5 * w * length
         if c > 0.0 or span <= 0.0:
@@ -369,7 +387,9 @@ class _Segment:
         for it in range(MAX_ITERATIONS):
             x, z = self._free_residual(htens, v_b)
             rx, rz = x - span, z - rise
-            if max(abs(rx), abs(rz)) <= 1e-10 * length:
+            # x and z are differences of terms of size H / w: under a huge tension (a short
+            # stiff segment pulled beyond its length) rounding alone exceeds 1e-10 L
+            if max(abs(rx), abs(rz)) <= 1e-10 * length + 1e-13 * htens / self.weight:
                 return htens, v_b, it
             step = np.linalg.solve(self._free_jacobian(htens, v_b), [rx, rz])
             scale = 1.0
@@ -425,7 +445,11 @@ def _free_inextensible(span, rise, length, weight):
     """
     if span <= 0.0:  # hanging vertically: a tiny H keeps the Newton polish regular
         return 1e-9 * weight * length, 0.5 * weight * (length + rise), 0
-    target = math.log(math.sqrt((length - rise) * (length + rise)) / span)
+    ratio = math.sqrt(max((length - rise) * (length + rise), 0.0)) / span
+    if not ratio > 1.0:  # the chord equals the length to rounding: no sag left
+        raise LineSolveError(f'segment is taut: chord {math.hypot(span, rise):.3f} m >= '
+                             f'length {length:.3f} m')
+    target = math.log(ratio)
     t = math.sqrt(6.0 * target) if target < 0.5 else target + math.log(2.0 * target + 1.0)
     for it in range(MAX_ITERATIONS):
         g, dg = _log_sinhc(t)

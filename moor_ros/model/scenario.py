@@ -83,7 +83,15 @@ def builtin_names():
 
 
 def load_raw(name_or_path: str) -> dict:
-    """Read a built-in scenario by name, or a YAML file by path, with a safe loader."""
+    """Read a built-in scenario by name, or a YAML file by path, with a safe loader.
+
+    Only plain YAML data is accepted (``yaml.safe_load``: no Python tags, nothing executed);
+    the file is only read, never written, and a scenario names no other files.
+
+    Raises:
+        ScenarioError: unknown name, unreadable file, malformed or refused YAML, or not a
+            mapping.
+    """
     if name_or_path in builtin_names():
         text = (resources.files('moor_ros.model') / 'scenarios' /
                 f'{name_or_path}.yaml').read_text()
@@ -94,18 +102,23 @@ def load_raw(name_or_path: str) -> dict:
             raise ScenarioError(f'unknown scenario {name_or_path!r} (built-ins: '
                                 f'{", ".join(builtin_names())}; or give a YAML file)')
         try:
-            text = path.read_text()
+            text = path.read_text(encoding='utf-8')
         except OSError as err:
             raise ScenarioError(f'cannot read scenario file {name_or_path}: '
                                 f'{err.strerror or err}') from None
+        except UnicodeDecodeError as err:
+            raise ScenarioError(f'cannot read scenario file {name_or_path}: not UTF-8 text '
+                                f'(byte {err.start}: {err.reason})') from None
         origin = str(path)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise ScenarioError(f'{origin}: malformed YAML{where}: '
-                            f'{getattr(err, "problem", None) or err}') from None
+        problem = getattr(err, 'problem', None) or err
+        if isinstance(err, yaml.constructor.ConstructorError):  # e.g. a !!python tag
+            problem = f'{problem} (only plain YAML data is accepted: safe loader)'
+        raise ScenarioError(f'{origin}: malformed YAML{where}: {problem}') from None
     if not isinstance(data, dict):
         raise ScenarioError(f'{origin}: a scenario must be a YAML mapping, got '
                             f'{type(data).__name__}')

@@ -1,8 +1,15 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Eigenvalues of the linearised system, margin and region (MODEL §6)."""
+"""Eigenvalues of the linearised system, margin and region (MODEL §6); bifurcation test functions.
+
+The two test functions of MODEL §7 locate where the region changes: :func:`static_test` (det J)
+vanishes where a real eigenvalue crosses zero, :func:`hopf_test` (the determinant of the
+bialternate product 2J (.) I, whose eigenvalues are all sums lambda_i + lambda_j, i < j) vanishes
+where a complex pair crosses the imaginary axis.
+"""
 
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -58,3 +65,94 @@ def analyse(jacobian: np.ndarray) -> Stability:
     return Stability(region=region, margin=float(-values[0].real), eigenvalues=values,
                      static_loss=static, dynamic_loss=dynamic,
                      critical_vector=vectors[:, 0])
+
+
+def unstable_counts(eigenvalues) -> tuple:
+    """Numbers of unstable real eigenvalues and of unstable complex pairs.
+
+    Args:
+        eigenvalues: eigenvalues of a real matrix [1/s].
+
+    Returns:
+        ``(real, pairs)``: eigenvalues with Re > 0 that are real, and conjugate pairs with
+        Re > 0.
+    """
+    values = np.asarray(eigenvalues)
+    unstable = values[values.real > 0.0]
+    real = sum(1 for v in unstable if is_real(v))
+    return real, (len(unstable) - real) // 2
+
+
+@functools.lru_cache(maxsize=8)
+def _bialternate_pattern(n: int):
+    """Sparsity pattern of 2A (.) I for n x n matrices: rows, cols, source entries and signs."""
+    p, q = np.tril_indices(n, -1)  # index pairs (p, q) with p > q, rows and columns alike
+    rp, rq = p[:, None], q[:, None]
+    cp, cq = p[None, :], q[None, :]
+    shape = (len(p), len(p))
+    terms = (((cp == rp) & (cq == rq), rp, rp, 1.0), ((cp == rp) & (cq == rq), rq, rq, 1.0),
+             ((cp == rp) & (cq != rq), rq, cq, 1.0), ((cp != rp) & (cq == rq), rp, cp, 1.0),
+             (cp == rq, rp, cq, -1.0), (cq == rp, rq, cp, -1.0))
+    rows, cols, src_i, src_j, signs = [], [], [], [], []
+    for mask, i, j, sign in terms:
+        r, c = np.nonzero(mask)
+        rows.append(r)
+        cols.append(c)
+        src_i.append(np.broadcast_to(i, shape)[r, c])
+        src_j.append(np.broadcast_to(j, shape)[r, c])
+        signs.append(np.full(len(r), sign))
+    return (len(p), np.concatenate(rows), np.concatenate(cols), np.concatenate(src_i),
+            np.concatenate(src_j), np.concatenate(signs))
+
+
+def bialternate(matrix: np.ndarray) -> np.ndarray:
+    """The bialternate product 2A (.) I, of size n(n-1)/2 (Govaerts 2000, section 4.4).
+
+    Its eigenvalues are lambda_i + lambda_j (i < j) for the eigenvalues lambda of A, so it is
+    singular exactly where a complex pair of A sits on the imaginary axis (Hopf) or two real
+    eigenvalues are opposite (neutral saddle).
+
+    Args:
+        matrix: square real matrix A (n >= 2).
+    """
+    a = np.asarray(matrix, dtype=float)
+    m, rows, cols, src_i, src_j, signs = _bialternate_pattern(a.shape[0])
+    out = np.zeros((m, m))
+    np.add.at(out, (rows, cols), signs * a[src_i, src_j])
+    return out
+
+
+def static_test(jacobian: np.ndarray, eigenvalues=None) -> float:
+    """Test function of static loss: det J, signed so that it is > 0 for a stable J [1/s].
+
+    The sign is that of (-1)^n det J (positive when every eigenvalue has Re < 0), the magnitude
+    the smallest eigenvalue modulus, so the function is continuous, scaled like an eigenvalue
+    and crosses zero linearly where a simple real eigenvalue does.
+
+    Args:
+        jacobian: J, n x n.
+        eigenvalues: its eigenvalues [1/s], if already known.
+    """
+    values = np.linalg.eigvals(jacobian) if eigenvalues is None else np.asarray(eigenvalues)
+    sign, _ = np.linalg.slogdet(jacobian)
+    return float((-1.0) ** jacobian.shape[0] * sign * np.abs(values).min())
+
+
+def hopf_test(jacobian: np.ndarray, eigenvalues=None) -> float:
+    """Test function of dynamic loss: det(2J (.) I), signed so that it is > 0 for a stable J [1/s].
+
+    The determinant of the bialternate product is the product of all lambda_i + lambda_j, of
+    sign (-1)^(n(n-1)/2) for a stable J; the magnitude returned is the smallest |lambda_i +
+    lambda_j|, i.e. twice the distance of the nearest complex pair from the imaginary axis near
+    a Hopf point. It also vanishes at a neutral saddle (two real eigenvalues summing to zero),
+    which is no bifurcation: check the eigenvalues at a root.
+
+    Args:
+        jacobian: J, n x n (n >= 2).
+        eigenvalues: its eigenvalues [1/s], if already known.
+    """
+    values = np.linalg.eigvals(jacobian) if eigenvalues is None else np.asarray(eigenvalues)
+    n = jacobian.shape[0]
+    sign, _ = np.linalg.slogdet(bialternate(jacobian))
+    i, j = np.tril_indices(n, -1)
+    return float((-1.0) ** (n * (n - 1) // 2) * sign * np.abs(values[i] + values[j]).min())

@@ -5,8 +5,15 @@
 It follows ``/moor/scenario`` (or its own ``scenario`` parameter, for a real vessel), keeps only
 the newest ``/moor/state`` (or, lacking one, ``/moor/vessel/odom`` + ``/moor/buoys``) and, on a
 timer, finds the equilibrium near it, linearises there and publishes (DESIGN §5).
+
+Bad input never stops the node: a malformed or non-finite state, a rejected scenario, a state
+far from any equilibrium or a failed analysis publishes region ``unknown`` and ERROR on
+``/diagnostics`` with the reason, and the next good input is analysed as usual. Live changes
+of ``scenario`` are checked (loaded and built) before they are accepted; a bad one is refused
+with the reason and nothing changes.
 """
 
+from dataclasses import replace
 import math
 import sys
 import time
@@ -14,18 +21,95 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, String
+import yaml
 
-from moor_ros.model.assess import assess
-from moor_ros.model.errors import ModelError
+from moor_ros.model.assess import Assessment
+from moor_ros.model.equilibrium import MAX_NEWTON, newton
+from moor_ros.model.errors import LineSolveError, ModelError
 from moor_ros.model.scenario import load, parse
+from moor_ros.model.stability import analyse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
 from moor_ros.ros.params import double, text
+
+MIN_BUDGET = 0.25  # [s] wall time an update may always spend looking for the equilibrium
+BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
+
+
+def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN_BUDGET,
+                max_iter: int = MAX_NEWTON) -> Assessment:
+    """Find the equilibrium near a live state within a wall-time budget, and classify it.
+
+    Newton starts from the live state; if it fails there although the live state has a line
+    solution, it starts again from the previous equilibrium (warm start). Unlike
+    :func:`moor_ros.model.assess.assess`, there is no last resort of
+    :func:`~moor_ros.model.equilibrium.find_equilibrium` with continuation in current speed:
+    when no equilibrium exists that costs seconds, and the monitor must keep its update rate.
+    A live state that has no line solution (a segment would be taut) is far from any
+    equilibrium by definition, and the previous equilibrium is not reported for it.
+
+    Newton runs one iteration at a time, so the work is bounded by ``budget`` [s] plus one
+    iteration (at most 31 model evaluations with its line search) and by ``max_iter``
+    iterations per start; the live start gets two thirds of the budget, the warm start the
+    rest.
+
+    Args:
+        system: the moored system.
+        state: the live state vector.
+        previous: the last equilibrium found (an :class:`~moor_ros.model.equilibrium.Equilibrium`),
+            or None.
+        budget: wall time the search may take [s].
+        max_iter: Newton iterations per start.
+
+    Returns:
+        An :class:`~moor_ros.model.assess.Assessment`; ``ok`` False with the reason, starting
+        ``no equilibrium near the state``, when none was found.
+    """
+    state = np.asarray(state, dtype=float)
+    if state.shape != (system.dimension,) or not np.all(np.isfinite(state)):
+        return Assessment(False, 'state is malformed or not finite')
+    start = time.monotonic()
+    try:
+        system.solve_lines(state)
+    except LineSolveError as err:
+        return Assessment(False, f'no equilibrium near the state: it has no line solution '
+                                 f'({err})')
+    result = _bounded_newton(system, state, start + 2.0 * budget / 3.0, max_iter)
+    reasons = [f'from the live state: {result.message}']
+    if not result.converged and previous is not None:
+        result = _bounded_newton(system, previous.state, start + budget, max_iter)
+        reasons.append(f'from the previous equilibrium: {result.message}')
+    if not result.converged:
+        return Assessment(False, f'no equilibrium near the state ({"; ".join(reasons)})')
+    stability = analyse(system.jacobian(result.state))
+    offset = float(np.hypot(*(state[3:5] - result.state[3:5])))
+    return Assessment(True, result.message, replace(result, stability=stability), stability,
+                      offset)
+
+
+def _bounded_newton(system, start, deadline, max_iter):
+    """Newton from ``start``, one iteration per call, until converged, failed or ``deadline``."""
+    result = newton(system, start, max_iter=1)
+    total = result.iterations
+    while not result.converged and result.iterations > 0:
+        if total >= max_iter:
+            return replace(result, message=f'no convergence in {total} Newton iterations')
+        if time.monotonic() >= deadline:
+            return replace(result, message=f'no convergence within the time budget '
+                                           f'({total} Newton iterations)')
+        result = newton(system, result.state, max_iter=1)
+        total += result.iterations
+    if result.converged:
+        return replace(result, iterations=total,
+                       message=f'converged in {total} Newton iterations')
+    return replace(result, iterations=total)
 
 
 class MonitorNode(Node):
@@ -44,6 +128,8 @@ class MonitorNode(Node):
             'STALE when no state arrived for this long, wall time [s]', 0.01, 3600.0))
         self.system = None
         self._scenario_text = None
+        self._followed = (None, None)  # (system, rejection) from /moor/scenario
+        self._pending = None  # the system of a scenario change being set
         self._state = None  # (source, message(s), wall receive time)
         self._odom = None
         self._previous = None
@@ -60,12 +146,14 @@ class MonitorNode(Node):
         name = self.get_parameter('scenario').value
         if name:
             self.system = MooringSystem(load(name))
-        else:
-            self.create_subscription(String, topics.SCENARIO, self._on_scenario, topics.LATCHED)
+        self._scenario_topic = self.resolve_topic_name(topics.SCENARIO)
+        self.create_subscription(String, topics.SCENARIO, self._on_scenario, topics.LATCHED)
         self.create_subscription(Float64MultiArray, topics.STATE, self._on_state,
                                  topics.RELIABLE_10)
         self.create_subscription(Odometry, topics.VESSEL_ODOM, self._on_odom, topics.RELIABLE_10)
         self.create_subscription(PoseArray, topics.BUOYS, self._on_buoys, topics.RELIABLE_10)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         self.timer = self.create_timer(1.0 / self.get_parameter('update_rate').value,
                                        self._update)
 
@@ -74,6 +162,35 @@ class MonitorNode(Node):
         """The node's publishers (to check that a recorder has subscribed to all)."""
         return list(self._pub.values())
 
+    # --- parameters ----------------------------------------------------------------------------
+
+    def _check_parameters(self, params):
+        for param in params:
+            if param.name == 'scenario':
+                try:
+                    system = MooringSystem(load(param.value)) if param.value else None
+                except (ModelError, OSError) as err:
+                    self._pending = None
+                    return SetParametersResult(successful=False, reason=_one_line(err))
+                self._pending = (system,)
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params):
+        names = {param.name for param in params}
+        if 'scenario' in names and self._pending is not None:
+            (system,), self._pending = self._pending, None
+            self._use(system if system is not None else self._followed[0])
+        if 'update_rate' in names:
+            self.destroy_timer(self.timer)
+            self.timer = self.create_timer(1.0 / self.get_parameter('update_rate').value,
+                                           self._update)
+
+    def _use(self, system):
+        self.system = system
+        self._previous = None
+        if system is not None:
+            self.get_logger().info(f'analysing scenario {system.scenario.name}')
+
     # --- inputs: keep only the newest ----------------------------------------------------------
 
     def _on_scenario(self, msg):
@@ -81,12 +198,14 @@ class MonitorNode(Node):
             return
         self._scenario_text = msg.data
         try:
-            self.system = MooringSystem(parse(convert.scenario_from_message(msg)))
-            self._previous = None
-            self.get_logger().info(f'following scenario {self.system.scenario.name}')
-        except (ModelError, ValueError) as err:
-            self.system = None
-            self._publish_unknown('ERROR', f'scenario on {topics.SCENARIO} rejected: {err}')
+            self._followed = (MooringSystem(parse(convert.scenario_from_message(msg))), None)
+        except (ModelError, ValueError, yaml.YAMLError) as err:
+            self._followed = (None, f'scenario on {self._scenario_topic} rejected: '
+                                    f'{_one_line(err)}')
+        if not self.get_parameter('scenario').value:
+            self._use(self._followed[0])
+            if self._followed[1]:
+                self._publish_unknown('ERROR', self._followed[1])
 
     def _on_state(self, msg):
         self._state = ('state', msg, time.monotonic())
@@ -104,7 +223,11 @@ class MonitorNode(Node):
 
     def _update(self):
         if self.system is None:
-            self._publish_unknown('STALE', f'waiting for a scenario on {topics.SCENARIO}')
+            if self._followed[1] and not self.get_parameter('scenario').value:
+                self._publish_unknown('ERROR', self._followed[1])
+            else:
+                self._publish_unknown('STALE', f'waiting for a scenario on '
+                                               f'{self._scenario_topic}')
             return
         if self._state is None:
             self._publish_unknown('STALE', 'no state received yet')
@@ -123,7 +246,13 @@ class MonitorNode(Node):
         except ValueError as err:
             self._publish_unknown('ERROR', f'bad {source} input: {err}')
             return
-        result = assess(self.system, x, self._previous)
+        started = time.monotonic()
+        budget = max(MIN_BUDGET, BUDGET_SHARE / self.get_parameter('update_rate').value)
+        try:
+            result = assess_near(self.system, x, self._previous, budget)
+        except (ModelError, ValueError, ArithmeticError) as err:
+            self._publish_unknown('ERROR', f'equilibrium analysis failed: {_one_line(err)}')
+            return
         if not result.ok:
             self._publish_unknown('ERROR', result.message)
             return
@@ -148,7 +277,9 @@ class MonitorNode(Node):
                   'equilibrium_x': f'{eq[3]:.3f}', 'equilibrium_y': f'{eq[4]:.3f}',
                   'equilibrium_yaw_deg': f'{math.degrees(eq[5]):.4f}',
                   'offset_from_equilibrium_m': f'{result.offset:.3f}', 'input': source,
-                  'state_age_s': f'{age:.3f}', 'scenario': self.system.scenario.name}
+                  'state_age_s': f'{age:.3f}', 'scenario': self.system.scenario.name,
+                  'newton_iterations': result.equilibrium.iterations,
+                  'analysis_time_s': f'{time.monotonic() - started:.3f}'}
         self._diagnose(level, message, values, t)
         self.updates += 1
         self.last = (st.region, st.margin)
@@ -165,6 +296,10 @@ class MonitorNode(Node):
             'moor_monitor: stability', name, level, message, values, when))
 
 
+def _one_line(err) -> str:
+    return ' '.join(str(err).split())
+
+
 def main(args=None):
     """Entry point of `moor_monitor`."""
     rclpy.init(args=args)
@@ -177,6 +312,9 @@ def main(args=None):
     except (ModelError, ParameterException) as err:
         print(f'moor_monitor: error: {err}', file=sys.stderr)
         return 2
+    except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
+        if node is None or node.context.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

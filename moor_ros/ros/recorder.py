@@ -11,6 +11,8 @@ connects to every publisher (reliable only if all offer reliable, transient-loca
 offer it, so latched topics such as ``/moor/scenario`` are recorded); the offered profiles go
 into the bag for replay. Messages are written as serialised bytes (never deserialised) by a
 background thread, so a signal arriving in the executor thread cannot cut a chunk in half.
+Each subscription callback also takes the messages already queued behind the one it was
+given, so a topic at thousands of messages per second does not outrun its queue.
 
 SIGINT and SIGTERM stop the executable cleanly and the bag is finished (summary, indexes,
 final ``metadata.yaml``); a SIGKILL loses at most about ``flush_period`` seconds of data.
@@ -49,6 +51,7 @@ DEFAULT_REFRESH_PERIOD = 0.5
 DEFAULT_QUEUE_DEPTH = 1000
 _POLL_PERIOD = 0.1
 _MAX_SIM_BACKLOG = 10000
+_DRAIN_LIMIT = 256  # messages taken per callback beyond the one the executor delivered
 
 
 def default_output() -> str:
@@ -413,6 +416,24 @@ class RecorderNode(Node):
             f'{len(infos)} publisher{"s" if len(infos) != 1 else ""})')
 
     def _on_message(self, topic: str, data: bytes, info) -> None:
+        # The executor hands over one message per wait; that costs more than recording it,
+        # so a fast topic (thousands of messages per second) would outrun the subscription's
+        # queue. Take what else is already waiting here, a bounded number at a time.
+        self._record(topic, data, info)
+        subscription = self._topic_subs.get(topic)
+        for _ in range(_DRAIN_LIMIT):
+            if self._closed or subscription is None:
+                return
+            try:
+                with subscription.handle:
+                    taken = subscription.handle.take_message(subscription.msg_type, True)
+            except Exception:  # noqa: B902 - the subscription was destroyed meanwhile
+                return
+            if taken is None:
+                return
+            self._record(topic, *taken)
+
+    def _record(self, topic: str, data: bytes, info) -> None:
         if self._closed:
             return
         clock = self.get_clock()
@@ -482,6 +503,9 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
+        if node.context.ok():
+            raise
     finally:
         # A second signal must not cut the finishing bag short.
         for sig in (signal.SIGINT, signal.SIGTERM):

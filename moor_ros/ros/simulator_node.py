@@ -1,6 +1,13 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Simulator node: integrates the moored system and publishes its state (DESIGN §5)."""
+"""Simulator node: integrates the moored system and publishes its state (DESIGN §5).
+
+Live parameter changes are checked in full before they are accepted: the new scenario is
+built and the integrator is started from the present state (or the new equilibrium); a value
+that fails is refused with the reason and nothing changes. When a step fails (a line goes
+taut), the node stops integrating, publishes no further state and reports ERROR on
+``/diagnostics`` until a parameter change restarts it.
+"""
 
 import math
 import sys
@@ -10,7 +17,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -50,7 +58,8 @@ class SimulatorNode(Node):
             'stop integrating at this simulated time, 0: never [s]', 0.0, 1e9))
         self.declare_parameter('max_steps_per_tick', 200, ParameterDescriptor(
             description='bound on integrator steps per timer tick',
-            type=ParameterType.PARAMETER_INTEGER))
+            type=ParameterType.PARAMETER_INTEGER,
+            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)]))
         self.declare_parameter('perturbation', [''], ParameterDescriptor(
             description='initial perturbation of the equilibrium, LABEL=VALUE entries, e.g. '
                         'vessel.y=5 (labels as in /moor/state)',
@@ -115,15 +124,30 @@ class SimulatorNode(Node):
             if not item:
                 continue
             key, sep, value = item.partition('=')
-            if not sep or key.strip() not in labels:
+            try:
+                delta = float(value)
+            except ValueError:
+                sep = ''
+            if not sep or key.strip() not in labels or not math.isfinite(delta):
                 raise ModelError(f'perturbation {item!r}: expected LABEL=VALUE with a label of '
-                                 f'/moor/state')
-            state[labels.index(key.strip())] += float(value)
+                                 f'/moor/state and a finite number')
+            state[labels.index(key.strip())] += delta
         return state
 
-    def _start(self, system, state, t0=0.0):
+    @staticmethod
+    def _simulation(system, state, t0):
+        """A :class:`Simulation` from ``state``; ModelError when it cannot start there."""
+        try:
+            system.solve_lines(state)
+            return Simulation(system, state, t0)
+        except ModelError as err:
+            raise ModelError(f'cannot integrate from the present state: {err}') from None
+        except Exception as err:  # noqa: B902 - the integrator's own first-step failure
+            raise ModelError(f'cannot integrate from the present state: {err}') from None
+
+    def _start(self, system, state, t0=0.0, sim=None):
         self.system = system
-        self.sim = Simulation(system, state, t0)
+        self.sim = sim or self._simulation(system, state, t0)
         rate = self.get_parameter('publish_rate').value
         self._rate = rate
         self._sample = 0 if t0 == 0.0 else math.floor(t0 * rate + 1e-9) + 1
@@ -146,25 +170,29 @@ class SimulatorNode(Node):
             if 'scenario' in changes:
                 raw = load_raw(changes['scenario'])
                 system = self._build(raw, {**scenario_defaults(raw), **physics})
-                self._pending = (raw, system, self._initial_state(system))
+                state = self._initial_state(system)
             elif physics:
-                system = self._build(self._raw, self._canonical_values(physics))
-                self._pending = (self._raw, system, None)
+                raw = self._raw
+                system = self._build(raw, self._canonical_values(physics))
+                state = self._last_state  # the integration continues from where it is
+            else:
+                return SetParametersResult(successful=True)
+            # a value the scenario allows can still be impossible from the present state
+            # (e.g. a shorter suspended length with the buoys where they are)
+            self._pending = (raw, system, state, self._simulation(system, state, self.sim.t))
         except (ModelError, OSError) as err:
             self._pending = None
-            return SetParametersResult(successful=False, reason=str(err))
+            return SetParametersResult(successful=False, reason=' '.join(str(err).split()))
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params):
         if self._pending is None:
             return
-        raw, system, state = self._pending
+        raw, system, state, sim = self._pending
         self._pending = None
         self._raw = raw
-        if state is None:
-            state = self._last_state
         self.failure = None
-        self._start(system, state, self.sim.t)
+        self._start(system, state, sim.t, sim)
         self.get_logger().info(f'parameters changed: {", ".join(p.name for p in params)}')
 
     # --- the loop ----------------------------------------------------------------------------
@@ -247,6 +275,9 @@ def main(args=None):
     except (ModelError, ParameterException) as err:
         print(f'moor_simulator: error: {err}', file=sys.stderr)
         return 2
+    except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
+        if node is None or node.context.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

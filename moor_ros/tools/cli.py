@@ -13,6 +13,7 @@ import sys
 
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
+from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
 from moor_ros.tools.outputs import OutputError
 
 DEFAULT_SCENARIO = 'paper-g2'
@@ -46,6 +47,11 @@ def build_parser() -> argparse.ArgumentParser:
                                     'margin, eigenvalues) and, in region II, the two mirror '
                                     'equilibria.')
     _common(eq)
+    eq.add_argument('--distances', action='store_true',
+                    help='continue the equilibrium in each parameter, both ways, to the first '
+                         'region change (distance to the stability boundary)')
+    eq.add_argument('--parameters', default=','.join(CANONICAL), metavar='A,B,...',
+                    help=f'parameters of --distances (default all: {", ".join(CANONICAL)})')
     sim = sub.add_parser('simulate', help='time-domain simulation to CSV',
                          description='Integrate the slow-motion dynamics from the equilibrium '
                                      '(plus a perturbation) and write the state over time.')
@@ -79,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument('bag', help='bag directory')
     report.add_argument('--output', help='folder for the plots (default BAG/report)')
     report.add_argument('--json', action='store_true', help='print the summary as JSON')
+    report.add_argument('--force', action='store_true', help='replace an earlier report')
+    add_catastrophe_parser(sub)
     return parser
 
 
@@ -94,10 +102,16 @@ def _system(args):
 def cmd_equilibrium(args) -> int:
     from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
     from moor_ros.tools.results import equilibrium_dict, equilibrium_text
+    from moor_ros.model.distances import check_parameters, distances
+    from moor_ros.tools.results import distance_dict
+    names = check_parameters(p.strip() for p in args.parameters.split(',') if p.strip())
     system = _system(args)
     eq = find_equilibrium(system)
     mirrors = mirror_equilibria(system, eq) if eq.converged else []
     doc = equilibrium_dict(system, eq, mirrors)
+    if args.distances:
+        doc['distances'] = ([distance_dict(d) for d in distances(system, eq, names)]
+                            if eq.converged else [])
     print(json.dumps(doc, indent=2) if args.json else equilibrium_text(doc))
     if not eq.converged:
         print(f'moor equilibrium: no equilibrium found: {eq.message}', file=sys.stderr)
@@ -123,10 +137,22 @@ def _perturbation(system, items):
     return delta
 
 
+def _equilibrium_start(system, perturbation):
+    """The principal equilibrium plus the ``--perturb`` offsets; ModelError if there is none."""
+    import numpy as np
+
+    from moor_ros.model.equilibrium import find_equilibrium
+    delta = np.array(_perturbation(system, perturbation))
+    eq = find_equilibrium(system)
+    if not eq.converged:
+        raise ModelError(f'no equilibrium to start from: {eq.message}')
+    return eq.state + delta
+
+
 def cmd_simulate(args) -> int:
     import numpy as np
 
-    from moor_ros.model.equilibrium import default_start, find_equilibrium
+    from moor_ros.model.equilibrium import default_start
     from moor_ros.model.integrate import simulate
     from moor_ros.tools.outputs import check_writable, write_csv
     if not (math.isfinite(args.duration) and args.duration > 0):
@@ -135,15 +161,10 @@ def cmd_simulate(args) -> int:
         raise UsageError(f'--interval {args.interval}: must be a positive number of seconds')
     check_writable(args.output, args.force)
     system = _system(args)
-    delta = _perturbation(system, args.perturb)
     if args.start == 'equilibrium':
-        eq = find_equilibrium(system)
-        if not eq.converged:
-            raise ModelError(f'no equilibrium to start from: {eq.message}')
-        start = eq.state
+        start = _equilibrium_start(system, args.perturb)
     else:
-        start = default_start(system)
-    start = start + np.array(delta)
+        start = default_start(system) + np.array(_perturbation(system, args.perturb))
     result = simulate(system, start, args.duration, args.interval)
     write_csv(args.output, ['t'] + system.labels(),
               np.column_stack((result.times, result.states)), args.force)
@@ -170,15 +191,8 @@ def cmd_demo(args) -> int:
     if not (math.isfinite(args.time_scale) and 0.01 <= args.time_scale <= 1e5):
         raise UsageError(f'--time-scale {args.time_scale}: must lie in [0.01, 1e5]')
     overrides = _overrides(args.set)
-    load(args.scenario, overrides)  # bad input fails here, before any node starts
-    for item in args.perturb:
-        key, sep, value = item.partition('=')
-        try:
-            float(value)
-        except ValueError:
-            sep = ''
-        if not sep:
-            raise UsageError(f'--perturb {item!r}: expected LABEL=VALUE')
+    # bad input fails here, before any node starts or any file is written
+    _equilibrium_start(_system(args), args.perturb)
     doc = run_demo(args.scenario, overrides, args.duration, args.output, args.time_scale,
                    args.force, args.perturb or ['vessel.y=5'],
                    progress=None if args.json else sys.stderr)
@@ -197,20 +211,23 @@ def cmd_demo(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
-    from moor_ros.tools.report import plot, read_run, summary, summary_text
+    from moor_ros.tools.report import check_outputs, plot, read_run, summary, write_summary
+    from moor_ros.tools.report import summary_text
     run = read_run(args.bag)
     folder = Path(args.output) if args.output else Path(args.bag) / 'report'
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f'{folder} exists and is not a folder')
+    check_outputs(folder, args.force)
     doc = summary(run)
-    doc['plots'] = [str(p) for p in plot(run, folder)]
-    (folder / 'summary.txt').write_text(summary_text(doc) + '\n')
-    doc['summary'] = str(folder / 'summary.txt')
+    doc['plots'] = [str(p) for p in plot(run, folder, args.force)]
+    doc['summary'] = str(write_summary(folder, doc, args.force))
     print(json.dumps(doc, indent=2) if args.json else
           summary_text(doc) + '\nplots: ' + ', '.join(doc['plots']))
     return 0
 
 
 COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate, 'demo': cmd_demo,
-            'report': cmd_report}
+            'report': cmd_report, 'catastrophe': cmd_catastrophe}
 
 
 def main(argv=None) -> int:

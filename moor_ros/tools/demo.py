@@ -4,7 +4,8 @@
 
 DDS stays on loopback (the package's Fast DDS profile) and on a random domain id unless the
 user set ``FASTRTPS_DEFAULT_PROFILES_FILE`` / ``ROS_DOMAIN_ID``. The run is recorded into a
-rosbag2 directory; on Ctrl-C or SIGTERM the bag is finished properly before exiting.
+rosbag2 directory; on Ctrl-C or SIGTERM the bag is finished properly before exiting. If the
+nodes cannot start, the new bag directory is removed again.
 """
 
 import os
@@ -90,6 +91,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     start = time.monotonic()
     recording = None
+    running = False
     try:
         # The recorder spins in its own thread so that the simulator's work never starves its
         # subscriptions (a starved reliable reader stops receiving).
@@ -111,6 +113,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
                     10.0)  # the recorder has subscribed: nothing is published unrecorded
         executor.add_node(simulator)
         executor.add_node(monitor)
+        running = True
         shown = -1.0
         wall_limit = 120.0 + 20.0 * duration / time_scale
         while (simulator.sim_time < duration - 1e-9 and simulator.failure is None
@@ -140,6 +143,8 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         rclpy.try_shutdown(context=context)
         for s, handler in previous.items():
             signal.signal(s, handler)
+        if not running:  # the nodes could not start: leave no empty bag behind
+            shutil.rmtree(bag, ignore_errors=True)
     doc = summary(read_run(bag))
     doc.update({'bag': str(bag), 'wall_s': time.monotonic() - start,
                 'scenario': scenario, 'requested_s': duration})

@@ -21,20 +21,37 @@ def check_writable(path, force: bool):
         raise OutputError(f'cannot write {path}: folder {parent} does not exist')
 
 
-def write_atomic(path, write, force: bool):
-    """Call ``write(file)`` on a temporary file beside ``path``, then rename it into place."""
+def write_atomic(path, write, force: bool, binary: bool = False):
+    """Call ``write(file)`` on a temporary file beside ``path``, then rename it into place.
+
+    A failure (or Ctrl-C) while writing removes the temporary file, so ``path`` is either
+    complete or untouched.
+
+    Args:
+        path: the file to write.
+        write: called with the open temporary file (text, or bytes when ``binary``).
+        force: replace an existing ``path``.
+        binary: open the temporary file in binary mode.
+    """
     check_writable(path, force)
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f'.{target.name}.', suffix='.tmp',
                                dir=str(target.parent) if str(target.parent) else '.')
     try:
-        with os.fdopen(fd, 'w', newline='') as handle:
+        with (os.fdopen(fd, 'wb') if binary else os.fdopen(fd, 'w', newline='')) as handle:
             write(handle)
+        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary new file, not mkstemp's 0600
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_csv(path, header, rows, force: bool):

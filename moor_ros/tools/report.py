@@ -2,9 +2,11 @@
 # Licensed under the Apache License, Version 2.0
 """`moor report DIR`: offline analysis of a recorded run (a rosbag2 directory with MCAP).
 
-Reads the bag with `mcap-ros2-support` (no ROS graph needed), puts every series on the
-simulated time axis (from ``/clock`` where recorded, else message stamps or receive time), and
-writes PNG plots plus a text/JSON summary.
+Reads the bag with :class:`moor_ros.ros.bag.BagReader` (no ROS graph needed; a truncated bag,
+e.g. of a killed recorder, gives what is readable and says where reading stopped), decodes the
+topics it plots, puts every series on the simulated time axis (from ``/clock`` where recorded,
+else message stamps or receive time), and writes PNG plots plus a text/JSON summary. Every
+output is written atomically and an existing one is replaced only with ``force``.
 """
 
 from collections import Counter, defaultdict
@@ -14,9 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from moor_ros.tools.outputs import OutputError
+from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
 
 NS = '/moor'
+PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.png',
+         'buoy_depths.png')
+SUMMARY = 'summary.txt'
 
 
 class BagError(OutputError):
@@ -38,54 +43,70 @@ class Run:
     problem: str = ''
 
 
-def bag_file(path) -> Path:
-    """The MCAP file of a bag directory (or the file itself)."""
-    p = Path(path)
-    if p.is_file() and p.suffix == '.mcap':
-        return p
-    if not p.is_dir():
-        raise BagError(f'{path}: no such bag directory')
-    files = sorted(p.glob('*.mcap'))
-    if not files:
-        raise BagError(f'{path}: not a bag (no .mcap file inside)')
-    return files[0]
+def _decoders():
+    """Type name and class of each topic the report decodes (the others are only counted)."""
+    from geometry_msgs.msg import PoseArray
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Float64, Float64MultiArray, String
+    return {'/clock': ('rosgraph_msgs/msg/Clock', Clock),
+            f'{NS}/vessel/odom': ('nav_msgs/msg/Odometry', Odometry),
+            f'{NS}/buoys': ('geometry_msgs/msg/PoseArray', PoseArray),
+            f'{NS}/stability/margin': ('std_msgs/msg/Float64', Float64),
+            f'{NS}/stability/region': ('std_msgs/msg/String', String),
+            f'{NS}/lines/tension': ('std_msgs/msg/Float64MultiArray', Float64MultiArray)}
 
 
 def read_run(path) -> Run:
-    """Read a recording into a :class:`Run`; a truncated file gives what was readable."""
-    from mcap.exceptions import McapError
-    from mcap_ros2.reader import read_ros2_messages
+    """Read a recording into a :class:`Run`; a truncated file gives what was readable.
 
-    source = bag_file(path)
+    Raises:
+        BagError: no bag at ``path``, or nothing in it can be read (one-line reason).
+    """
+    from rclpy.serialization import deserialize_message
+
+    from moor_ros.ros.bag import BagError as ReadError, BagReader
+
+    try:
+        reader = BagReader(path)
+    except ReadError as err:
+        raise BagError(f'{path}: unreadable bag ({err})') from None
+    decoders = _decoders()
     run = Run()
     clock = []  # (log_time_ns, sim seconds)
     pending = []  # messages without stamps: (log_time_ns, kind, value)
-    try:
-        with open(source, 'rb') as handle:
-            for item in read_ros2_messages(handle, log_time_order=False):
-                topic = item.channel.topic
-                run.counts[topic] += 1
-                msg, log = item.ros_msg, item.log_time_ns
-                if topic == '/clock':
-                    clock.append((log, msg.clock.sec + msg.clock.nanosec * 1e-9))
-                elif topic == f'{NS}/vessel/odom':
-                    q = msg.pose.pose.orientation
-                    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y),
-                                     1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-                    run.track.append((_stamp(msg), msg.pose.pose.position.x,
-                                      msg.pose.pose.position.y, yaw))
-                elif topic == f'{NS}/buoys':
-                    run.buoys.append((_stamp(msg), [p.position.z for p in msg.poses]))
-                elif topic == f'{NS}/stability/margin':
-                    pending.append((log, 'margin', msg.data))
-                elif topic == f'{NS}/stability/region':
-                    pending.append((log, 'region', msg.data))
-                elif topic == f'{NS}/lines/tension':
-                    if not run.tension_labels and msg.layout.dim:
-                        run.tension_labels = msg.layout.dim[0].label.split(',')
-                    pending.append((log, 'tension', list(msg.data)))
-    except (McapError, EOFError, ValueError, OSError) as err:
-        run.complete, run.problem = False, f'{type(err).__name__}: {err}'
+    for item in reader.messages():
+        topic = item.topic
+        run.counts[topic] += 1
+        type_name, cls = decoders.get(topic, ('', None))
+        if cls is None or item.msg_type != type_name:
+            continue
+        try:
+            msg = deserialize_message(item.data, cls)
+        except Exception as err:  # noqa: B902 - a corrupt message ends the readable part
+            run.complete, run.problem = False, f'{topic}: undecodable message ({err})'
+            break
+        log = item.log_time
+        if topic == '/clock':
+            clock.append((log, msg.clock.sec + msg.clock.nanosec * 1e-9))
+        elif topic == f'{NS}/vessel/odom':
+            q = msg.pose.pose.orientation
+            yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y),
+                             1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+            run.track.append((_stamp(msg), msg.pose.pose.position.x,
+                              msg.pose.pose.position.y, yaw))
+        elif topic == f'{NS}/buoys':
+            run.buoys.append((_stamp(msg), [p.position.z for p in msg.poses]))
+        elif topic == f'{NS}/stability/margin':
+            pending.append((log, 'margin', msg.data))
+        elif topic == f'{NS}/stability/region':
+            pending.append((log, 'region', msg.data))
+        elif topic == f'{NS}/lines/tension':
+            if not run.tension_labels and msg.layout.dim:
+                run.tension_labels = msg.layout.dim[0].label.split(',')
+            pending.append((log, 'tension', list(msg.data)))
+    if run.complete and not reader.status.complete:
+        run.complete, run.problem = False, reader.status.describe()
     if not any(run.counts.values()) and not run.complete:
         raise BagError(f'{path}: unreadable bag ({run.problem})')
     to_sim = _time_map(clock)
@@ -94,6 +115,24 @@ def read_run(path) -> Run:
     run.track.sort()
     run.buoys.sort(key=lambda b: b[0])
     return run
+
+
+def check_outputs(folder: Path, force: bool):
+    """Refuse to replace an earlier report in ``folder`` without ``force``."""
+    if not folder.is_dir():
+        return  # a new folder: nothing to replace
+    for name in PLOTS + (SUMMARY,):
+        check_writable(folder / name, force)
+
+
+def write_summary(folder: Path, doc: dict, force: bool) -> Path:
+    """Write the text summary atomically; returns its path."""
+    path = folder / SUMMARY
+    try:
+        write_atomic(path, lambda handle: handle.write(summary_text(doc) + '\n'), force)
+    except OSError as err:
+        raise OutputError(f'cannot write {path}: {err.strerror or err}') from None
+    return path
 
 
 def _stamp(msg):
@@ -166,8 +205,8 @@ def summary_text(doc: dict) -> str:
     return '\n'.join(rows)
 
 
-def plot(run: Run, folder: Path) -> list:
-    """Write the PNG plots; returns their paths."""
+def plot(run: Run, folder: Path, force: bool = False) -> list:
+    """Write the PNG plots (each atomically); returns their paths."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -178,8 +217,13 @@ def plot(run: Run, folder: Path) -> list:
     def save(fig, name):
         path = folder / name
         fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        try:
+            write_atomic(path, lambda handle: fig.savefig(handle, format='png', dpi=110),
+                         force, binary=True)
+        except OSError as err:
+            raise OutputError(f'cannot write {path}: {err.strerror or err}') from None
+        finally:
+            plt.close(fig)
         written.append(path)
 
     if run.track:

@@ -35,6 +35,13 @@ def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict
     return out
 
 
+def distance_dict(d) -> dict:
+    """One entry of the ``distances`` list of the JSON output (a :class:`Distance`)."""
+    return {'parameter': d.parameter, 'direction': d.direction,
+            'critical_value': d.critical_value, 'delta': d.delta, 'kind': d.kind,
+            'mode': d.mode, 'region': d.region, 'message': d.message}
+
+
 def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
     """Vessel pose, per-line report and buoys at a state (no stability)."""
     try:
@@ -109,4 +116,6 @@ def equilibrium_text(doc: dict) -> str:
         rows.append(f"mirror equilibrium {k + 1}: x = {mv['x']:.3f} m, y = {mv['y']:.3f} m, "
                     f"yaw = {math.degrees(mv['yaw']):.3f} deg, region "
                     f"{mirror['stability']['region']}")
+    for d in doc.get('distances') or []:
+        rows.append(f"distance: {d['parameter']} {d['direction']}: {d['message']}")
     return '\n'.join(rows)

@@ -1,0 +1,340 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Distance to the stability boundary in one operating or design parameter at a time (issue 7).
+
+From a given equilibrium, the principal branch is continued in one canonical parameter
+(natural-parameter continuation: step the parameter, rebuild the system through the scenario
+overrides, Newton from the previous equilibrium) in both directions until the region changes,
+the branch ends (Newton fails, a line has no solution, the scenario refuses the value) or the
+physical range of :data:`RANGES` is left. A region change is detected by a change in the numbers
+of unstable real eigenvalues and unstable complex pairs, and located by bisection on those counts
+(for one crossing the same as bisection on the sign of :func:`.stability.static_test` or
+:func:`.stability.hopf_test`, but blind to the neutral saddles where the Hopf test also vanishes);
+the critical value is the root of the linear interpolation of the test function of the kind
+that changed across the final bracket.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .catastrophe import MAX_JUMP, MAX_TURN
+from .equilibrium import newton
+from .errors import ModelError
+from .scenario import apply_overrides, CANONICAL, parse
+from .stability import analyse, hopf_test, is_real, static_test, unstable_counts
+from .system import MooringSystem
+
+DIRECTIONS = ('increase', 'decrease')
+UNITS = {'water_depth': 'm', 'buoy_diameter': 'm', 'suspended_length': 'm',
+         'current_speed': 'm/s', 'current_direction': 'deg'}
+RANGES = {
+    # [m/s]; not down to 0: hull and buoy damping are proportional to the relative speed, so at
+    # zero current the eigenvalues reach the imaginary axis whatever the design
+    'current_speed': ('absolute', 0.01, 5.0),
+    'current_direction': ('offset', -180.0, 180.0),  # [deg] relative to the scenario's
+    'buoy_diameter': ('absolute', 1.0, 15.0),  # [m]
+    'suspended_length': ('line', 1.0, -1.0),  # [m] from 1 m to the line length less 1 m
+    'water_depth': ('factor', 0.5, 1.5),  # [-] times the scenario's depth
+}
+"""Physical range per parameter: how the bounds are meant, lower and upper bound."""
+STEPS = {'current_speed': 40, 'current_direction': 72, 'buoy_diameter': 40,
+         'suspended_length': 40, 'water_depth': 20}
+"""Largest continuation step as a fraction 1/STEPS of the physical range (depth: coarser, each
+new depth re-places the anchors)."""
+MAX_HALVINGS = 6  # step halvings before the branch counts as ended
+
+
+class DistanceError(ModelError):
+    """Invalid distance input; the message names the field and value."""
+
+
+@dataclass(frozen=True)
+class Distance:
+    """How far one parameter can move, one way, before the region of the equilibrium changes.
+
+    Attributes:
+        parameter: canonical parameter name.
+        direction: 'increase' or 'decrease'.
+        critical_value: the parameter value where the region changes [unit of the parameter,
+            see :data:`UNITS`], or None (none within the range, or the branch ended first).
+        delta: critical_value minus the present value (signed), or None.
+        kind: 'static' (a real eigenvalue crossed), 'dynamic' (a complex pair crossed) or None.
+        mode: which DOFs take part in the critical eigenvector (see :func:`describe_mode`), or
+            None.
+        message: what happened, for people.
+        region: the region just past the critical value ('I', 'II', 'III'), or None.
+        searched_to: the last parameter value reached [unit of the parameter].
+    """
+
+    parameter: str
+    direction: str
+    critical_value: float
+    delta: float
+    kind: str
+    mode: str
+    message: str
+    region: str = None
+    searched_to: float = None
+
+
+@dataclass(frozen=True)
+class _Point:
+    value: float
+    state: np.ndarray
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    counts: tuple
+    region: str
+
+
+def parameter_range(raw_scenario: dict, parameter: str) -> tuple:
+    """The physical range (lower, upper) of a parameter for a scenario.
+
+    Args:
+        raw_scenario: raw scenario dictionary (overrides applied).
+        parameter: canonical parameter name.
+
+    Returns:
+        ``(lower, upper)`` [unit of the parameter].
+    """
+    how, low, high = RANGES[parameter]
+    present = present_value(raw_scenario, parameter)
+    if how == 'offset':
+        return present + low, present + high
+    if how == 'factor':
+        return present * low, present * high
+    if how == 'line':
+        length = min(line.length for line in parse(raw_scenario).lines)
+        return low, length + high
+    return low, high
+
+
+def present_value(raw_scenario: dict, parameter: str) -> float:
+    """The parameter's value in a scenario [unit of the parameter].
+
+    Raises:
+        DistanceError: a buoy parameter that differs between the buoys (the override would
+            set them all equal, so continuation could not start from the scenario).
+    """
+    sc = parse(raw_scenario)
+    if parameter == 'current_speed':
+        return sc.current_speed
+    if parameter == 'current_direction':
+        return math.degrees(sc.current_direction)
+    if parameter == 'water_depth':
+        return sc.water_depth
+    if parameter == 'buoy_diameter':
+        values = {b.diameter for line in sc.lines for b in line.buoys}
+    else:
+        values = {line.buoy_distances[0] for line in sc.lines if line.buoys}
+    if len(values) != 1:
+        raise DistanceError(f'{parameter}: the scenario has {len(values)} different values '
+                            f'({sorted(values)}); distances need one value on every line')
+    return float(values.pop())
+
+
+def check_parameters(parameters) -> tuple:
+    """Validate a list of parameter names; returns them as a tuple (DistanceError if bad)."""
+    names = tuple(parameters)
+    if not names:
+        raise DistanceError('parameters: give at least one of ' + ', '.join(CANONICAL))
+    for name in names:
+        if name not in CANONICAL:
+            raise DistanceError(f'parameter {name!r}: must be one of {", ".join(CANONICAL)}')
+    return names
+
+
+def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=None,
+              tolerance: float = 1e-4) -> tuple:
+    """Distance to the first region change in each parameter, both ways.
+
+    Args:
+        system: the moored system (its ``scenario.source`` is the raw scenario the parameters
+            are overridden in).
+        equilibrium: the equilibrium to start from (an :class:`.equilibrium.Equilibrium` or
+            its full state vector).
+        parameters: canonical parameter names.
+        ranges: optional ``{parameter: (lower, upper)}`` replacing :func:`parameter_range`.
+        tolerance: accuracy of a critical value as a fraction of its range [-].
+
+    Returns:
+        One :class:`Distance` per parameter and direction, in the order given.
+    """
+    names = check_parameters(parameters)
+    if not 0.0 < tolerance <= 0.01:
+        raise DistanceError(f'tolerance = {tolerance!r}: must lie in (0, 0.01]')
+    if getattr(equilibrium, 'converged', True) is False:
+        raise DistanceError(f'equilibrium: not converged ({equilibrium.message})')
+    state = np.asarray(getattr(equilibrium, 'state', equilibrium), dtype=float)
+    if state.shape != (system.dimension,):
+        raise DistanceError(f'equilibrium: state of shape {state.shape}, expected '
+                            f'({system.dimension},)')
+    raw = system.scenario.source
+    out = []
+    for name in names:
+        try:
+            present = present_value(raw, name)
+        except DistanceError as err:
+            out += [Distance(name, d, None, None, None, None, str(err)) for d in DIRECTIONS]
+            continue
+        low, high = (ranges or {}).get(name) or parameter_range(raw, name)
+        start = _classify(system, state, present)
+        for direction in DIRECTIONS:
+            bound = high if direction == 'increase' else low
+            out.append(_Continuation(raw, name, (high - low) * tolerance,
+                                     (high - low) / STEPS[name]).run(start, bound, direction))
+    return tuple(out)
+
+
+class _Continuation:
+    """Natural-parameter continuation of the principal branch in one parameter."""
+
+    def __init__(self, raw, name, tolerance, max_step):
+        self.raw, self.name = raw, name
+        self.tolerance, self.max_step = tolerance, max_step
+
+    def system(self, value):
+        """The system at a parameter value (ModelError when the scenario refuses it)."""
+        if self.name == 'current_direction':
+            value = math.remainder(value, 360.0)
+        return MooringSystem(parse(apply_overrides(self.raw, {self.name: value})))
+
+    def point(self, value, near):
+        """The equilibrium at ``value`` by Newton from ``near``; (point, reason)."""
+        try:
+            system = self.system(value)
+        except (ModelError, ValueError) as err:
+            return None, f'no system at {self.name} = {value:.6g}: {" ".join(str(err).split())}'
+        eq = newton(system, near.state)
+        if not eq.converged:
+            return None, f'Newton failed at {self.name} = {value:.6g}: {eq.message}'
+        s0, s1 = near.state, eq.state
+        if (math.hypot(s1[3] - s0[3], s1[4] - s0[4]) > MAX_JUMP
+                or abs(s1[5] - s0[5]) > MAX_TURN):
+            return None, f'the equilibrium jumped at {self.name} = {value:.6g}'
+        return _classify(system, eq.state, value), ''
+
+    def run(self, start, bound, direction):
+        """Continue from ``start`` toward ``bound``; the :class:`Distance` found."""
+        sign = 1.0 if bound >= start.value else -1.0
+        step, here, reason = self.max_step / 4.0, start, ''
+        while sign * (bound - here.value) > 1e-12:
+            value = here.value + sign * min(step, sign * (bound - here.value))
+            there, why = self.point(value, here)
+            if there is None:
+                if step <= self.max_step / 2 ** MAX_HALVINGS:
+                    reason = why
+                    break
+                step *= 0.5
+                continue
+            if there.counts != here.counts:
+                return self.crossing(start, here, there, direction)
+            here, step = there, min(1.5 * step, self.max_step)
+        unit = UNITS[self.name]
+        message = (f'branch ends before any region change: {reason}' if reason else
+                   f'none within the physical range (to {bound:.6g} {unit})')
+        return Distance(self.name, direction, None, None, None, None, message,
+                        searched_to=here.value)
+
+    def crossing(self, start, lo, hi, direction):
+        """Bisect the bracket [lo, hi] of a change in unstable counts to the tolerance."""
+        while abs(hi.value - lo.value) > self.tolerance:
+            mid, _ = self.point(0.5 * (lo.value + hi.value), lo)
+            if mid is None:
+                break
+            if mid.counts == lo.counts:
+                lo = mid
+            else:
+                hi = mid
+        kind = 'static' if hi.counts[0] != lo.counts[0] else 'dynamic'
+        test = static_test if kind == 'static' else hopf_test
+        g_lo = test(lo.jacobian, lo.eigenvalues)
+        g_hi = test(hi.jacobian, hi.eigenvalues)
+        tau = g_lo / (g_lo - g_hi) if g_lo * g_hi < 0.0 else 0.5
+        value = lo.value + tau * (hi.value - lo.value)
+        near = hi if tau > 0.5 else lo
+        mode = describe_mode(self.system(near.value), near.state,
+                             _critical_vector(near, kind))
+        gained = sum(hi.counts) > sum(lo.counts)
+        what = (f'{kind} loss' if gained and lo.region == 'I' else
+                f'{kind} change, region {lo.region} -> {hi.region}')
+        unit = UNITS[self.name]
+        delta = value - start.value
+        message = (f'{what} at {value:.6g} {unit} ({delta:+.4g} {unit}); '
+                   f'critical mode: {mode}')
+        return Distance(self.name, direction, float(value), float(delta), kind, mode, message,
+                        region=hi.region, searched_to=float(hi.value))
+
+
+def _classify(system, state, value):
+    jac = system.jacobian(state)
+    values = np.linalg.eigvals(jac)
+    return _Point(float(value), state, jac, values, unstable_counts(values),
+                  analyse(jac).region)
+
+
+def _critical_vector(point, kind):
+    """Eigenvector of the eigenvalue of ``kind`` nearest the imaginary axis."""
+    values, vectors = np.linalg.eig(point.jacobian)
+    real = np.array([is_real(v) for v in values])
+    pool = np.nonzero(real if kind == 'static' else ~real)[0]
+    if not len(pool):
+        pool = np.arange(len(values))
+    k = pool[np.argmin(np.abs(values[pool].real))]
+    return vectors[:, k]
+
+
+def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
+                  share: float = 0.3) -> str:
+    """Short text naming the DOFs that take part in an eigenvector.
+
+    Displacements only (the position entries): vessel surge/sway in the body frame [m], yaw
+    as the displacement of the bow, half the waterline length times the angle [m]; each buoy's
+    displacement split into along its line (horizontal, toward the anchor), sideways and
+    vertical. A DOF takes part when its amplitude is at least ``share`` of the largest.
+
+    Args:
+        system: the moored system.
+        state: the equilibrium state.
+        vector: eigenvector (real or complex) of the Jacobian there.
+        share: threshold relative to the largest amplitude [-].
+
+    Returns:
+        E.g. ``'vessel sway/yaw, buoys line1..line4 sideways'``.
+    """
+    v = np.asarray(vector)
+    psi = state[5]
+    c, s = math.cos(psi), math.sin(psi)
+    half = 0.5 * system.scenario.vessel.hull.length
+    vessel = {'surge': np.abs(c * v[3] + s * v[4]), 'sway': np.abs(-s * v[3] + c * v[4]),
+              'yaw': half * np.abs(v[5])}
+    buoys = []
+    for i, line in enumerate(system.lines):
+        for k in range(len(line.buoys)):
+            j = system.buoy_start[i] + k
+            d = v[system.buoy_columns(j)]
+            pos = state[system.buoy_columns(j)]
+            axis = np.array(line.anchor[:2]) - pos[:2]
+            axis = axis / max(np.linalg.norm(axis), 1e-9)
+            parts = {'along': np.abs(axis[0] * d[0] + axis[1] * d[1]),
+                     'sideways': np.abs(-axis[1] * d[0] + axis[0] * d[1]),
+                     'vertical': np.abs(d[2])}
+            label = line.name if len(line.buoys) == 1 else f'{line.name}.buoy{k + 1}'
+            buoys.append((label, parts))
+    biggest = max([max(vessel.values())] + [max(p.values()) for _, p in buoys] + [1e-300])
+    texts = []
+    moving = [n for n in ('surge', 'sway', 'yaw') if vessel[n] >= share * biggest]
+    if moving:
+        texts.append('vessel ' + '/'.join(moving))
+    groups = {}
+    for label, parts in buoys:
+        if max(parts.values()) >= share * biggest:
+            way = '+'.join(n for n in ('along', 'sideways', 'vertical')
+                           if parts[n] >= 0.5 * max(parts.values()))
+            groups.setdefault(way, []).append(label)
+    for way, labels in groups.items():
+        texts.append(f"buoy{'s' if len(labels) > 1 else ''} {', '.join(labels)} "
+                     f"{way.replace('+', '/')}")
+    return ', '.join(texts) if texts else 'no dominant displacement'

@@ -1,0 +1,452 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor catastrophe`: catastrophe sets over two design parameters, like the paper's Figure 4.
+
+The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
+(imported when the command runs, so `moor --help` stays fast), their tasks spread over a pool
+of worker processes. Each set's CSV files are written as soon as it is finished, so an
+interrupted run (Ctrl-C) keeps every finished set; the summary (fractions, JSON, figure) covers
+the finished sets.
+"""
+
+import json
+import math
+import multiprocessing
+import os
+from pathlib import Path
+import queue
+import signal
+import sys
+import time
+
+from moor_ros.model.errors import ModelError
+from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
+from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
+
+DEFAULT_X = 'buoy_diameter:5:7'
+DEFAULT_Y = 'suspended_length:600:750'
+DEFAULT_RESOLUTION = '21x16'
+BLAS_THREADS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
+
+
+class CatastropheUsageError(ModelError):
+    """Bad `moor catastrophe` arguments (exit 2)."""
+
+
+def add_parser(sub):
+    """Add the ``catastrophe`` subcommand to the `moor` subparsers."""
+    from moor_ros.tools.cli import DEFAULT_SCENARIO
+    p = sub.add_parser(
+        'catastrophe', help='catastrophe sets (region boundaries) over two parameters',
+        description='Trace where the principal equilibrium loses stability (static: I <-> II, '
+                    'dynamic: I <-> III) over two design parameters, for one or more water '
+                    "depths; write boundary CSVs, region shares and a PNG like the paper's "
+                    'Figure 4.')
+    p.add_argument('--scenario', action='append', default=None, metavar='NAME|FILE',
+                   help=f'scenario, repeatable or comma-separated; all go on one chart '
+                        f'(default {DEFAULT_SCENARIO})')
+    p.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                   help=f'override for every scenario, repeatable; keys: {", ".join(CANONICAL)}')
+    p.add_argument('--x', default=DEFAULT_X, metavar='NAME:MIN:MAX',
+                   help=f'horizontal axis (default {DEFAULT_X})')
+    p.add_argument('--y', default=DEFAULT_Y, metavar='NAME:MIN:MAX',
+                   help=f'vertical axis (default {DEFAULT_Y})')
+    p.add_argument('--depths', metavar='H1,H2,...',
+                   help="water depths [m], comma-separated (default: the scenario's)")
+    p.add_argument('--resolution', default=None, metavar='NXxNY',
+                   help=f'grid nodes along x and y, e.g. 21x16, or one number for both '
+                        f'(default {DEFAULT_RESOLUTION}; the sensitivity study uses 5x4)')
+    p.add_argument('--out', default='moor_catastrophe', metavar='DIR',
+                   help='output folder (created if missing; default moor_catastrophe)')
+    p.add_argument('--workers', type=int, default=2, help='worker processes (default 2)')
+    p.add_argument('--force', action='store_true', help='overwrite existing output files')
+    p.add_argument('--no-plot', action='store_true', help='skip the PNG')
+    p.add_argument('--sensitivity', action='store_true',
+                   help='run the coefficient sensitivity study of the dynamic (Hopf) margin '
+                        'instead (grid only, see moor_ros/tools/sensitivity.py)')
+    p.add_argument('--json', action='store_true', help='print results as JSON')
+
+
+# --- arguments ------------------------------------------------------------------------------
+
+def parse_axis(text: str, option: str, count: int):
+    """``NAME:MIN:MAX`` to an :class:`~moor_ros.model.catastrophe.Axis` of ``count`` values."""
+    from moor_ros.model.catastrophe import Axis
+    parts = text.split(':')
+    if len(parts) != 3:
+        raise CatastropheUsageError(f'{option} {text!r}: expected NAME:MIN:MAX')
+    name = parts[0].strip()
+    if name not in CANONICAL:
+        raise CatastropheUsageError(f'{option} {text!r}: unknown parameter {name!r} (allowed: '
+                                    f'{", ".join(CANONICAL)})')
+    try:
+        low, high = float(parts[1]), float(parts[2])
+    except ValueError:
+        raise CatastropheUsageError(f'{option} {text!r}: MIN and MAX must be numbers') from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise CatastropheUsageError(f'{option} {text!r}: MIN and MAX must be finite')
+    if not low < high:
+        raise CatastropheUsageError(f'{option} {text!r}: MIN must be below MAX')
+    return Axis(name, low, high, count)
+
+
+def parse_resolution(text: str) -> tuple:
+    """``NXxNY`` (or ``NX,NY``, or ``N``) to (nx, ny), each in 2..1001."""
+    parts = text.lower().replace(',', 'x').split('x')
+    try:
+        counts = [int(p) for p in parts]
+    except ValueError:
+        raise CatastropheUsageError(f'--resolution {text!r}: expected NXxNY, e.g. 21x16') \
+            from None
+    if len(counts) == 1:
+        counts *= 2
+    if len(counts) != 2 or not all(2 <= c <= 1001 for c in counts):
+        raise CatastropheUsageError(f'--resolution {text!r}: expected NXxNY with each in '
+                                    f'2..1001')
+    return tuple(counts)
+
+
+def parse_depths(text):
+    """``700,750,800`` to a tuple of depths [m] (None: the scenario's own)."""
+    if text is None:
+        return None
+    depths = []
+    for item in text.split(','):
+        try:
+            value = float(item)
+        except ValueError:
+            raise CatastropheUsageError(f'--depths {text!r}: {item.strip()!r} is not a '
+                                        f'number') from None
+        if not (math.isfinite(value) and 0.0 < value <= 12000.0):
+            raise CatastropheUsageError(f'--depths {text!r}: each depth must lie in '
+                                        f'(0, 12000] m')
+        if value in depths:
+            raise CatastropheUsageError(f'--depths {text!r}: {value:g} m given twice')
+        depths.append(value)
+    return tuple(depths)
+
+
+def scenario_names(items) -> list:
+    """The scenarios of repeated/comma-separated ``--scenario`` options."""
+    from moor_ros.tools.cli import DEFAULT_SCENARIO
+    names = [n.strip() for item in (items or [DEFAULT_SCENARIO]) for n in item.split(',')]
+    if not all(names):
+        raise CatastropheUsageError('--scenario: empty name')
+    if len(set(names)) != len(names):
+        raise CatastropheUsageError(f'--scenario: {names} names a scenario twice')
+    return names
+
+
+def build_specs(args) -> list:
+    """Every set to compute, as :class:`~moor_ros.model.catastrophe.PlaneSpec` s, in order."""
+    from moor_ros.model.catastrophe import PlaneSpec
+    nx, ny = parse_resolution(args.resolution or DEFAULT_RESOLUTION)
+    x = parse_axis(args.x, '--x', nx)
+    y = parse_axis(args.y, '--y', ny)
+    if x.name == y.name:
+        raise CatastropheUsageError(f'--x and --y are both {x.name}: choose two parameters')
+    depths = parse_depths(args.depths)
+    overrides = dict(parse_override(item) for item in args.set)
+    for axis, option in ((x, '--x'), (y, '--y')):
+        if axis.name in overrides:
+            raise CatastropheUsageError(f'--set {axis.name} conflicts with {option} '
+                                        f'{axis.name}')
+    on_axis = 'water_depth' in (x.name, y.name)
+    if depths is not None and (on_axis or 'water_depth' in overrides):
+        raise CatastropheUsageError('--depths cannot be combined with water_depth as an axis '
+                                    'or in --set')
+    specs = []
+    for name in scenario_names(args.scenario):
+        raw = apply_overrides(load_raw(name), overrides)
+        label = Path(name).stem if name.endswith(('.yaml', '.yml')) else name
+        own = parse(raw).water_depth
+        for depth in (depths or ((None,) if on_axis else (own,))):
+            specs.append(PlaneSpec(label, raw, depth, x, y))
+    return specs
+
+
+def set_key(spec) -> str:
+    """File-name stem of a set, e.g. ``paper-g1_750m``."""
+    safe = ''.join(c if c.isalnum() or c in '-_.' else '_' for c in spec.label)
+    return safe if spec.depth is None else f'{safe}_{spec.depth:g}m'
+
+
+# --- running --------------------------------------------------------------------------------
+
+def _ignore_interrupts():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class Progress:
+    """A one-line progress bar on a terminal (nothing when the stream is not a terminal)."""
+
+    def __init__(self, stream, total_sets: int, width: int = 28):
+        self.stream = stream if stream is not None and stream.isatty() else None
+        self.total = total_sets
+        self.width = width
+        self.started = time.monotonic()
+        self.shown = 0.0
+
+    def update(self, fraction: float, sets_done: int, evaluations: int, force=False):
+        """Redraw (at most five times a second)."""
+        now = time.monotonic()
+        if self.stream is None or (now - self.shown < 0.2 and not force):
+            return
+        self.shown = now
+        filled = int(round(self.width * min(max(fraction, 0.0), 1.0)))
+        elapsed = int(now - self.started)
+        self.stream.write(f'\rmoor catastrophe [{"#" * filled}{"-" * (self.width - filled)}] '
+                          f'{100 * fraction:3.0f}%  {sets_done}/{self.total} sets  '
+                          f'{evaluations} equilibria  {elapsed // 60:02d}:{elapsed % 60:02d} ')
+        self.stream.flush()
+
+    def close(self):
+        """End the bar's line."""
+        if self.stream is not None:
+            self.stream.write('\n')
+            self.stream.flush()
+
+
+def run_sets(specs, workers: int, on_done, progress: Progress = None,
+             boundaries: str = 'curves'):
+    """Compute every set; ``on_done(index, CatastropheSet)`` is called as each one finishes.
+
+    Returns:
+        ``(results, interrupted)``: the finished sets by index (None where unfinished) and
+        whether Ctrl-C stopped the run.
+    """
+    from moor_ros.model.catastrophe_plan import run_task, SetPlanner
+    planners = [SetPlanner(spec, k, boundaries) for k, spec in enumerate(specs)]
+    results = [None] * len(specs)
+
+    def accept(outcome):
+        planner = planners[outcome[0].set_index]
+        planner.accept(*outcome)
+        if planner.done and results[planner.set_index] is None:
+            results[planner.set_index] = planner.result()
+            on_done(planner.set_index, results[planner.set_index])
+
+    def report(force=False):
+        if progress is not None:
+            progress.update(sum(p.progress for p in planners) / len(planners),
+                            sum(r is not None for r in results),
+                            sum(p.evaluations for p in planners), force)
+
+    backlog = []
+    try:
+        if workers <= 1:
+            while not all(p.done for p in planners):
+                for planner in planners:
+                    for task in planner.pending():
+                        accept(run_task(task))
+                        report()
+        else:
+            _pool_loop(planners, workers, accept, report, backlog)
+    except KeyboardInterrupt:
+        return results, True
+    finally:
+        report(force=True)
+    return results, False
+
+
+def worker_pool(workers: int):
+    """A pool of fresh (spawned) worker processes that ignore Ctrl-C and use one BLAS thread.
+
+    The matrices are small, so BLAS threads only compete with the other workers; Ctrl-C is left
+    to the parent, which terminates the pool.
+    """
+    saved = {key: os.environ.get(key) for key in BLAS_THREADS}
+    for key in BLAS_THREADS:
+        os.environ.setdefault(key, '1')
+    try:
+        return multiprocessing.get_context('spawn').Pool(workers, _ignore_interrupts)
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def _pool_loop(planners, workers, accept, report, backlog):
+    from moor_ros.model.catastrophe_plan import run_task
+    outcomes = queue.Queue()
+    pool = worker_pool(workers)
+    in_flight = 0
+    try:
+        while not all(p.done for p in planners):
+            for planner in planners:
+                backlog.extend(planner.pending())
+            backlog.sort(key=lambda task: task.set_index)
+            if not backlog and in_flight < workers:  # an idle worker: take a gamble
+                for planner in planners:
+                    backlog.extend(planner.speculative())
+                    if backlog:
+                        break
+            while backlog and in_flight < workers + 1:
+                pool.apply_async(run_task, (backlog.pop(0),), callback=outcomes.put,
+                                 error_callback=outcomes.put)
+                in_flight += 1
+            try:
+                outcome = outcomes.get(timeout=0.2)
+            except queue.Empty:
+                report()
+                continue
+            in_flight -= 1
+            if isinstance(outcome, BaseException):
+                raise outcome
+            accept(outcome)
+            report()
+    finally:
+        pool.terminate()  # all results are in (or the run is abandoned): stop any gamble
+        pool.join()
+
+
+# --- outputs --------------------------------------------------------------------------------
+
+def set_files(out: Path, spec) -> tuple:
+    """The per-set files: boundary points and grid classification."""
+    key = set_key(spec)
+    return out / f'{key}_boundaries.csv', out / f'{key}_grid.csv'
+
+
+def summary_files(out: Path, plot: bool) -> tuple:
+    """The run's summary files."""
+    return (out / 'fractions.csv', out / 'catastrophe.json') + (
+        (out / 'catastrophe.png',) if plot else ())
+
+
+def prepare_output(out: Path, paths, force: bool):
+    """Create the folder ``out`` and refuse to overwrite any of ``paths`` without ``force``."""
+    if not out.exists():
+        parent = out.parent if str(out.parent) else Path('.')
+        if not parent.is_dir():
+            raise OutputError(f'cannot create {out}: folder {parent} does not exist')
+        out.mkdir()
+    elif not out.is_dir():
+        raise OutputError(f'{out} exists and is not a folder')
+    for path in paths:
+        check_writable(path, force)
+
+
+def _write_text(path: Path, text: str, force: bool):
+    try:
+        write_atomic(path, lambda handle: handle.write(text), force)
+    except OSError as err:
+        raise OutputError(f'cannot write {path}: {err.strerror or err}') from None
+
+
+def write_set(out: Path, result, force: bool):
+    """Write one finished set's boundary and grid CSVs."""
+    spec = result.spec
+    bounds, grid = set_files(out, spec)
+    lines = [f'kind,curve,{spec.x.name},{spec.y.name}']
+    for k, curve in enumerate(result.curves):
+        lines += [f'{curve.kind},{k},{x:.10g},{y:.10g}' for x, y in curve.points]
+    _write_text(bounds, '\n'.join(lines) + '\n', force)
+    lines = [f'{spec.x.name},{spec.y.name},region,margin,static_margin,dynamic_margin,'
+             f'static_test,hopf_test,unstable_real,unstable_pairs,converged,restarted']
+    for row in result.grid:
+        for p in row:
+            x, y = spec.values(p.s, p.t)
+            lines.append(f'{x:.10g},{y:.10g},{p.region},{p.margin:.6g},{p.static_margin:.6g},'
+                         f'{p.dynamic_margin:.6g},{p.static_test:.6g},{p.hopf_test:.6g},'
+                         f'{p.unstable_real},{p.unstable_pairs},{int(p.converged)},'
+                         f'{int(p.restarted)}')
+    _write_text(grid, '\n'.join(lines) + '\n', force)
+
+
+def axis_dict(axis) -> dict:
+    """JSON form of an axis."""
+    return {'name': axis.name, 'min': axis.minimum, 'max': axis.maximum, 'count': axis.count,
+            'unit': axis.unit}
+
+
+def set_dict(result) -> dict:
+    """JSON form of a finished set (the issue's contract plus bookkeeping)."""
+    spec = result.spec
+    return {'scenario': spec.label, 'depth': spec.depth,
+            'fractions': {k: round(v, 6) for k, v in result.fractions.items()},
+            'boundaries': [{'kind': c.kind, 'closed': c.closed,
+                            'points': [[float(x), float(y)] for x, y in c.points]}
+                           for c in result.curves],
+            'evaluations': result.evaluations, 'restarts': result.restarts,
+            'unconverged': sum(not p.converged for row in result.grid for p in row),
+            'compute_s': round(result.compute_s, 2)}
+
+
+def write_summary(out: Path, specs, results, doc: dict, plot: bool, force: bool) -> list:
+    """Write fractions.csv, catastrophe.json and (if asked) the figure for the finished sets."""
+    done = [r for r in results if r is not None]
+    fractions, json_path, *png = summary_files(out, plot)
+    lines = ['scenario,depth,I,II,III']
+    for r in done:
+        f = r.fractions
+        depth = '' if r.spec.depth is None else f'{r.spec.depth:g}'
+        lines.append(f'{r.spec.label},{depth},{f.get("I", 0.0):.4f},{f.get("II", 0.0):.4f},'
+                     f'{f.get("III", 0.0):.4f}')
+    _write_text(fractions, '\n'.join(lines) + '\n', force)
+    written = [fractions, json_path]
+    if png and done:
+        from moor_ros.tools.catastrophe_plot import figure4
+        fig = figure4(done)
+        try:
+            write_atomic(png[0], lambda handle: fig.savefig(handle.buffer, format='png',
+                                                            dpi=150), force)
+        except OSError as err:
+            raise OutputError(f'cannot write {png[0]}: {err.strerror or err}') from None
+        written.append(png[0])
+    doc['files'] = [str(p) for p in written + [f for r in done for f in set_files(out, r.spec)]]
+    _write_text(json_path, json.dumps(doc, indent=2) + '\n', force)
+    return written
+
+
+def summary_text(doc: dict) -> str:
+    """Readable table of the region shares and boundaries."""
+    rows = [f'{"scenario":12s} {"depth":>7s} {"I":>6s} {"II":>6s} {"III":>6s}  boundaries'
+            f'{"":12s} equilibria  time']
+    for r in doc['results']:
+        f = r['fractions']
+        kinds = [b['kind'] for b in r['boundaries']]
+        curves = ', '.join(f'{kinds.count(k)} {k}' for k in ('static', 'dynamic')
+                           if k in kinds) or 'none'
+        depth = '-' if r['depth'] is None else f'{r["depth"]:g} m'
+        rows.append(f'{r["scenario"]:12s} {depth:>7s} {f.get("I", 0):6.3f} {f.get("II", 0):6.3f} '
+                    f'{f.get("III", 0):6.3f}  {curves:22s} {r["evaluations"]:10d}  '
+                    f'{r["compute_s"]:.0f} s')
+    return '\n'.join(rows)
+
+
+def cmd_catastrophe(args) -> int:
+    """Run `moor catastrophe`; returns the exit status."""
+    if not 1 <= args.workers <= 64:
+        raise CatastropheUsageError(f'--workers {args.workers}: must lie in 1..64')
+    if args.sensitivity:
+        from moor_ros.tools.sensitivity import cmd_sensitivity
+        return cmd_sensitivity(args)
+    specs = build_specs(args)
+    out = Path(args.out)
+    plot = not args.no_plot
+    prepare_output(out, [f for spec in specs for f in set_files(out, spec)]
+                   + list(summary_files(out, plot)), args.force)
+    started = time.monotonic()
+    progress = Progress(sys.stderr, len(specs))
+    results, interrupted = run_sets(specs, args.workers,
+                                    lambda k, r: write_set(out, r, args.force), progress)
+    progress.close()
+    doc = {'x': axis_dict(specs[0].x), 'y': axis_dict(specs[0].y),
+           'results': [set_dict(r) for r in results if r is not None],
+           'interrupted': interrupted, 'workers': args.workers,
+           'wall_s': round(time.monotonic() - started, 1)}
+    write_summary(out, specs, results, doc, plot, args.force)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(summary_text(doc))
+        print(f'{len(doc["results"])} of {len(specs)} sets in {doc["wall_s"]:.1f} s wall '
+              f'({args.workers} workers); files in {out}')
+    if interrupted:
+        print(f'moor catastrophe: interrupted; {len(doc["results"])} of {len(specs)} sets '
+              f'finished and written to {out}', file=sys.stderr)
+        return 130
+    return 0

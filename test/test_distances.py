@@ -1,0 +1,155 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Distance to the stability boundary (issue 7): continuation against independent references."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from moor_ros.model.catastrophe import Axis, PlaneSolver, PlaneSpec
+from moor_ros.model.distances import describe_mode, distances, DistanceError
+from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
+from moor_ros.model.integrate import simulate
+from moor_ros.model.scenario import apply_overrides, load_raw, parse
+from moor_ros.model.system import MooringSystem
+from moor_ros.tools.cli import main
+
+SCAN_STEP = 0.02  # [m/s] resolution of the brute-force scan in current speed
+
+
+def _system(name='paper-g1', **overrides):
+    return MooringSystem(parse(apply_overrides(load_raw(name), overrides)))
+
+
+@pytest.fixture(scope='module')
+def g1():
+    system = _system()
+    eq = find_equilibrium(system)
+    assert eq.converged and eq.stability.region == 'I'
+    return system, eq
+
+
+@pytest.fixture(scope='module')
+def g1_speed(g1):
+    system, eq = g1
+    return {d.direction: d for d in distances(system, eq, ('current_speed',))}
+
+
+def test_critical_current_speed_matches_brute_force_scan(g1_speed):
+    """G1, 750 m: the first unstable speed of an independent scan brackets the critical one."""
+    up = g1_speed['increase']
+    assert up.kind == 'static' and up.region == 'II'
+    previous = 1.0289
+    for speed in np.arange(1.0289 + SCAN_STEP, 2.0, SCAN_STEP):
+        eq = find_equilibrium(_system(current_speed=float(speed)))  # from the default start
+        assert eq.converged
+        if eq.stability.region != 'I':
+            assert eq.stability.region == 'II' and eq.stability.static_loss
+            break
+        previous = float(speed)
+    else:
+        pytest.fail('the scan found no loss of stability below 2 m/s')
+    assert previous < up.critical_value <= speed
+    assert up.delta == pytest.approx(up.critical_value - 1.0289, abs=1e-9)
+    assert 'vessel sway' in up.mode and 'sideways' in up.mode
+
+
+def test_no_loss_when_current_slackens(g1_speed):
+    """G1, 750 m: stable down to the lower end of the range, as a coarse scan confirms."""
+    down = g1_speed['decrease']
+    assert down.critical_value is None and down.kind is None
+    assert 'none within the physical range' in down.message
+    for speed in (0.05, 0.3, 0.6, 0.9):
+        assert find_equilibrium(_system(current_speed=speed)).stability.region == 'I'
+
+
+def test_critical_buoy_diameter_matches_catastrophe_boundary(g1):
+    """G1, l_w2 = 700 m, 750 m: critical D_B = the catastrophe set's static boundary (~6.08 m)."""
+    system, eq = g1
+    down, up = sorted(distances(system, eq, ('buoy_diameter',)),
+                      key=lambda d: d.direction)
+    assert up.direction == 'increase' and up.critical_value is None
+    spec = PlaneSpec('paper-g1', load_raw('paper-g1'), 750.0, Axis('buoy_diameter', 5.0, 7.0, 2),
+                     Axis('suspended_length', 700.0, 750.0, 2))
+    solver = PlaneSolver(spec)
+    a, b = solver.point(0.0, 0.0), solver.point(1.0, 0.0)
+    boundary = solver.locate(a, b, 'static')
+    reference = spec.x.value(boundary.s)
+    assert reference == pytest.approx(6.08, abs=0.05)
+    assert down.kind == 'static'
+    assert down.critical_value == pytest.approx(reference, abs=2e-3)  # both tolerances ~5e-4 m
+
+
+def _sway_history(speed, duration=8000.0):
+    system = _system(current_speed=speed)
+    eq = find_equilibrium(system)
+    start = eq.state.copy()
+    start[4] += 2.0  # [m] along the critical (sway) mode
+    result = simulate(system, start, duration, 200.0)
+    assert result.success, result.message
+    return system, eq, result.states[:, 4] - eq.state[4]
+
+
+def test_simulation_either_side_of_critical_speed(g1_speed):
+    """Just before the critical speed the sway settles; just past it grows toward a mirror."""
+    critical = g1_speed['increase'].critical_value
+    _, _, before = _sway_history(critical - 0.1)
+    assert abs(before[-1]) < 0.6 * abs(before[0])
+    system, eq, after = _sway_history(critical + 0.1)
+    assert abs(after[-1]) > 1.5 * abs(after[0])
+    tail = after[len(after) // 2:]
+    assert np.all(np.diff(tail) > 0.0)  # monotonic growth along the real mode: no oscillation
+    mirrors = mirror_equilibria(system, eq)
+    assert mirrors, 'a static loss must have mirror equilibria'
+    side = [m for m in mirrors if m.state[4] - eq.state[4] > 0.0]
+    assert side and abs(math.degrees(side[0].state[5])) > 0.5  # yawed, swayed offset ahead
+
+
+def test_describe_mode_names_the_dofs(g1):
+    """A pure vessel sway vector names the vessel sway only; a buoy heave names the buoy."""
+    system, eq = g1
+    vector = np.zeros(system.dimension)
+    vector[4] = 1.0
+    assert describe_mode(system, eq.state, vector) == 'vessel sway'
+    vector[:] = 0.0
+    vector[system.buoy_columns(2)] = (0.0, 0.0, 1.0)
+    assert describe_mode(system, eq.state, vector) == 'buoy line3 vertical'
+
+
+def test_ranges_and_bad_parameters(g1):
+    """A narrow range finds nothing; unknown parameters are refused by name."""
+    system, eq = g1
+    found = distances(system, eq, ('current_speed',), ranges={'current_speed': (0.9, 1.2)})
+    assert all(d.critical_value is None for d in found)
+    with pytest.raises(DistanceError, match='speed_of_light'):
+        distances(system, eq, ('speed_of_light',))
+
+
+def test_cli_distances_json(capsys):
+    """`moor equilibrium --distances --json` has the distances list with its keys."""
+    assert main(['equilibrium', '--scenario', 'paper-g1', '--distances', '--parameters',
+                 'buoy_diameter', '--json']) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [d['direction'] for d in doc['distances']] == ['increase', 'decrease']
+    for entry in doc['distances']:
+        assert {'parameter', 'direction', 'critical_value', 'delta', 'kind', 'mode'} <= set(entry)
+    assert doc['distances'][1]['kind'] == 'static'
+
+
+def test_cli_bad_parameters_exit_2(capsys):
+    """A bad --parameters list ends with exit status 2 and one line on stderr."""
+    assert main(['equilibrium', '--distances', '--parameters', 'current_speed,depth']) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and "'depth'" in err
+
+
+def test_distances_module_imports_no_ros():
+    """The distances module is pure numpy/scipy: no rclpy or *_msgs in a fresh interpreter."""
+    import subprocess
+    import sys
+    code = ('import sys\nimport moor_ros.model.distances\n'
+            "bad = [m for m in sys.modules if m.startswith('rclpy') or m.endswith('_msgs')]\n"
+            'assert not bad, bad\n')
+    subprocess.run([sys.executable, '-c', code], check=True)
