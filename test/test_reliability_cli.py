@@ -10,6 +10,7 @@ overwrite) and safe scenario loading (a safe loader only; loading writes nothing
 """
 
 from concurrent.futures import ThreadPoolExecutor
+import copy
 import json
 import os
 from pathlib import Path
@@ -17,6 +18,7 @@ import shutil
 import subprocess
 import sys
 
+from hypothesis import given, HealthCheck, settings, strategies as st
 import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, String
@@ -41,13 +43,19 @@ pytestmark = pytest.mark.timeout(300)
 def _scenario_files(folder: Path):
     """Broken variants of paper-g2 beside each other in ``folder``."""
     good = (SCENARIOS / 'paper-g2.yaml').read_text()
-    assert '  depth: 750.0' in good and '  mass: 1.5374e8' in good and '\nlines:\n' in good
+    for text in ('  depth: 750.0', '  mass: 1.5374e8', '\nlines:\n', 'chain: paper_chain',
+                 'length: 1500.0'):
+        assert text in good
     head = good[:good.index('\nlines:\n')]
     files = {
         'nodepth.yaml': good.replace('  depth: 750.0', '  # depth removed'),
         'wrongtype.yaml': good.replace('  depth: 750.0', '  depth: deep'),
         'negmass.yaml': good.replace('  mass: 1.5374e8', '  mass: -1.0'),
         'nolines.yaml': head + '\nlines: 5\n',
+        'chainlist.yaml': good.replace('chain: paper_chain', 'chain: [paper_chain]', 1),
+        'hugeint.yaml': good.replace('  depth: 750.0', '  depth: 1' + '0' * 400),
+        'longline.yaml': good.replace('length: 1500.0', 'length: 3.0e12', 1),
+        'nested.yaml': 'a: ' + '[' * 5000 + ']' * 5000 + '\n',
         'malformed.yaml': 'name: x\nwater: {density: 1025\n',
         'pytag.yaml': f'!!python/object/apply:os.system ["touch {folder / MARKER}"]\n',
         'empty.yaml': '',
@@ -118,6 +126,11 @@ CASES = [
     (['equilibrium', '--scenario', 'pytag.yaml'], 'python/object/apply:os.system'),
     (['equilibrium', '--scenario', 'empty.yaml'], 'must be a YAML mapping, got NoneType'),
     (['equilibrium', '--scenario', 'list.yaml'], 'must be a YAML mapping, got list'),
+    (['equilibrium', '--scenario', 'chainlist.yaml'], "chain = ['paper_chain']: not one of"),
+    (['equilibrium', '--scenario', 'hugeint.yaml'], 'water.depth = 1000'),
+    (['equilibrium', '--scenario', 'longline.yaml'], 'length = 3e+12: must be <= 100000'),
+    (['equilibrium', '--scenario', 'nested.yaml'], 'nested too deeply'),
+    (['equilibrium', '--distances', '--parameters', 'wind'], "parameter 'wind'"),
     # equilibrium: overrides
     (['equilibrium', '--set', 'buoy_diameter=0'], 'diameter = 0: must be > 0'),
     (['equilibrium', '--set', 'suspended_length=1600'], 'the line length 1500 m'),
@@ -374,3 +387,43 @@ def test_python_tags_are_refused_anywhere_in_a_scenario(tmp_path):
     with pytest.raises(ScenarioError, match='safe loader'):
         load(str(path))
     assert not (tmp_path / MARKER).exists()
+
+
+def _leaves(data, path=()):
+    """Paths of every leaf (and every container) of a nested scenario dictionary."""
+    yield path
+    items = data.items() if isinstance(data, dict) else (
+        enumerate(data) if isinstance(data, list) else ())
+    for key, value in items:
+        yield from _leaves(value, path + (key,))
+
+
+ODD_VALUES = st.one_of(
+    st.none(), st.booleans(), st.integers(-10 ** 30, 10 ** 30), st.just(10 ** 400),
+    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
+    st.lists(st.integers(-5, 5), max_size=4), st.dictionaries(st.text(max_size=3),
+                                                               st.integers(), max_size=2))
+RAW_G2 = load_raw('paper-g2')
+PATHS = list(_leaves(RAW_G2))[1:]
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=150,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.sampled_from(PATHS), ODD_VALUES), min_size=1, max_size=3))
+def test_any_field_of_the_wrong_kind_is_a_scenario_error_never_a_crash(edits):
+    from moor_ros.model.errors import ModelError
+    from moor_ros.model.scenario import parse
+    from moor_ros.model.system import MooringSystem
+    raw = copy.deepcopy(RAW_G2)
+    for path, value in edits:
+        target = raw
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            target[path[-1]] = value
+        except (KeyError, IndexError, TypeError):
+            continue  # an earlier edit removed this branch
+    try:
+        MooringSystem(parse(raw))
+    except ModelError as err:
+        assert str(err) and '\n' not in str(err).strip()

@@ -164,8 +164,9 @@ def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
         The :class:`SegmentSolution`.
 
     Raises:
-        LineSolveError: the segment is taut (inextensible and shorter than its chord), or a
-            solve did not converge within :data:`MAX_ITERATIONS`.
+        LineSolveError: the segment is taut (inextensible and shorter than its chord), a
+            solve did not converge within :data:`MAX_ITERATIONS`, or its equations are
+            numerically singular.
     """
     dx = p_b[0] - p_a[0]
     dy = p_b[1] - p_a[1]
@@ -177,16 +178,20 @@ def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
     for name, value in (('p_a', p_a), ('p_b', p_b)):
         if not all(math.isfinite(c) for c in value):
             raise LineSolveError(f'segment end {name} = {tuple(value)} is not finite')
-    # Hanging straight down from both ends with H = 0.
-    p_a0, p_b0 = seg.hang(h_a), seg.hang(h_b)
-    grounded0 = length - (p_a0 + p_b0) / weight
-    if grounded0 > 0.0 and span <= grounded0:
-        return seg.slack(h_a, h_b, p_a0, p_b0, span, direction)
-    if grounded0 > 0.0:
-        h_star, it0 = seg.contact_limit(h_a, h_b)
-        if h_star is None or span <= seg.contact_span(h_star, h_a, h_b)[0]:
-            return seg.contact(h_a, h_b, span, direction, h_star, it0)
-    return seg.free(span, p_b[2] - p_a[2], direction)
+    try:
+        # Hanging straight down from both ends with H = 0.
+        p_a0, p_b0 = seg.hang(h_a), seg.hang(h_b)
+        grounded0 = length - (p_a0 + p_b0) / weight
+        if grounded0 > 0.0 and span <= grounded0:
+            return seg.slack(h_a, h_b, p_a0, p_b0, span, direction)
+        if grounded0 > 0.0:
+            h_star, it0 = seg.contact_limit(h_a, h_b)
+            if h_star is None or span <= seg.contact_span(h_star, h_a, h_b)[0]:
+                return seg.contact(h_a, h_b, span, direction, h_star, it0)
+        return seg.free(span, p_b[2] - p_a[2], direction)
+    except (np.linalg.LinAlgError, ArithmeticError) as err:  # sizes beyond double precision
+        raise LineSolveError(f'segment equations are numerically singular (length '
+                             f'{length:.6g} m, span {span:.6g} m): {err}') from None
 
 
 class _Segment:

@@ -112,6 +112,8 @@ def load_raw(name_or_path: str) -> dict:
         origin = str(path)
     try:
         data = yaml.safe_load(text)
+    except RecursionError:
+        raise ScenarioError(f'{origin}: malformed YAML: nested too deeply') from None
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' at line {mark.line + 1}' if mark is not None else ''
@@ -206,6 +208,17 @@ def _float_or_text(text, allow_inf):
         return text
 
 
+def _finite_float(value, allow_inf, name):
+    """float(value); an integer too large for a float is refused like infinity."""
+    try:
+        return float(value)
+    except OverflowError:
+        if allow_inf:
+            return math.inf if value > 0 else -math.inf
+        raise ScenarioError(f'{name} = {str(value)[:20]}... ({len(str(value))} digits): must '
+                            f'be finite') from None
+
+
 def _number_or(value, default):
     return value if isinstance(value, (int, float)) and not isinstance(value, bool) else default
 
@@ -246,7 +259,7 @@ class _Fields:
             value = _float_or_text(value, allow_inf)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ScenarioError(f'{self.name(key)} = {value!r}: must be a number')
-        value = float(value)
+        value = _finite_float(value, allow_inf, self.name(key))
         if math.isnan(value) or (math.isinf(value) and not allow_inf):
             raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
         if positive and not value > 0.0:
@@ -264,9 +277,10 @@ class _Fields:
                            for v in value)):
             raise ScenarioError(f'{self.name(key)} = {value!r}: must be a list of {size} '
                                 f'numbers')
-        if not all(math.isfinite(v) for v in value):
+        numbers = tuple(_finite_float(v, False, self.name(key)) for v in value)
+        if not all(math.isfinite(v) for v in numbers):
             raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
-        return tuple(float(v) for v in value)
+        return numbers
 
     def section(self, key, default=...):
         return _Fields(self.raw(key, default), self.name(key))
@@ -371,10 +385,10 @@ def _parse_buoy(f: _Fields) -> Buoy:
 def _parse_line(f: _Fields, chains: dict, rho: float, g: float, depth: float) -> LineSpec:
     name = str(f.raw('name'))
     chain_name = f.raw('chain')
-    if chain_name not in chains:
+    if not isinstance(chain_name, (str, int, float)) or chain_name not in chains:
         raise ScenarioError(f'{f.name("chain")} = {chain_name!r}: not one of the chains '
-                            f'{sorted(chains)}')
-    length = f.number('length', positive=True)
+                            f'{sorted(map(str, chains))}')
+    length = f.number('length', positive=True, maximum=1e5)
     fairlead = f.vector('fairlead', 3)
     if not -depth < fairlead[2] <= 0.0:
         raise ScenarioError(f'{f.name("fairlead")} z = {fairlead[2]:g}: must lie in the '

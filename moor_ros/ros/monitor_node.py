@@ -199,7 +199,7 @@ class MonitorNode(Node):
         self._scenario_text = msg.data
         try:
             self._followed = (MooringSystem(parse(convert.scenario_from_message(msg))), None)
-        except (ModelError, ValueError, yaml.YAMLError) as err:
+        except (ModelError, ValueError, TypeError, RecursionError, yaml.YAMLError) as err:
             self._followed = (None, f'scenario on {self._scenario_topic} rejected: '
                                     f'{_one_line(err)}')
         if not self.get_parameter('scenario').value:
