@@ -8,6 +8,16 @@ import subprocess
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import Float64, Float64MultiArray, String
+
+from moor_ros.ros import topics
 from moor_ros.ros.dds import loopback_environment
 
 
@@ -51,3 +61,54 @@ def spin_until(executor, predicate, timeout, step=0.05):
         executor.spin_once(timeout_sec=step)
     return predicate()
 
+
+class Listener:
+    """A test node recording what the simulator and monitor publish (loopback DDS)."""
+
+    def __init__(self):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('moor_test_listener', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.odom, self.regions, self.margins, self.scenarios = [], [], [], []
+        self.distances, self.diagnostics = [], []  # (wall receive time, message)
+        self.margin_times = []  # wall receive times of the margins
+        ns = topics.NAMESPACE
+        self.node.create_subscription(Odometry, f'{ns}/{topics.VESSEL_ODOM}',
+                                      self.odom.append, topics.RELIABLE_10)
+        self.node.create_subscription(String, f'{ns}/{topics.REGION}',
+                                      lambda m: self.regions.append(m.data), topics.LATCHED)
+        self.node.create_subscription(Float64, f'{ns}/{topics.MARGIN}', self._on_margin,
+                                      topics.RELIABLE_10)
+        self.node.create_subscription(
+            Float64MultiArray, f'{ns}/{topics.DISTANCES}',
+            lambda m: self.distances.append((time.monotonic(), m)), topics.RELIABLE_10)
+        self.node.create_subscription(
+            DiagnosticArray, topics.DIAGNOSTICS,
+            lambda m: self.diagnostics.append((time.monotonic(), m)), topics.RELIABLE_10)
+        self.node.create_subscription(String, f'{ns}/{topics.SCENARIO}',
+                                      lambda m: self.scenarios.append(m.data), topics.LATCHED)
+        self.params = self.node.create_client(SetParameters,
+                                              f'{ns}/moor_simulator/set_parameters')
+
+    def _on_margin(self, msg):
+        self.margins.append(msg.data)
+        self.margin_times.append(time.monotonic())
+
+    def spin_until(self, predicate, timeout):
+        return spin_until(self.executor, predicate, timeout)
+
+    def set_double(self, name, value):
+        assert self.spin_until(self.params.service_is_ready, 30.0)
+        request = SetParameters.Request(parameters=[ParameterMsg(
+            name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                            double_value=value))])
+        future = self.params.call_async(request)
+        assert self.spin_until(future.done, 30.0)
+        return future.result().results[0]
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)

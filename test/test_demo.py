@@ -29,7 +29,8 @@ TOPICS = {
     '/moor/lines/tension': Float64MultiArray, '/moor/markers': MarkerArray,
     '/moor/current': Vector3Stamped, '/moor/scenario': String,
     '/moor/stability/margin': Float64, '/moor/stability/region': String,
-    '/moor/stability/eigenvalues': Float64MultiArray, '/diagnostics': DiagnosticArray,
+    '/moor/stability/eigenvalues': Float64MultiArray,
+    '/moor/stability/distances': Float64MultiArray, '/diagnostics': DiagnosticArray,
     '/clock': Clock,
 }
 LATCHED = ('/moor/scenario', '/moor/stability/region')
@@ -116,7 +117,14 @@ def test_report_writes_plots_and_summary(demo, tmp_path):
                      'margin_region.png', 'vessel_track.png']
     for p in doc['plots']:
         assert Path(p).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n' and Path(p).stat().st_size > 5000
-    assert 'regions seen' in (out / 'summary.txt').read_text()
+    text = (out / 'summary.txt').read_text()
+    assert 'regions seen' in text
+    # paper-g2 has no region change within the ranges of current speed and direction
+    for name in ('current_speed.increase', 'current_speed.decrease',
+                 'current_direction.increase', 'current_direction.decrease'):
+        d = doc['distances'][name]
+        assert d['answers'] >= 2 and d['found'] == 0 and d['min_distance'] is None, (name, d)
+    assert 'distance to a region change, current_speed increase: none within the range' in text
 
 
 class _Counter:

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from moor_ros.model.catastrophe import Axis, PlaneSolver, PlaneSpec
-from moor_ros.model.distances import describe_mode, distances, DistanceError
+from moor_ros.model import distances as distances_module
+from moor_ros.model.distances import describe_mode, DistanceCancelled, distances, DistanceError
 from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.integrate import simulate
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
@@ -105,6 +106,49 @@ def test_simulation_either_side_of_critical_speed(g1_speed):
     assert mirrors, 'a static loss must have mirror equilibria'
     side = [m for m in mirrors if m.state[4] - eq.state[4] > 0.0]
     assert side and abs(math.degrees(side[0].state[5])) > 0.5  # yawed, swayed offset ahead
+
+
+def _counting_newton(monkeypatch):
+    calls = []
+    real = distances_module.newton
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+    monkeypatch.setattr(distances_module, 'newton', counted)
+    return calls
+
+
+@pytest.mark.parametrize('speed', [1.0289, 1.15])
+def test_warm_start_gives_the_cold_answers_with_fewer_solves(g1_speed, monkeypatch, speed):
+    """Hints from the answer at 1.0289 m/s: the same critical speed, found with fewer solves,
+    at the same present speed and after the current rose to 1.15 m/s."""
+    system = _system(current_speed=speed)
+    eq = find_equilibrium(system)
+    calls = _counting_newton(monkeypatch)
+    cold = {d.direction: d for d in distances(system, eq, ('current_speed',))}
+    n_cold = len(calls)
+    calls.clear()
+    hints = {('current_speed', d): g1_speed[d] for d in ('increase', 'decrease')}
+    warm = {d.direction: d for d in distances(system, eq, ('current_speed',), hints=hints)}
+    n_warm = len(calls)
+    tolerance = 1e-4 * (5.0 - 0.01)  # the default tolerance of the range
+    assert warm['increase'].kind == cold['increase'].kind == 'static'
+    assert warm['increase'].critical_value == pytest.approx(cold['increase'].critical_value,
+                                                            abs=tolerance)
+    assert warm['increase'].delta == pytest.approx(warm['increase'].critical_value - speed,
+                                                   abs=1e-9)
+    assert warm['decrease'].critical_value is cold['decrease'].critical_value is None
+    assert n_warm < n_cold, (n_warm, n_cold)
+    assert warm['increase'].bracket.lo_value < warm['increase'].critical_value \
+        <= warm['increase'].bracket.hi_value
+
+
+def test_stop_cancels_the_computation(g1):
+    """A stop callable that says so ends the computation before the next solve."""
+    system, eq = g1
+    with pytest.raises(DistanceCancelled):
+        distances(system, eq, ('current_speed',), stop=lambda: True)
 
 
 def test_describe_mode_names_the_dofs(g1):

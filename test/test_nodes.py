@@ -3,17 +3,9 @@
 """Simulator and monitor as separate processes on loopback DDS, against the offline model."""
 
 import pytest
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from nav_msgs.msg import Odometry
-from std_msgs.msg import Float64, String
 
-from graph_helpers import node_process, processes, spin_until
+from graph_helpers import Listener, node_process, processes
 from moor_ros.model import equilibrium, scenario, system
-from moor_ros.ros import topics
 
 
 def offline(name, **overrides):
@@ -21,46 +13,6 @@ def offline(name, **overrides):
     eq = equilibrium.find_equilibrium(ms)
     assert eq.converged
     return eq.stability
-
-
-class Listener:
-    """A test node recording what the simulator and monitor publish."""
-
-    def __init__(self):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('moor_test_listener', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.odom, self.regions, self.margins, self.scenarios = [], [], [], []
-        ns = topics.NAMESPACE
-        self.node.create_subscription(Odometry, f'{ns}/{topics.VESSEL_ODOM}',
-                                      self.odom.append, topics.RELIABLE_10)
-        self.node.create_subscription(String, f'{ns}/{topics.REGION}',
-                                      lambda m: self.regions.append(m.data), topics.LATCHED)
-        self.node.create_subscription(Float64, f'{ns}/{topics.MARGIN}',
-                                      lambda m: self.margins.append(m.data), topics.RELIABLE_10)
-        self.node.create_subscription(String, f'{ns}/{topics.SCENARIO}',
-                                      lambda m: self.scenarios.append(m.data), topics.LATCHED)
-        self.params = self.node.create_client(SetParameters,
-                                              f'{ns}/moor_simulator/set_parameters')
-
-    def spin_until(self, predicate, timeout):
-        return spin_until(self.executor, predicate, timeout)
-
-    def set_double(self, name, value):
-        assert self.spin_until(self.params.service_is_ready, 30.0)
-        request = SetParameters.Request(parameters=[ParameterMsg(
-            name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                            double_value=value))])
-        future = self.params.call_async(request)
-        assert self.spin_until(future.done, 30.0)
-        return future.result().results[0]
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture

@@ -12,9 +12,16 @@ of unstable real eigenvalues and unstable complex pairs, and located by bisectio
 :func:`.stability.hopf_test`, but blind to the neutral saddles where the Hopf test also vanishes);
 the critical value is the root of the linear interpolation of the test function of the kind
 that changed across the final bracket.
+
+Warm start (the live monitor): given the previous answers as ``hints``, continuation starts
+with its largest step, lands exactly on the previous bracket's stable end and re-checks the
+bracket by Newton from the previous critical side's state; when the bracket still holds, the
+answer needs no further continuation or bisection, otherwise continuation goes on from there as
+usual. The first crossing from the present equilibrium is still found: the branch from the
+present value to the bracket is walked (in large steps) every time.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -50,6 +57,20 @@ class DistanceError(ModelError):
     """Invalid distance input; the message names the field and value."""
 
 
+class DistanceCancelled(DistanceError):
+    """The caller's ``stop`` callable asked the computation to end."""
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """The final bracket of a region change: parameter values and equilibria either side."""
+
+    lo_value: float
+    lo_state: np.ndarray = field(repr=False)
+    hi_value: float
+    hi_state: np.ndarray = field(repr=False)
+
+
 @dataclass(frozen=True)
 class Distance:
     """How far one parameter can move, one way, before the region of the equilibrium changes.
@@ -66,6 +87,7 @@ class Distance:
         message: what happened, for people.
         region: the region just past the critical value ('I', 'II', 'III'), or None.
         searched_to: the last parameter value reached [unit of the parameter].
+        bracket: the :class:`Bracket` located (a warm start for the next call), or None.
     """
 
     parameter: str
@@ -77,6 +99,7 @@ class Distance:
     message: str
     region: str = None
     searched_to: float = None
+    bracket: Bracket = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -147,7 +170,7 @@ def check_parameters(parameters) -> tuple:
 
 
 def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=None,
-              tolerance: float = 1e-4) -> tuple:
+              tolerance: float = 1e-4, hints=None, stop=None) -> tuple:
     """Distance to the first region change in each parameter, both ways.
 
     Args:
@@ -158,6 +181,10 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
         parameters: canonical parameter names.
         ranges: optional ``{parameter: (lower, upper)}`` replacing :func:`parameter_range`.
         tolerance: accuracy of a critical value as a fraction of its range [-].
+        hints: optional previous answers, ``{(parameter, direction): Distance}``, to warm-start
+            from (see the module text); any value gives the same answers as none, faster.
+        stop: optional callable; when it returns True the computation ends with
+            :class:`DistanceCancelled` (checked before every equilibrium solve).
 
     Returns:
         One :class:`Distance` per parameter and direction, in the order given.
@@ -183,17 +210,20 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
         start = _classify(system, state, present)
         for direction in DIRECTIONS:
             bound = high if direction == 'increase' else low
+            hint = (hints or {}).get((name, direction))
             out.append(_Continuation(raw, name, (high - low) * tolerance,
-                                     (high - low) / STEPS[name]).run(start, bound, direction))
+                                     (high - low) / STEPS[name], stop).run(
+                                         start, bound, direction, hint))
     return tuple(out)
 
 
 class _Continuation:
     """Natural-parameter continuation of the principal branch in one parameter."""
 
-    def __init__(self, raw, name, tolerance, max_step):
+    def __init__(self, raw, name, tolerance, max_step, stop=None):
         self.raw, self.name = raw, name
         self.tolerance, self.max_step = tolerance, max_step
+        self.stop = stop
 
     def system(self, value):
         """The system at a parameter value (ModelError when the scenario refuses it)."""
@@ -201,13 +231,16 @@ class _Continuation:
             value = math.remainder(value, 360.0)
         return MooringSystem(parse(apply_overrides(self.raw, {self.name: value})))
 
-    def point(self, value, near):
-        """The equilibrium at ``value`` by Newton from ``near``; (point, reason)."""
+    def point(self, value, near, guess=None):
+        """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
+        on the branch through ``near``; (point, reason)."""
+        if self.stop is not None and self.stop():
+            raise DistanceCancelled('distances: cancelled')
         try:
             system = self.system(value)
         except (ModelError, ValueError) as err:
             return None, f'no system at {self.name} = {value:.6g}: {" ".join(str(err).split())}'
-        eq = newton(system, near.state)
+        eq = newton(system, near.state if guess is None else guess)
         if not eq.converged:
             return None, f'Newton failed at {self.name} = {value:.6g}: {eq.message}'
         s0, s1 = near.state, eq.state
@@ -216,12 +249,20 @@ class _Continuation:
             return None, f'the equilibrium jumped at {self.name} = {value:.6g}'
         return _classify(system, eq.state, value), ''
 
-    def run(self, start, bound, direction):
+    def run(self, start, bound, direction, hint=None):
         """Continue from ``start`` toward ``bound``; the :class:`Distance` found."""
         sign = 1.0 if bound >= start.value else -1.0
         step, here, reason = self.max_step / 4.0, start, ''
+        target = getattr(hint, 'bracket', None)
+        if hint is not None:
+            step = self.max_step  # the branch was walked before
+        if target is not None and not (sign * (target.lo_value - start.value) > 0.0
+                                       and sign * (bound - target.hi_value) >= 0.0):
+            target = None  # the present value moved past it, or the range changed
         while sign * (bound - here.value) > 1e-12:
             value = here.value + sign * min(step, sign * (bound - here.value))
+            if target is not None and sign * (value - target.lo_value) >= 0.0:
+                value = target.lo_value  # land on the previous bracket
             there, why = self.point(value, here)
             if there is None:
                 if step <= self.max_step / 2 ** MAX_HALVINGS:
@@ -232,6 +273,11 @@ class _Continuation:
             if there.counts != here.counts:
                 return self.crossing(start, here, there, direction)
             here, step = there, min(1.5 * step, self.max_step)
+            if target is not None and here.value == target.lo_value:
+                hi, _ = self.point(target.hi_value, here, guess=target.hi_state)
+                target = None
+                if hi is not None and hi.counts != here.counts:
+                    return self.crossing(start, here, hi, direction)
         unit = UNITS[self.name]
         message = (f'branch ends before any region change: {reason}' if reason else
                    f'none within the physical range (to {bound:.6g} {unit})')
@@ -265,7 +311,8 @@ class _Continuation:
         message = (f'{what} at {value:.6g} {unit} ({delta:+.4g} {unit}); '
                    f'critical mode: {mode}')
         return Distance(self.name, direction, float(value), float(delta), kind, mode, message,
-                        region=hi.region, searched_to=float(hi.value))
+                        region=hi.region, searched_to=float(hi.value),
+                        bracket=Bracket(lo.value, lo.state, hi.value, hi.state))
 
 
 def _classify(system, state, value):

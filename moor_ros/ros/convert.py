@@ -194,6 +194,46 @@ def eigenvalues(values) -> Float64MultiArray:
     return msg
 
 
+KIND_CODES = {None: 0.0, 'static': 1.0, 'dynamic': 2.0}
+"""Code of the kind of loss in /moor/stability/distances (0: none found)."""
+
+
+def distances(results, present: dict, elapsed: float) -> Float64MultiArray:
+    """/moor/stability/distances: a labelled array.
+
+    Per parameter ``P`` (in the order computed): ``P.present``, then per direction ``D``
+    (``increase``, ``decrease``) ``P.D.critical_value``, ``P.D.delta`` (NaN when no region change
+    lies within the range) and ``P.D.kind`` (:data:`KIND_CODES`); last ``computation_time_s``.
+
+    Args:
+        results: :class:`moor_ros.model.distances.Distance` objects.
+        present: ``{parameter: present value}``.
+        elapsed: wall time the computation took [s].
+    """
+    labels, values, seen = [], [], set()
+    nan = float('nan')
+    for d in results:
+        if d.parameter not in seen:
+            seen.add(d.parameter)
+            labels.append(f'{d.parameter}.present')
+            values.append(present.get(d.parameter, nan))
+        head = f'{d.parameter}.{d.direction}'
+        labels += [f'{head}.critical_value', f'{head}.delta', f'{head}.kind']
+        values += [nan if d.critical_value is None else d.critical_value,
+                   nan if d.delta is None else d.delta, KIND_CODES.get(d.kind, 0.0)]
+    labels.append('computation_time_s')
+    values.append(elapsed)
+    return labelled_array(labels, values)
+
+
+def labelled_values(msg: Float64MultiArray) -> dict:
+    """``{label: value}`` of a labelled array (ValueError when labels and data disagree)."""
+    labels = array_labels(msg)
+    if len(labels) != len(msg.data):
+        raise ValueError(f'{len(labels)} labels for {len(msg.data)} values')
+    return dict(zip(labels, (float(v) for v in msg.data)))
+
+
 def diagnostics(name: str, hardware_id: str, level: str, message: str, values: dict,
                 t: float) -> DiagnosticArray:
     """/diagnostics with one status."""

@@ -6,6 +6,13 @@ It follows ``/moor/scenario`` (or its own ``scenario`` parameter, for a real ves
 the newest ``/moor/state`` (or, lacking one, ``/moor/vessel/odom`` + ``/moor/buoys``) and, on a
 timer, finds the equilibrium near it, linearises there and publishes (DESIGN §5).
 
+At a lower rate (``distance_rate``), a worker thread computes how far the operating
+parameters (``distance_parameters``, default current speed and direction) can move before the
+region changes (:func:`moor_ros.model.distances.distances`, warm-started from its previous
+answer), publishes them on ``/moor/stability/distances`` and turns the ``/diagnostics`` status
+WARN when one falls below its ``distance_warn.<parameter>`` threshold. The worker never holds up
+the margin: the timer only hands it the newest equilibrium when it is idle.
+
 Bad input never stops the node: a malformed or non-finite state, a rejected scenario, a state
 far from any equilibrium or a failed analysis publishes region ``unknown`` and ERROR on
 ``/diagnostics`` with the reason, and the next good input is analysed as usual. Live changes
@@ -13,15 +20,14 @@ of ``scenario`` are checked (loaded and built) before they are accepted; a bad o
 with the reason and nothing changes.
 """
 
-from dataclasses import replace
 import math
 import sys
+import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -30,86 +36,29 @@ from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
 
-from moor_ros.model.assess import Assessment
-from moor_ros.model.equilibrium import MAX_NEWTON, newton
-from moor_ros.model.errors import LineSolveError, ModelError
-from moor_ros.model.scenario import load, parse
-from moor_ros.model.stability import analyse
+from moor_ros.model.assess import assess_near, MIN_BUDGET
+from moor_ros.model.distances import check_parameters, DistanceCancelled, distances, \
+    present_value
+from moor_ros.model.errors import ModelError
+from moor_ros.model.scenario import CANONICAL, load, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
-from moor_ros.ros.params import double, text
+from moor_ros.ros.params import double, text, text_array
 
-MIN_BUDGET = 0.25  # [s] wall time an update may always spend looking for the equilibrium
 BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
 
 
-def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN_BUDGET,
-                max_iter: int = MAX_NEWTON) -> Assessment:
-    """Find the equilibrium near a live state within a wall-time budget, and classify it.
-
-    Newton starts from the live state; if it fails there although the live state has a line
-    solution, it starts again from the previous equilibrium (warm start). Unlike
-    :func:`moor_ros.model.assess.assess`, there is no last resort of
-    :func:`~moor_ros.model.equilibrium.find_equilibrium` with continuation in current speed:
-    when no equilibrium exists that costs seconds, and the monitor must keep its update rate.
-    A live state that has no line solution (a segment would be taut) is far from any
-    equilibrium by definition, and the previous equilibrium is not reported for it.
-
-    Newton runs one iteration at a time, so the work is bounded by ``budget`` [s] plus one
-    iteration (at most 31 model evaluations with its line search) and by ``max_iter``
-    iterations per start; the live start gets two thirds of the budget, the warm start the
-    rest.
-
-    Args:
-        system: the moored system.
-        state: the live state vector.
-        previous: the last equilibrium found (an :class:`~moor_ros.model.equilibrium.Equilibrium`),
-            or None.
-        budget: wall time the search may take [s].
-        max_iter: Newton iterations per start.
-
-    Returns:
-        An :class:`~moor_ros.model.assess.Assessment`; ``ok`` False with the reason, starting
-        ``no equilibrium near the state``, when none was found.
-    """
-    state = np.asarray(state, dtype=float)
-    if state.shape != (system.dimension,) or not np.all(np.isfinite(state)):
-        return Assessment(False, 'state is malformed or not finite')
-    start = time.monotonic()
-    try:
-        system.solve_lines(state)
-    except LineSolveError as err:
-        return Assessment(False, f'no equilibrium near the state: it has no line solution '
-                                 f'({err})')
-    result = _bounded_newton(system, state, start + 2.0 * budget / 3.0, max_iter)
-    reasons = [f'from the live state: {result.message}']
-    if not result.converged and previous is not None:
-        result = _bounded_newton(system, previous.state, start + budget, max_iter)
-        reasons.append(f'from the previous equilibrium: {result.message}')
-    if not result.converged:
-        return Assessment(False, f'no equilibrium near the state ({"; ".join(reasons)})')
-    stability = analyse(system.jacobian(result.state))
-    offset = float(np.hypot(*(state[3:5] - result.state[3:5])))
-    return Assessment(True, result.message, replace(result, stability=stability), stability,
-                      offset)
+class MonitorSetupError(ValueError):
+    """Parameters given at start that do not fit together."""
 
 
-def _bounded_newton(system, start, deadline, max_iter):
-    """Newton from ``start``, one iteration per call, until converged, failed or ``deadline``."""
-    result = newton(system, start, max_iter=1)
-    total = result.iterations
-    while not result.converged and result.iterations > 0:
-        if total >= max_iter:
-            return replace(result, message=f'no convergence in {total} Newton iterations')
-        if time.monotonic() >= deadline:
-            return replace(result, message=f'no convergence within the time budget '
-                                           f'({total} Newton iterations)')
-        result = newton(system, result.state, max_iter=1)
-        total += result.iterations
-    if result.converged:
-        return replace(result, iterations=total,
-                       message=f'converged in {total} Newton iterations')
-    return replace(result, iterations=total)
+DISTANCE_WARN = {  # parameter: (default WARN threshold, description)
+    'current_speed': (0.2572, 'current speed [m/s] (0.5 kn)'),
+    'current_direction': (25.0, 'current direction [deg]'),
+    'buoy_diameter': (0.5, 'buoy diameter [m]'),
+    'suspended_length': (50.0, 'suspended length l_w2 [m]'),
+    'water_depth': (50.0, 'water depth [m]'),
+}
 
 
 class MonitorNode(Node):
@@ -126,6 +75,16 @@ class MonitorNode(Node):
             'WARN on /diagnostics when the margin is below this [1/s]', 0.0, 1.0))
         self.declare_parameter('stale_timeout', 2.0, double(
             'STALE when no state arrived for this long, wall time [s]', 0.01, 3600.0))
+        self.declare_parameter('distance_rate', 0.2, double(
+            'rate of the distances to the stability boundary, wall time [Hz]; 0: off; at most '
+            'update_rate', 0.0, 100.0))
+        self.declare_parameter('distance_parameters', ['current_speed', 'current_direction'],
+                               text_array('parameters of the distances, any of '
+                                          + ', '.join(CANONICAL)))
+        for name, (value, what) in DISTANCE_WARN.items():
+            self.declare_parameter(f'distance_warn.{name}', value, double(
+                f'WARN on /diagnostics when a region change is nearer than this in {what}',
+                0.0, 1e4))
         self.system = None
         self._scenario_text = None
         self._followed = (None, None)  # (system, rejection) from /moor/scenario
@@ -135,6 +94,9 @@ class MonitorNode(Node):
         self._previous = None
         self.updates = 0
         self.last = None  # last published (region, margin)
+        self.distances = None  # newest (results, present values, wall time, elapsed)
+        self.distance_updates = 0
+        self._hints = {}
         self._pub = {
             'margin': self.create_publisher(Float64, topics.MARGIN, topics.RELIABLE_10),
             'region': self.create_publisher(String, topics.REGION, topics.LATCHED),
@@ -142,10 +104,18 @@ class MonitorNode(Node):
                                                  topics.RELIABLE_10),
             'diagnostics': self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                  topics.RELIABLE_10),
+            'distances': self.create_publisher(Float64MultiArray, topics.DISTANCES,
+                                               topics.RELIABLE_10),
         }
+        rate, update = (self.get_parameter(n).value for n in ('distance_rate', 'update_rate'))
+        if rate > update:
+            raise MonitorSetupError(f'distance_rate = {rate:g} Hz: must be at most '
+                                    f'update_rate = {update:g} Hz')
+        check_parameters(self.get_parameter('distance_parameters').value)
         name = self.get_parameter('scenario').value
         if name:
             self.system = MooringSystem(load(name))
+        self._worker = _DistanceWorker(self._on_distances, self.get_logger())
         self._scenario_topic = self.resolve_topic_name(topics.SCENARIO)
         self.create_subscription(String, topics.SCENARIO, self._on_scenario, topics.LATCHED)
         self.create_subscription(Float64MultiArray, topics.STATE, self._on_state,
@@ -156,6 +126,21 @@ class MonitorNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.timer = self.create_timer(1.0 / self.get_parameter('update_rate').value,
                                        self._update)
+        self.distance_timer = None
+        self._start_distance_timer()
+
+    def _start_distance_timer(self):
+        if self.distance_timer is not None:
+            self.destroy_timer(self.distance_timer)
+            self.distance_timer = None
+        rate = self.get_parameter('distance_rate').value
+        if rate > 0.0:
+            self.distance_timer = self.create_timer(1.0 / rate, self._request_distances)
+
+    def destroy_node(self):
+        """Stop the distances worker (it abandons a computation in progress), then the node."""
+        self._worker.close()
+        return super().destroy_node()
 
     @property
     def publishers(self) -> list:
@@ -165,6 +150,16 @@ class MonitorNode(Node):
     # --- parameters ----------------------------------------------------------------------------
 
     def _check_parameters(self, params):
+        new = {param.name: param.value for param in params}
+        rates = [new.get(n, self.get_parameter(n).value) for n in ('distance_rate', 'update_rate')]
+        if ('distance_rate' in new or 'update_rate' in new) and rates[0] > rates[1]:
+            return SetParametersResult(successful=False, reason=(
+                f'distance_rate = {rates[0]:g} Hz: must be at most update_rate = {rates[1]:g} Hz'))
+        if 'distance_parameters' in new:
+            try:
+                check_parameters(new['distance_parameters'])
+            except ModelError as err:
+                return SetParametersResult(successful=False, reason=_one_line(err))
         for param in params:
             if param.name == 'scenario':
                 try:
@@ -184,10 +179,18 @@ class MonitorNode(Node):
             self.destroy_timer(self.timer)
             self.timer = self.create_timer(1.0 / self.get_parameter('update_rate').value,
                                            self._update)
+        if 'distance_rate' in names:
+            self._start_distance_timer()
+        if 'distance_parameters' in names:
+            self.distances = None
 
     def _use(self, system):
+        old = self.system
         self.system = system
         self._previous = None
+        if system is None or old is None or (old.scenario.name, old.dimension) != (
+                system.scenario.name, system.dimension):
+            self._hints, self.distances = {}, None  # another system: nothing to warm-start
         if system is not None:
             self.get_logger().info(f'analysing scenario {system.scenario.name}')
 
@@ -269,6 +272,9 @@ class MonitorNode(Node):
             level, message = 'WARN', f'region I, small margin {st.margin:.3e} 1/s'
         else:
             level, message = 'OK', f'region I, margin {st.margin:.3e} 1/s'
+        near = self._near_distances()
+        if near and level == 'OK':
+            level, message = 'WARN', f'{message}; near the stability boundary: {near[0]}'
         lam = st.critical
         eq = result.equilibrium.state
         values = {'region': st.region, 'margin': f'{st.margin:.6e}',
@@ -280,9 +286,55 @@ class MonitorNode(Node):
                   'state_age_s': f'{age:.3f}', 'scenario': self.system.scenario.name,
                   'newton_iterations': result.equilibrium.iterations,
                   'analysis_time_s': f'{time.monotonic() - started:.3f}'}
+        values.update(self._distance_values())
         self._diagnose(level, message, values, t)
         self.updates += 1
         self.last = (st.region, st.margin)
+
+    # --- distances to the stability boundary (worker thread) ----------------------------------
+
+    def _request_distances(self):
+        """Timer: hand the newest equilibrium to the worker if it is idle."""
+        if self.system is None or self._previous is None or self._worker.busy:
+            return
+        names = tuple(self.get_parameter('distance_parameters').value)
+        self._worker.submit((self.system, self._previous.state, names, dict(self._hints)))
+
+    def _on_distances(self, system, results, elapsed):
+        """Worker: publish an answer (from the worker's thread)."""
+        present = {}
+        for d in results:
+            try:
+                present[d.parameter] = present_value(system.scenario.source, d.parameter)
+            except ModelError:
+                present[d.parameter] = float('nan')
+        if system is not self.system and (self.system is None or self.system.scenario.name
+                                          != system.scenario.name):
+            return  # the scenario was replaced meanwhile
+        self._hints = {(d.parameter, d.direction): d for d in results}
+        self.distances = (results, present, time.monotonic(), elapsed)
+        self._pub['distances'].publish(convert.distances(results, present, elapsed))
+        self.distance_updates += 1
+
+    def _near_distances(self) -> list:
+        """Texts of the distances below their WARN threshold (newest answer)."""
+        if self.distances is None:
+            return []
+        out = []
+        for d in self.distances[0]:
+            if d.delta is not None and abs(d.delta) < self.get_parameter(
+                    f'distance_warn.{d.parameter}').value:
+                out.append(f'{d.parameter} {d.direction}: {d.message}')
+        return out
+
+    def _distance_values(self) -> dict:
+        if self.distances is None:
+            return {}
+        results, _, when, elapsed = self.distances
+        values = {f'distance.{d.parameter}.{d.direction}': d.message for d in results}
+        values['distances_age_s'] = f'{time.monotonic() - when:.3f}'
+        values['distances_time_s'] = f'{elapsed:.3f}'
+        return values
 
     def _publish_unknown(self, level, message):
         self._pub['region'].publish(convert.region('unknown'))
@@ -300,6 +352,69 @@ def _one_line(err) -> str:
     return ' '.join(str(err).split())
 
 
+class _DistanceWorker:
+    """Computes distances in a thread of its own: one job at a time, the newest job only."""
+
+    def __init__(self, done, logger):
+        self._done, self._logger = done, logger
+        self._lock = threading.Lock()
+        self._job = None
+        self._busy = False
+        self._wake = threading.Event()
+        self._closing = threading.Event()
+        self._thread = threading.Thread(target=self._run, name='moor_monitor distances',
+                                        daemon=True)
+        self._thread.start()
+
+    @property
+    def busy(self) -> bool:
+        """A job is waiting or running."""
+        with self._lock:
+            return self._busy or self._job is not None
+
+    def submit(self, job):
+        """(system, equilibrium state, parameters, hints); replaces a job not yet started."""
+        with self._lock:
+            self._job = job
+        self._wake.set()
+
+    def close(self, timeout: float = 5.0):
+        """End the thread; a computation in progress is cancelled at its next solve."""
+        self._closing.set()
+        self._wake.set()
+        self._thread.join(timeout)
+
+    def _run(self):
+        while not self._closing.is_set():
+            self._wake.wait()
+            self._wake.clear()
+            with self._lock:
+                job, self._job = self._job, None
+                self._busy = job is not None
+            if job is None:
+                continue
+            system, state, names, hints = job
+            # a system of its own: the node's may be evaluated at the same time
+            own = MooringSystem(system.scenario)
+            started = time.monotonic()
+            try:
+                results = distances(own, state, names, hints=hints,
+                                    stop=self._closing.is_set)
+                if not self._closing.is_set():
+                    self._done(system, results, time.monotonic() - started)
+            except DistanceCancelled:
+                pass
+            except (ModelError, ValueError, ArithmeticError) as err:
+                self._logger.warning(f'distances failed: {_one_line(err)}')
+            except Exception as err:  # noqa: B902 - the worker must outlive one bad answer
+                if not self._closing.is_set():
+                    self._logger.error(f'distances failed: {type(err).__name__}: '
+                                       f'{_one_line(err)}')
+            finally:
+                with self._lock:
+                    self._busy = False
+
+
 def main(args=None):
     """Entry point of `moor_monitor`."""
     rclpy.init(args=args)
@@ -309,8 +424,8 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ModelError, ParameterException) as err:
-        print(f'moor_monitor: error: {err}', file=sys.stderr)
+    except (ModelError, ParameterException, MonitorSetupError) as err:
+        print(f'moor_monitor: error: {_one_line(err)}', file=sys.stderr)
         return 2
     except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
         if node is None or node.context.ok():

@@ -31,6 +31,12 @@ def text(description: str, read_only: bool = False):
                                read_only=read_only)
 
 
+def text_array(description: str, read_only: bool = False):
+    """Descriptor of a string-array parameter."""
+    return ParameterDescriptor(description=description,
+                               type=ParameterType.PARAMETER_STRING_ARRAY, read_only=read_only)
+
+
 def scenario_defaults(raw: dict) -> dict:
     """Values of the canonical parameters as a raw scenario gives them (first line/buoy)."""
     water = raw.get('water') or {}

@@ -20,6 +20,7 @@ SCENARIO = 'scenario'
 MARGIN = 'stability/margin'
 REGION = 'stability/region'
 EIGENVALUES = 'stability/eigenvalues'
+DISTANCES = 'stability/distances'
 DIAGNOSTICS = '/diagnostics'
 CLOCK = '/clock'
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moor_ros.model.distances import UNITS
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
 
 NS = '/moor'
@@ -36,6 +37,7 @@ class Run:
     track: list = field(default_factory=list)  # (t, x, y, yaw)
     margin: list = field(default_factory=list)  # (t, margin)
     region: list = field(default_factory=list)  # (t, region)
+    distances: list = field(default_factory=list)  # (t, {label: value}) of /moor/stability/distances
     tension: list = field(default_factory=list)  # (t, values)
     tension_labels: list = field(default_factory=list)
     buoys: list = field(default_factory=list)  # (t, [z...])
@@ -54,6 +56,7 @@ def _decoders():
             f'{NS}/buoys': ('geometry_msgs/msg/PoseArray', PoseArray),
             f'{NS}/stability/margin': ('std_msgs/msg/Float64', Float64),
             f'{NS}/stability/region': ('std_msgs/msg/String', String),
+            f'{NS}/stability/distances': ('std_msgs/msg/Float64MultiArray', Float64MultiArray),
             f'{NS}/lines/tension': ('std_msgs/msg/Float64MultiArray', Float64MultiArray)}
 
 
@@ -101,6 +104,10 @@ def read_run(path) -> Run:
             pending.append((log, 'margin', msg.data))
         elif topic == f'{NS}/stability/region':
             pending.append((log, 'region', msg.data))
+        elif topic == f'{NS}/stability/distances':
+            labels = msg.layout.dim[0].label.split(',') if msg.layout.dim else []
+            if len(labels) == len(msg.data):
+                pending.append((log, 'distances', dict(zip(labels, msg.data))))
         elif topic == f'{NS}/lines/tension':
             if not run.tension_labels and msg.layout.dim:
                 run.tension_labels = msg.layout.dim[0].label.split(',')
@@ -169,6 +176,8 @@ def summary(run: Run) -> dict:
         finite = values[np.isfinite(values)]
         out['min_margin'] = float(finite.min()) if finite.size else None
         out['final_margin'] = float(values[-1])
+    if run.distances:
+        out['distances'] = _distance_summary(run.distances)
     if run.tension:
         values = np.array([v for _, v in run.tension])
         per = defaultdict(dict)
@@ -176,6 +185,31 @@ def summary(run: Run) -> dict:
             line, _, kind = label.partition('.')
             per[line][f'max_{kind}'] = float(values[:, k].max())
         out['lines'] = dict(per)
+    return out
+
+
+def _distance_series(distances) -> dict:
+    """``{(parameter, direction): (times, deltas)}`` of the recorded distances (NaN: none)."""
+    series = defaultdict(lambda: ([], []))
+    for t, values in distances:
+        for label, value in values.items():
+            parameter, _, rest = label.partition('.')
+            direction, _, item = rest.partition('.')
+            if item == 'delta':
+                series[(parameter, direction)][0].append(t)
+                series[(parameter, direction)][1].append(value)
+    return dict(series)
+
+
+def _distance_summary(distances) -> dict:
+    """Per parameter and direction: answers, the smallest and the final distance."""
+    out = {}
+    for (parameter, direction), (_, deltas) in _distance_series(distances).items():
+        finite = [abs(d) for d in deltas if math.isfinite(d)]
+        out[f'{parameter}.{direction}'] = {
+            'answers': len(deltas), 'found': len(finite),
+            'min_distance': min(finite) if finite else None,
+            'final_distance': abs(deltas[-1]) if math.isfinite(deltas[-1]) else None}
     return out
 
 
@@ -192,6 +226,15 @@ def summary_text(doc: dict) -> str:
     if doc.get('min_margin') is not None:
         rows.append(f"margin: min {doc['min_margin']:.4e} 1/s, final "
                     f"{doc['final_margin']:.4e} 1/s")
+    for name, d in doc.get('distances', {}).items():
+        if d['found']:
+            rows.append(f"distance to a region change, {name.replace('.', ' ')}: min "
+                        f"{d['min_distance']:.4g}, final "
+                        + (f"{d['final_distance']:.4g}" if d['final_distance'] is not None
+                           else 'none in range') + f" ({d['found']}/{d['answers']} answers)")
+        else:
+            rows.append(f"distance to a region change, {name.replace('.', ' ')}: none within "
+                        f"the range ({d['answers']} answers)")
     if 'vessel' in doc:
         v = doc['vessel']
         rows.append(f"vessel x {v['x_range'][0]:.2f}..{v['x_range'][1]:.2f} m, "
@@ -243,13 +286,30 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
         ax.grid(True, alpha=0.3)
         save(fig, 'heading.png')
     if run.margin or run.region:
-        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+        series = _distance_series(run.distances)
+        parameters = list(dict.fromkeys(p for p, _ in series))
+        rows = 2 + len(parameters)
+        fig, axes = plt.subplots(rows, 1, figsize=(7, 2.5 * rows), sharex=True)
+        ax1, ax2 = axes[0], axes[-1]
         if run.margin:
             tm, m = zip(*run.margin)
             ax1.plot(tm, m, '.-')
         ax1.axhline(0.0, color='k', lw=0.8)
-        ax1.set(ylabel='margin [1/s]', title='Stability margin and region')
+        ax1.set(ylabel='margin [1/s]', title='Stability margin, distances to the boundary, '
+                                              'region' if parameters else
+                'Stability margin and region')
         ax1.grid(True, alpha=0.3)
+        for ax, parameter in zip(axes[1:-1], parameters):
+            for direction in ('increase', 'decrease'):
+                if (parameter, direction) in series:
+                    td, d = series[(parameter, direction)]
+                    ax.plot(td, np.abs(d), '.-', label=direction)
+            ax.set_title(f'distance in {parameter} to the first region change (gaps: none '
+                         f'within the range)', fontsize=9)
+            ax.set(ylabel=f'[{UNITS.get(parameter, "")}]')
+            ax.set_ylim(bottom=0.0)
+            ax.legend(fontsize=7, loc='best')
+            ax.grid(True, alpha=0.3)
         if run.region:
             order = ['unknown', 'I', 'II', 'III']
             tr, r = zip(*run.region)
