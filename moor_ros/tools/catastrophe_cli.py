@@ -161,8 +161,16 @@ def build_specs(args) -> list:
         label = Path(name).stem if name.endswith(('.yaml', '.yml')) else name
         own = parse(raw).water_depth
         for depth in (depths or ((None,) if on_axis else (own,))):
+            if depth is not None and depth != own:
+                _check_depth(raw, depth)
             specs.append(PlaneSpec(label, raw, depth, x, y))
     return specs
+
+
+def _check_depth(raw, depth):
+    """Refuse a depth the scenario's lines cannot reach before any output is created."""
+    from moor_ros.model.system import MooringSystem
+    MooringSystem(parse(apply_overrides(raw, {'water_depth': depth})))
 
 
 def set_key(spec) -> str:
