@@ -27,13 +27,17 @@ import json
 import os
 from pathlib import Path
 import re
+import struct
 import sys
 import threading
 import time
 from typing import Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
+from mcap._chunk_builder import ChunkBuilder
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Message, Schema
+from mcap.records import Channel, Message, MessageIndex, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, IndexType, LIBRARY_IDENTIFIER, Writer
 import yaml
@@ -425,6 +429,111 @@ class _UnbufferedFile:
             self._fd = -1
 
 
+class _FastMessageIndex(MessageIndex):
+    """A MessageIndex record whose entries are written with one ``struct.pack`` call."""
+
+    def write(self, stream: RecordBuilder):
+        records = self.records
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        stream.write4(len(records) * 16)
+        flat = [value for entry in records for value in entry]
+        stream.write(struct.pack(f'<{len(flat)}Q', *flat))
+        stream.finish_record()
+
+
+_MESSAGE_HEADER = struct.Struct('<BQHIQQ')  # opcode, record length, channel, sequence, times
+_MESSAGE_FIXED = 2 + 4 + 8 + 8  # record length without the data
+_MESSAGE_OVERHEAD = _MESSAGE_HEADER.size  # bytes of a message record besides its data
+_OP_MESSAGE = int(Opcode.MESSAGE)
+
+
+class _ChunkAppender:
+    """Appends many messages straight into the current chunk of an ``mcap.writer.Writer``.
+
+    ``Writer.add_message`` costs about ten microseconds of Python per message (a dataclass, a
+    dozen small writes, statistics); a recorder at tens of thousands of messages per second
+    spends most of its time there. This appends the same Message records (one ``struct.pack``
+    and one write per message), the same chunk message index entries and the same statistics
+    into the writer's own chunk builder, so everything else -- chunk, index and summary
+    writing -- stays the mcap library's, and the file is byte for byte what ``add_message``
+    would have written (a test checks that). It relies on the writer's private attributes
+    (mcap 1.x); :meth:`attach` returns None when they are not as expected, and the caller then
+    uses ``add_message``.
+    """
+
+    def __init__(self, builder: ChunkBuilder, statistics):
+        self._builder = builder
+        self._statistics = statistics
+
+    @classmethod
+    def attach(cls, writer: Writer) -> Optional['_ChunkAppender']:
+        """Return an appender for ``writer``, or None when its internals are not as expected."""
+        builder = getattr(writer, '_Writer__chunk_builder', None)
+        statistics = getattr(writer, '_Writer__statistics', None)
+        if not isinstance(builder, ChunkBuilder) or statistics is None:
+            return None
+        record_writer = getattr(builder, 'record_writer', None)
+        if not (isinstance(record_writer, RecordBuilder)
+                and isinstance(getattr(record_writer, '_buffer', None), io.BytesIO)
+                and isinstance(getattr(builder, 'message_indices', None), dict)
+                and isinstance(getattr(builder, 'num_messages', None), int)
+                and isinstance(getattr(statistics, 'message_count', None), int)
+                and hasattr(statistics, 'channel_message_counts')):
+            return None
+        return cls(builder, statistics)
+
+    def append(self, channel_id: int, sequence: int, items) -> int:
+        """Append ``items`` (``(data, log_time, publish_time)`` tuples, at least one).
+
+        Returns:
+            The sequence number of the last message (each message gets the next one, mod 2^32).
+        """
+        builder = self._builder
+        buffer = builder.record_writer._buffer  # replaced whenever a chunk is finished
+        indices = builder.message_indices
+        index = indices.get(channel_id)
+        if index is None:
+            index = indices[channel_id] = _FastMessageIndex(channel_id=channel_id, records=[])
+        add_entry = index.records.append
+        write = buffer.write
+        pack = _MESSAGE_HEADER.pack
+        opcode = _OP_MESSAGE
+        offset = buffer.tell()
+        first = items[0][1]
+        low = high = first
+        for data, log_time, publish_time in items:
+            sequence = (sequence + 1) & 0xFFFFFFFF
+            add_entry((log_time, offset))
+            size = len(data)
+            write(pack(opcode, _MESSAGE_FIXED + size, channel_id, sequence, log_time,
+                       publish_time))
+            write(data)
+            offset += _MESSAGE_OVERHEAD + size
+            if log_time < low:
+                low = log_time
+            elif log_time > high:
+                high = log_time
+        count = len(items)
+        if builder.num_messages == 0:
+            builder.message_start_time = low
+            builder.message_end_time = high
+        else:
+            builder.message_start_time = min(builder.message_start_time, low)
+            builder.message_end_time = max(builder.message_end_time, high)
+        builder.num_messages += count
+        statistics = self._statistics
+        if statistics.message_count == 0:
+            statistics.message_start_time = low
+            statistics.message_end_time = high
+        else:
+            statistics.message_start_time = min(statistics.message_start_time, low)
+            statistics.message_end_time = max(statistics.message_end_time, high)
+        statistics.channel_message_counts[channel_id] += count
+        statistics.message_count += count
+        return sequence
+
+
 @dataclass
 class TopicInfo:
     """One topic of a bag, as listed in ``metadata.yaml``."""
@@ -550,6 +659,7 @@ class BagWriter:
                               use_summary_offsets=True, enable_crcs=True)
         self._writer.start(profile=PROFILE,
                            library=library or f'moor_ros bag.py ({LIBRARY_IDENTIFIER})')
+        self._appender = _ChunkAppender.attach(self._writer)
         self._writer.add_metadata('rosbag2', self._mcap_metadata_record(final=False))
         self._write_metadata_file(final=False)
 
@@ -665,23 +775,61 @@ class BagWriter:
         """
         log_time = int(log_time)
         publish_time = log_time if publish_time is None else int(publish_time)
+        self.write_batch(topic, [(bytes(data), log_time, publish_time)])
+
+    def write_batch(self, topic: str, items: Sequence[Tuple[bytes, int, int]]) -> None:
+        """Append several serialised messages of one topic, in order.
+
+        The same as calling :meth:`write` for each, at a fraction of the cost per message.
+
+        Args:
+            topic: A registered topic.
+            items: ``(data, log_time, publish_time)`` tuples: CDR bytes (``bytes``), receive
+                and publish times [ns] (``int``).
+
+        Raises:
+            BagError: The bag is finished or the topic is not registered.
+        """
+        if not items:
+            return
         with self._lock:
             self._check_open()
             channel_id = self._channels.get(topic)
             if channel_id is None:
                 raise BagError(f'topic {topic} is not registered (call add_topic first)')
-            sequence = self._sequence[topic] = (self._sequence[topic] + 1) & 0xFFFFFFFF
-            self._writer.add_message(channel_id, log_time, bytes(data), publish_time,
-                                     sequence=sequence)
-            self._counts[topic] += 1
-            self._start = log_time if self._start is None else min(self._start, log_time)
-            self._end = log_time if self._end is None else max(self._end, log_time)
-            self._pending_bytes += len(data) + 31
-            self._pending_messages += 1
-            if self._pending_bytes >= self._chunk_size:
-                self._flush_locked()
-            else:
-                self._poll_locked()
+            start = 0
+            while start < len(items):
+                # cut the batch where the chunk in progress reaches chunk_size
+                room = self._chunk_size - self._pending_bytes
+                stop = start
+                size = 0
+                while stop < len(items) and (size < room or stop == start):
+                    size += len(items[stop][0]) + _MESSAGE_OVERHEAD
+                    stop += 1
+                self._append_locked(topic, channel_id, items[start:stop] if start or
+                                    stop < len(items) else items)
+                self._pending_bytes += size
+                self._pending_messages += stop - start
+                start = stop
+                if self._pending_bytes >= self._chunk_size:
+                    self._flush_locked()
+            self._poll_locked()
+
+    def _append_locked(self, topic: str, channel_id: int, items) -> None:
+        sequence = self._sequence[topic]
+        if self._appender is not None:
+            sequence = self._appender.append(channel_id, sequence, items)
+        else:
+            add = self._writer.add_message
+            for data, log_time, publish_time in items:
+                sequence = (sequence + 1) & 0xFFFFFFFF
+                add(channel_id, log_time, data, publish_time, sequence=sequence)
+        self._sequence[topic] = sequence
+        self._counts[topic] += len(items)
+        low = min(item[1] for item in items)
+        high = max(item[1] for item in items)
+        self._start = low if self._start is None else min(self._start, low)
+        self._end = high if self._end is None else max(self._end, high)
 
     def poll(self) -> None:
         """Flush the chunk in progress and rewrite ``metadata.yaml`` when they are due.

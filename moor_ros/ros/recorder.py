@@ -51,7 +51,11 @@ DEFAULT_REFRESH_PERIOD = 0.5
 DEFAULT_QUEUE_DEPTH = 1000
 _POLL_PERIOD = 0.1
 _MAX_SIM_BACKLOG = 10000
-_DRAIN_LIMIT = 256  # messages taken per callback beyond the one the executor delivered
+_DRAIN_LIMIT = 1024  # messages taken per pass of a callback
+_COALESCE_MIN = 4  # a pass that took this many messages means the topic is busy: take again
+_COALESCE_S = 0.001  # [s] pause between passes on a busy topic (messages accumulate)
+_COALESCE_WINDOW_S = 0.02  # [s] longest a callback keeps taking before it returns
+_NO_INFO: dict = {}
 
 
 def default_output() -> str:
@@ -105,6 +109,9 @@ class _WriterThread(threading.Thread):
     def write(self, topic, data, log_time, publish_time) -> None:
         self._queue.put(('msg', topic, data, log_time, publish_time))
 
+    def write_batch(self, topic, items) -> None:
+        self._queue.put(('batch', topic, items))
+
     def stop(self, timeout: float) -> bool:
         self._queue.put(self._STOP)
         self.join(timeout)
@@ -119,7 +126,9 @@ class _WriterThread(threading.Thread):
                 continue
             if item is self._STOP:
                 break
-            if item[0] == 'msg':
+            if item[0] == 'batch':
+                self._guard(self._writer.write_batch, item[1], item[2])
+            elif item[0] == 'msg':
                 self._guard(self._writer.write, *item[1:])
             else:
                 self._guard(self._writer.add_topic, item[1], item[2], item[3],
@@ -416,24 +425,64 @@ class RecorderNode(Node):
             f'{len(infos)} publisher{"s" if len(infos) != 1 else ""})')
 
     def _on_message(self, topic: str, data: bytes, info) -> None:
-        # The executor hands over one message per wait; that costs more than recording it,
-        # so a fast topic (thousands of messages per second) would outrun the subscription's
-        # queue. Take what else is already waiting here, a bounded number at a time.
-        self._record(topic, data, info)
+        # The executor hands over one message per wait, and a wait costs far more than
+        # recording a message, so a fast topic (thousands of messages per second) would spend
+        # its time in the executor and outrun the subscription's queue. So the callback takes
+        # what else is already waiting, hands it to the writer thread as one batch, and while
+        # the topic keeps delivering (a pass found at least _COALESCE_MIN messages) it sleeps
+        # _COALESCE_S and takes again, for at most _COALESCE_WINDOW_S before it returns to the
+        # executor (timers, other topics). A slow topic never waits.
+        if self._closed:
+            return
+        batch = [(data, info)]
         subscription = self._topic_subs.get(topic)
-        for _ in range(_DRAIN_LIMIT):
-            if self._closed or subscription is None:
+        try:
+            if subscription is None:
                 return
-            try:
-                with subscription.handle:
-                    taken = subscription.handle.take_message(subscription.msg_type, True)
-            except Exception:  # noqa: B902 - the subscription was destroyed meanwhile
-                return
-            if taken is None:
-                return
-            self._record(topic, *taken)
+            with subscription.handle:
+                take = subscription.handle.take_message
+                msg_type = subscription.msg_type
+                deadline = time.monotonic() + _COALESCE_WINDOW_S
+                while True:
+                    append = batch.append
+                    for _ in range(_DRAIN_LIMIT):
+                        taken = take(msg_type, True)
+                        if taken is None:
+                            break
+                        append(taken)
+                    more = len(batch) >= _COALESCE_MIN
+                    self._hand_off(topic, batch)
+                    batch = []
+                    if not more or self._closed or time.monotonic() >= deadline:
+                        return
+                    time.sleep(_COALESCE_S)
+        except Exception:  # noqa: B902 - the subscription was destroyed meanwhile
+            pass
+        finally:
+            if batch:  # whatever was taken is recorded, even when a signal interrupts
+                self._hand_off(topic, batch)
+
+    def _hand_off(self, topic: str, batch) -> None:
+        """Count and queue taken ``(data, info)`` pairs for the writer thread."""
+        if self._closed:
+            return
+        if self.get_clock().ros_time_is_active:
+            for data, info in batch:
+                self._record(topic, data, info)
+            return
+        now = time.time_ns()
+        items = []
+        append = items.append
+        for data, info in batch:
+            info = info or _NO_INFO
+            log_time = info.get('received_timestamp') or now
+            append((data, log_time, info.get('source_timestamp') or log_time))
+        with self._lock:
+            self._counts[topic] = self._counts.get(topic, 0) + len(items)
+        self._writer_thread.write_batch(topic, items)
 
     def _record(self, topic: str, data: bytes, info) -> None:
+        """Record one message (the simulated-time path)."""
         if self._closed:
             return
         clock = self.get_clock()
