@@ -124,28 +124,42 @@ class SegmentSolution:
         An end resting on the seabed is treated as pinned there (its vertical partials are 0).
         """
         ex, ey = self.direction
-        e = np.array([ex, ey])
-        h = self.horizontal_tension
-        dh, dva, dvb = self.partials
-        proj = (np.eye(2) - np.outer(e, e)) * (h / self.span if self.span > 0.0 else 0.0)
-        dhe_dpb = np.outer(e, e) * dh[0] + proj  # d(H e)/d(p_b xy)
-        k = np.zeros((6, 6))
-        # force on a: (H e, V_a)
-        k[0:2, 3:5] = dhe_dpb
-        k[0:2, 0:2] = -dhe_dpb
-        k[0:2, 2] = e * dh[1]
-        k[0:2, 5] = e * dh[2]
-        k[2, 3:5] = dva[0] * e
-        k[2, 0:2] = -dva[0] * e
-        k[2, 2] = dva[1]
-        k[2, 5] = dva[2]
-        # force on b: (-H e, -V_b)
-        k[3:5, :] = -k[0:2, :]
-        k[5, 3:5] = -dvb[0] * e
-        k[5, 0:2] = dvb[0] * e
-        k[5, 2] = -dvb[1]
-        k[5, 5] = -dvb[2]
-        return k
+        p = self.partials
+        return np.array(stiffness_rows(self.horizontal_tension, ex, ey, self.span,
+                                       p[0, 0], p[0, 1], p[0, 2], p[1, 0], p[1, 1], p[1, 2],
+                                       p[2, 0], p[2, 1], p[2, 2]))
+
+
+def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
+    """The rows of :meth:`SegmentSolution.stiffness` from plain floats (6 lists of 6).
+
+    ``h0..h2``, ``a0..a2``, ``b0..b2``: the rows d(H, V_a, V_b)/d(X, z_a, z_b) of the partials.
+    """
+    t = h / span if span > 0.0 else 0.0
+    # d(H e)/d(p_b xy) = e e^T dH/dX + (I - e e^T) H / X
+    exx = ex * ex * h0 + (1.0 - ex * ex) * t
+    exy = ex * ey * h0 + (0.0 - ex * ey) * t
+    eyy = ey * ey * h0 + (1.0 - ey * ey) * t
+    eh1, eh2 = ex * h1, ex * h2
+    fh1, fh2 = ey * h1, ey * h2
+    ra = [-a0 * ex, -a0 * ey, a1, a0 * ex, a0 * ey, a2]
+    rb = [b0 * ex, b0 * ey, -b1, -b0 * ex, -b0 * ey, -b2]
+    return ([-exx, -exy, eh1, exx, exy, eh2],
+            [-exy, -eyy, fh1, exy, eyy, fh2],
+            ra,
+            [exx, exy, -eh1, -exx, -exy, -eh2],
+            [exy, eyy, -fh1, -exy, -eyy, -fh2],
+            rb)
+
+
+def _make_solution(raw) -> SegmentSolution:
+    """A :class:`SegmentSolution` from the tuple of :func:`segment_raw` (without __init__)."""
+    regime, h, v_a, v_b, grounded, ex, ey, span, p, iterations = raw
+    sol = object.__new__(SegmentSolution)
+    sol.__dict__.update(regime=regime, horizontal_tension=h, vertical_a=v_a, vertical_b=v_b,
+                        grounded_length=grounded, direction=(ex, ey), span=span,
+                        partials=np.array((p[0:3], p[3:6], p[6:9])), iterations=iterations)
+    return sol
 
 
 def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
@@ -168,245 +182,312 @@ def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
             solve did not converge within :data:`MAX_ITERATIONS`, or its equations are
             numerically singular.
     """
-    dx = p_b[0] - p_a[0]
-    dy = p_b[1] - p_a[1]
-    span = math.hypot(dx, dy)
-    direction = (dx / span, dy / span) if span > 0.0 else (1.0, 0.0)
-    h_a = max(p_a[2] - seabed_z, 0.0)
-    h_b = max(p_b[2] - seabed_z, 0.0)
-    seg = _Segment(length, weight, axial_stiffness)
     for name, value in (('p_a', p_a), ('p_b', p_b)):
         if not all(math.isfinite(c) for c in value):
             raise LineSolveError(f'segment end {name} = {tuple(value)} is not finite')
+    compliance = 0.0 if math.isinf(axial_stiffness) else 1.0 / axial_stiffness
+    return _make_solution(segment_raw(float(p_a[0]), float(p_a[1]), float(p_a[2]),
+                                      float(p_b[0]), float(p_b[1]), float(p_b[2]),
+                                      float(length), float(weight), float(seabed_z),
+                                      compliance))
+
+
+def segment_raw(ax, ay, az, bx, by, bz, length, w, seabed_z, c):
+    """The kernel of :func:`solve_segment` on plain Python floats.
+
+    Args:
+        ax, ay, az, bx, by, bz: the end points [m].
+        length: unstretched length [m].
+        w: weight in water per length [N/m].
+        seabed_z: seabed height [m].
+        c: axial compliance 1 / EA [1/N] (0: inextensible).
+
+    Returns:
+        ``(regime, H, V_a, V_b, grounded_length, e_x, e_y, span, partials, iterations)``, the
+        fields of :class:`SegmentSolution` with the partials a 9-tuple, row by row.
+
+    Raises:
+        LineSolveError: as :func:`solve_segment`.
+    """
+    if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az)):
+        raise LineSolveError(f'segment end p_a = {(ax, ay, az)} is not finite')
+    if not (math.isfinite(bx) and math.isfinite(by) and math.isfinite(bz)):
+        raise LineSolveError(f'segment end p_b = {(bx, by, bz)} is not finite')
+    dx = bx - ax
+    dy = by - ay
+    span = math.hypot(dx, dy)
+    if span > 0.0:
+        ex, ey = dx / span, dy / span
+    else:
+        ex, ey = 1.0, 0.0
+    h_a = max(az - seabed_z, 0.0)
+    h_b = max(bz - seabed_z, 0.0)
     try:
         # Hanging straight down from both ends with H = 0.
-        p_a0, p_b0 = seg.hang(h_a), seg.hang(h_b)
-        grounded0 = length - (p_a0 + p_b0) / weight
+        p_a0, p_b0 = _hang(h_a, w, c), _hang(h_b, w, c)
+        grounded0 = length - (p_a0 + p_b0) / w
         if grounded0 > 0.0 and span <= grounded0:
-            return seg.slack(h_a, h_b, p_a0, p_b0, span, direction)
+            return _slack(p_a0, p_b0, span, ex, ey, length, w, c)
         if grounded0 > 0.0:
-            h_star, it0 = seg.contact_limit(h_a, h_b)
-            if h_star is None or span <= seg.contact_span(h_star, h_a, h_b)[0]:
-                return seg.contact(h_a, h_b, span, direction, h_star, it0)
-        return seg.free(span, p_b[2] - p_a[2], direction)
+            h_star, it0 = _contact_limit(h_a, h_b, length, w, c)
+            if h_star is None or span <= _contact_span(h_star, h_a, h_b, length, w, c)[0]:
+                return _contact(h_a, h_b, span, ex, ey, h_star, it0, length, w, c)
+        return _free(span, bz - az, ex, ey, length, w, c)
     except (np.linalg.LinAlgError, ArithmeticError) as err:  # sizes beyond double precision
         raise LineSolveError(f'segment equations are numerically singular (length '
                              f'{length:.6g} m, span {span:.6g} m): {err}') from None
 
 
-class _Segment:
-    """The equations of one segment; internal to :func:`solve_segment`."""
+# --- hanging parts rising from a vertex on the seabed (V = 0) to an end ---------------------
 
-    def __init__(self, length, weight, axial_stiffness):
-        self.length = length
-        self.weight = weight
-        self.ea = axial_stiffness
-        self.compliance = 0.0 if math.isinf(axial_stiffness) else 1.0 / axial_stiffness
+def _hang(height, w, c):
+    """Vertical pull P [N] of a chain hanging straight from an end ``height`` above seabed."""
+    if height <= _ON_SEABED:
+        return 0.0
+    # height = s + w s^2 c / 2 with s = P / w
+    return w * 2.0 * height / (1.0 + math.sqrt(1.0 + 2.0 * w * c * height))
 
-    # --- hanging parts rising from a vertex on the seabed (V = 0) to an end -------------------
 
-    def hang(self, height):
-        """Vertical pull P [N] of a chain hanging straight from an end ``height`` above seabed."""
-        if height <= _ON_SEABED:
-            return 0.0
-        w, c = self.weight, self.compliance
-        # height = s + w s^2 c / 2 with s = P / w
-        return w * 2.0 * height / (1.0 + math.sqrt(1.0 + 2.0 * w * c * height))
+def _rise(pull, htens, w, c):
+    """Height [m] and d/dH, d/dP of a part from a seabed vertex to an end pulled by P."""
+    q = pull / htens
+    root = math.sqrt(1.0 + q * q)
+    height = htens / w * (root - 1.0) + c * pull * pull / (2.0 * w)
+    return height, (1.0 / root - 1.0) / w, q / root / w + c * pull / w
 
-    def rise(self, pull, htens):
-        """Height [m] and d/dH, d/dP of a part from a seabed vertex to an end pulled by P."""
-        w, c = self.weight, self.compliance
+
+def _pull_for(height, htens, w, c):
+    """Pull P [N] at an end ``height`` above a seabed vertex, for horizontal tension H."""
+    if height <= _ON_SEABED:
+        return 0.0
+    pull = w * math.sqrt(height * height + 2.0 * htens / w * height)  # inextensible
+    if c == 0.0:
+        return pull
+    # both the inextensible pull and the pull of the stretch alone, c P^2 / (2 w) = height,
+    # lie above the root; start from the lower one (the other can be far off for large H)
+    pull = min(pull, math.sqrt(2.0 * w * height / c))
+    for _ in range(MAX_ITERATIONS):  # convex increasing: Newton from above is monotone
+        value, _, d_pull = _rise(pull, htens, w, c)
+        step = (value - height) / d_pull
+        pull -= step
+        if abs(step) <= 1e-12 * max(pull, 1.0):
+            return pull
+    raise LineSolveError(f'hanging-part solve did not converge (height {height:.6g} m)')
+
+
+def _contact_span(htens, h_a, h_b, length, w, c):
+    """Span X [m] of the seabed regime at H, and dX/dH along it (pulls following H)."""
+    span = length + htens * length * c
+    d_span = length * c
+    for height in (h_a, h_b):
+        pull = _pull_for(height, htens, w, c)
+        if pull == 0.0:
+            continue
         q = pull / htens
         root = math.sqrt(1.0 + q * q)
-        height = htens / w * (root - 1.0) + c * pull * pull / (2.0 * w)
-        return height, (1.0 / root - 1.0) / w, q / root / w + c * pull / w
+        ash = math.asinh(q)
+        span += htens / w * ash - pull / w
+        dx_dh = (ash - q / root) / w
+        dx_dp = (1.0 / root - 1.0) / w
+        # the rise of this part: dz/dH = dx_dp, dz/dP as in _rise
+        d_span += dx_dh - dx_dp * dx_dp / (q / root / w + c * pull / w)
+    return span, d_span
 
-    def pull_for(self, height, htens):
-        """Pull P [N] at an end ``height`` above a seabed vertex, for horizontal tension H."""
-        if height <= _ON_SEABED:
-            return 0.0
-        w = self.weight
-        pull = w * math.sqrt(height * height + 2.0 * htens / w * height)  # inextensible
-        if self.compliance == 0.0:
-            return pull
-        # both the inextensible pull and the pull of the stretch alone, c P^2 / (2 w) = height,
-        # lie above the root; start from the lower one (the other can be far off for large H)
-        pull = min(pull, math.sqrt(2.0 * w * height / self.compliance))
-        for _ in range(MAX_ITERATIONS):  # convex increasing: Newton from above is monotone
-            value, _, d_pull = self.rise(pull, htens)
-            step = (value - height) / d_pull
-            pull -= step
-            if abs(step) <= 1e-12 * max(pull, 1.0):
-                return pull
-        raise LineSolveError(f'hanging-part solve did not converge (height {height:.6g} m)')
 
-    def contact_span(self, htens, h_a, h_b):
-        """Span X [m] of the seabed regime at H, and dX/dH along it (pulls following H)."""
-        w, c, length = self.weight, self.compliance, self.length
-        span = length + htens * length * c
-        d_span = length * c
-        for height in (h_a, h_b):
-            pull = self.pull_for(height, htens)
-            if pull == 0.0:
-                continue
-            q = pull / htens
-            root = math.sqrt(1.0 + q * q)
-            span += htens / w * math.asinh(q) - pull / w
-            dx_dh = (math.asinh(q) - q / root) / w
-            dx_dp = (1.0 / root - 1.0) / w
-            _, dz_dh, dz_dp = self.rise(pull, htens)
-            d_span += dx_dh - dx_dp * dz_dh / dz_dp
-        return span, d_span
+def _pull_slope(pull, htens, w, c):
+    """dP/dH [-] of a hanging part at fixed end height."""
+    if pull == 0.0:
+        return 0.0
+    _, dz_dh, dz_dp = _rise(pull, htens, w, c)
+    return -dz_dh / dz_dp
 
-    def pull_slope(self, pull, htens):
-        """dP/dH [-] of a hanging part at fixed end height."""
-        if pull == 0.0:
-            return 0.0
-        _, dz_dh, dz_dp = self.rise(pull, htens)
-        return -dz_dh / dz_dp
 
-    def contact_limit(self, h_a, h_b):
-        """Horizontal tension H* [N] at which the grounded length vanishes (None: never)."""
-        w, length = self.weight, self.length
-        if h_a <= _ON_SEABED and h_b <= _ON_SEABED:
+def _contact_limit(h_a, h_b, length, w, c):
+    """Horizontal tension H* [N] at which the grounded length vanishes (None: never)."""
+    if h_a <= _ON_SEABED and h_b <= _ON_SEABED:
+        return None, 0
+    if c == 0.0 and min(h_a, h_b) <= _ON_SEABED:
+        height = max(h_a, h_b)  # sqrt(h^2 + 2 a h) = L
+        return w * (length * length - height * height) / (2.0 * height), 0
+    if c > 0.0:
+        # the pulls grow with H towards sqrt(2 w h EA) (the stretch alone reaching h): when
+        # even those cannot lift the whole chain, part of it always rests on the seabed
+        top = sum(math.sqrt(2.0 * w * h / c) for h in (h_a, h_b) if h > _ON_SEABED)
+        if top <= w * length:
             return None, 0
-        if self.compliance == 0.0 and min(h_a, h_b) <= _ON_SEABED:
-            height = max(h_a, h_b)  # sqrt(h^2 + 2 a h) = L
-            return w * (length * length - height * height) / (2.0 * height), 0
-        if self.compliance > 0.0:
-            # the pulls grow with H towards sqrt(2 w h EA) (the stretch alone reaching h): when
-            # even those cannot lift the whole chain, part of it always rests on the seabed
-            top = sum(math.sqrt(2.0 * w * h / self.compliance) for h in (h_a, h_b)
-                      if h > _ON_SEABED)
-            if top <= w * length:
-                return None, 0
 
-        def excess(htens):
-            p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
-            return (p_a + p_b - w * length,
-                    self.pull_slope(p_a, htens) + self.pull_slope(p_b, htens))
+    def excess(htens):
+        p_a, p_b = _pull_for(h_a, htens, w, c), _pull_for(h_b, htens, w, c)
+        return (p_a + p_b - w * length,
+                _pull_slope(p_a, htens, w, c) + _pull_slope(p_b, htens, w, c))
 
-        return _increasing_root(excess, w * length, 'touchdown limit of the seabed regime',
-                                tol=1e-12 * w * length)
+    return _increasing_root(excess, w * length, 'touchdown limit of the seabed regime',
+                            tol=1e-12 * w * length)
 
-    # --- the three regimes ---------------------------------------------------------------------
 
-    def slack(self, h_a, h_b, p_a, p_b, span, direction):
-        w, c = self.weight, self.compliance
-        partials = np.zeros((3, 3))
-        if p_a > 0.0:
-            partials[1, 1] = -w / (1.0 + c * p_a)
-        if p_b > 0.0:
-            partials[2, 2] = w / (1.0 + c * p_b)
-        return SegmentSolution('slack', 0.0, -p_a, p_b, self.length - (p_a + p_b) / w,
-                               direction, span, partials, 0)
+# --- the three regimes -------------------------------------------------------------------------
 
-    def contact(self, h_a, h_b, span, direction, h_star, iterations):
-        w, c, length = self.weight, self.compliance, self.length
-        if h_a <= _ON_SEABED and h_b <= _ON_SEABED:  # the chain lies straight on the seabed
-            if c == 0.0:
-                raise LineSolveError(
-                    f'segment lying on the seabed is taut: span {span:.3f} m > length '
-                    f'{length:.3f} m')
-            htens = (span / length - 1.0) / c
-            partials = np.zeros((3, 3))
-            partials[0, 0] = 1.0 / (length * c)
-            return SegmentSolution('seabed', htens, 0.0, 0.0, length, direction, span,
-                                   partials, 0)
-        htens, it = _increasing_root(
-            lambda hh: _shift(self.contact_span(hh, h_a, h_b), span),
-            w * length if h_star is None else 0.5 * h_star,  # None: never fully lifted
-            'seabed-regime solve', tol=1e-10 * length, hi=h_star)
-        p_a, p_b = self.pull_for(h_a, htens), self.pull_for(h_b, htens)
-        # Implicit partials of (H, P_a, P_b) w.r.t. (X, z_a, z_b): R = (X_c - X, h_a - ., h_b - .)
-        jac = np.zeros((3, 3))
-        jac[0, 0] = length * c
-        active = [0]
-        for k, pull in ((1, p_a), (2, p_b)):
-            if pull == 0.0:
-                continue
-            active.append(k)
-            q = pull / htens
-            root = math.sqrt(1.0 + q * q)
-            jac[0, 0] += (math.asinh(q) - q / root) / w
-            jac[0, k] = (1.0 / root - 1.0) / w
-            _, jac[k, 0], jac[k, k] = self.rise(pull, htens)
-        sub = np.ix_(active, active)
-        du = np.zeros((3, 3))
-        du[sub] = np.linalg.inv(jac[sub])  # R_g = -I, so du/dg = R_u^-1
-        partials = np.array([du[0], -du[1], du[2]])
-        return SegmentSolution('seabed', htens, -p_a, p_b, length - (p_a + p_b) / w,
-                               direction, span, partials, iterations + it)
+def _slack(p_a, p_b, span, ex, ey, length, w, c):
+    d_a = -w / (1.0 + c * p_a) if p_a > 0.0 else 0.0
+    d_b = w / (1.0 + c * p_b) if p_b > 0.0 else 0.0
+    return ('slack', 0.0, -p_a, p_b, length - (p_a + p_b) / w, ex, ey, span,
+            (0.0, 0.0, 0.0, 0.0, d_a, 0.0, 0.0, 0.0, d_b), 0)
 
-    def free(self, span, rise, direction):
-        w, c, length = self.weight, self.compliance, self.length
-        chord = math.hypot(span, rise)
-        if chord >= length and c == 0.0:
+
+def _contact(h_a, h_b, span, ex, ey, h_star, iterations, length, w, c):
+    if h_a <= _ON_SEABED and h_b <= _ON_SEABED:  # the chain lies straight on the seabed
+        if c == 0.0:
             raise LineSolveError(
-                f'segment is taut: chord {chord:.3f} m >= length {length:.3f} m')
-        iterations = 0
-        start = None
-        if chord < length:
-            try:
-                start = _free_inextensible(span, rise, length, w)
-            except LineSolveError:  # taut to rounding
-                if c == 0.0:
-                    raise
-        if start is not None:
-            htens, v_b, iterations = start
-        else:  # elastic and stretched to or beyond its length: start from the straight line
-            htens = max((chord / length - 1.0) / c * span / chord, 1e-6 * w * length)
-            v_b = htens * rise / max(span, 1e-9) + 0.5 * w * length
-        if c > 0.0 or span <= 0.0:
-            htens, v_b, it = self._free_newton(span, rise, htens, v_b)
-            iterations += it
-        jac = self._free_jacobian(htens, v_b)
-        inv = np.linalg.inv(jac)
-        # R = (X_f - X, Z_f - (z_b - z_a)): R_g = [[-1, 0, 0], [0, 1, -1]]
-        du = np.column_stack((inv[:, 0], -inv[:, 1], inv[:, 1]))
-        partials = np.array([du[0], du[1], du[1]])
-        return SegmentSolution('free', htens, v_b - w * length, v_b, 0.0, direction, span,
-                               partials, iterations)
+                f'segment lying on the seabed is taut: span {span:.3f} m > length '
+                f'{length:.3f} m')
+        htens = (span / length - 1.0) / c
+        return ('seabed', htens, 0.0, 0.0, length, ex, ey, span,
+                (1.0 / (length * c), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0)
+    # the root of contact_span(H) = span, as _increasing_root (Newton safeguarded by bisection)
+    tol = 1e-10 * length
+    lo = 0.0
+    hi = h_star
+    x = w * length if h_star is None else 0.5 * h_star  # None: never fully lifted
+    asinh, sqrt = math.asinh, math.sqrt
+    up_a, up_b = h_a > _ON_SEABED, h_b > _ON_SEABED
+    for it in range(MAX_ITERATIONS):
+        if c == 0.0:  # _contact_span inlined for an inextensible chain (the same arithmetic)
+            value = length
+            slope = 0.0
+            if up_a:
+                pull = w * sqrt(h_a * h_a + 2.0 * x / w * h_a)
+                q = pull / x
+                root = sqrt(1.0 + q * q)
+                ash = asinh(q)
+                value += x / w * ash - pull / w
+                dx_dp = (1.0 / root - 1.0) / w
+                slope += (ash - q / root) / w - dx_dp * dx_dp / (q / root / w)
+            if up_b:
+                pull = w * sqrt(h_b * h_b + 2.0 * x / w * h_b)
+                q = pull / x
+                root = sqrt(1.0 + q * q)
+                ash = asinh(q)
+                value += x / w * ash - pull / w
+                dx_dp = (1.0 / root - 1.0) / w
+                slope += (ash - q / root) / w - dx_dp * dx_dp / (q / root / w)
+        else:
+            value, slope = _contact_span(x, h_a, h_b, length, w, c)
+        value -= span
+        if value < 0.0:
+            lo = x
+        else:
+            hi = x
+        if abs(value) <= tol or (hi is not None and hi - lo <= 1e-14 * hi):
+            break
+        trial = x - value / slope if slope > 0.0 else -1.0
+        if abs(trial - x) <= 1e-15 * x:
+            break
+        if hi is None:
+            x = trial if trial > lo else 4.0 * x
+        else:
+            x = trial if lo < trial < hi else 0.5 * (lo + hi)
+    else:
+        raise LineSolveError(f'seabed-regime solve did not converge in {MAX_ITERATIONS} '
+                             f'iterations')
+    htens = x
+    p_a, p_b = _pull_for(h_a, htens, w, c), _pull_for(h_b, htens, w, c)
+    # Implicit partials of (H, P_a, P_b) w.r.t. (X, z_a, z_b): R = (X_c - X, h_a - ., h_b - .),
+    # R_g = -I, so du/dg = R_u^-1. R_u = [[j00, j0a, j0b], [j0a, jaa, 0], [j0b, 0, jbb]] on the
+    # ends that hang (the others drop out), inverted through the Schur complement of j00.
+    j00 = length * c
+    j0a = j0b = 0.0
+    jaa = jbb = 1.0
+    if p_a != 0.0:
+        q = p_a / htens
+        root = math.sqrt(1.0 + q * q)
+        j00 += (math.asinh(q) - q / root) / w
+        j0a = (1.0 / root - 1.0) / w
+        jaa = q / root / w + c * p_a / w
+    if p_b != 0.0:
+        q = p_b / htens
+        root = math.sqrt(1.0 + q * q)
+        j00 += (math.asinh(q) - q / root) / w
+        j0b = (1.0 / root - 1.0) / w
+        jbb = q / root / w + c * p_b / w
+    ga, gb = j0a / jaa, j0b / jbb  # zero for an end on the seabed
+    s = 1.0 / (j00 - ga * j0a - gb * j0b)
+    i00 = s
+    i0a, i0b = -ga * s, -gb * s
+    iaa = (1.0 / jaa if p_a != 0.0 else 0.0) + ga * ga * s
+    ibb = (1.0 / jbb if p_b != 0.0 else 0.0) + gb * gb * s
+    iab = ga * gb * s
+    partials = (i00, i0a, i0b, -i0a, -iaa, -iab, i0b, iab, ibb)
+    return ('seabed', htens, -p_a, p_b, length - (p_a + p_b) / w, ex, ey, span, partials,
+            iterations + it + 1)
 
-    def _free_residual(self, htens, v_b):
-        w, c, length = self.weight, self.compliance, self.length
-        v_a = v_b - w * length
-        qa, qb = v_a / htens, v_b / htens
-        x = htens / w * (math.asinh(qb) - math.asinh(qa)) + htens * length * c
-        z = (htens / w * (math.sqrt(1.0 + qb * qb) - math.sqrt(1.0 + qa * qa))
-             + c * (v_b * v_b - v_a * v_a) / (2.0 * w))
-        return x, z
 
-    def _free_jacobian(self, htens, v_b):
-        w, c, length = self.weight, self.compliance, self.length
-        qa, qb = (v_b - w * length) / htens, v_b / htens
-        ra, rb = math.sqrt(1.0 + qa * qa), math.sqrt(1.0 + qb * qb)
-        dx_dh = (math.asinh(qb) - math.asinh(qa) - qb / rb + qa / ra) / w + length * c
-        dx_dv = (1.0 / rb - 1.0 / ra) / w
-        dz_dv = (qb / rb - qa / ra) / w + length * c
-        return np.array([[dx_dh, dx_dv], [dx_dv, dz_dv]])
-
-    def _free_newton(self, span, rise, htens, v_b):
-        length = self.length
-        htens = max(htens, 1e-9 * self.weight * length)
-        for it in range(MAX_ITERATIONS):
-            x, z = self._free_residual(htens, v_b)
-            rx, rz = x - span, z - rise
-            # x and z are differences of terms of size H / w: under a huge tension (a short
-            # stiff segment pulled beyond its length) rounding alone exceeds 1e-10 L
-            if max(abs(rx), abs(rz)) <= 1e-10 * length + 1e-13 * htens / self.weight:
-                return htens, v_b, it
-            step = np.linalg.solve(self._free_jacobian(htens, v_b), [rx, rz])
-            scale = 1.0
-            while htens - scale * step[0] <= 0.0:
-                scale *= 0.5
-            htens -= scale * step[0]
-            v_b -= scale * step[1]
-        raise LineSolveError(f'free-segment solve did not converge (span {span:.6g} m)')
+def _free(span, rise, ex, ey, length, w, c):
+    chord = math.hypot(span, rise)
+    if chord >= length and c == 0.0:
+        raise LineSolveError(
+            f'segment is taut: chord {chord:.3f} m >= length {length:.3f} m')
+    iterations = 0
+    start = None
+    if chord < length:
+        try:
+            start = _free_inextensible(span, rise, length, w)
+        except LineSolveError:  # taut to rounding
+            if c == 0.0:
+                raise
+    if start is not None:
+        htens, v_b, iterations = start
+    else:  # elastic and stretched to or beyond its length: start from the straight line
+        htens = max((chord / length - 1.0) / c * span / chord, 1e-6 * w * length)
+        v_b = htens * rise / max(span, 1e-9) + 0.5 * w * length
+    if c > 0.0 or span <= 0.0:
+        htens, v_b, it = _free_newton(span, rise, htens, v_b, length, w, c)
+        iterations += it
+    a, b, d = _free_jacobian(htens, v_b, length, w, c)
+    det = a * d - b * b
+    i00, i01, i11 = d / det, -b / det, a / det
+    # R = (X_f - X, Z_f - (z_b - z_a)): R_g = [[-1, 0, 0], [0, 1, -1]]
+    return ('free', htens, v_b - w * length, v_b, 0.0, ex, ey, span,
+            (i00, -i01, i01, i01, -i11, i11, i01, -i11, i11), iterations)
 
 
-def _shift(value_slope, target):
-    return value_slope[0] - target, value_slope[1]
+def _free_residual(htens, v_b, length, w, c):
+    v_a = v_b - w * length
+    qa, qb = v_a / htens, v_b / htens
+    x = htens / w * (math.asinh(qb) - math.asinh(qa)) + htens * length * c
+    z = (htens / w * (math.sqrt(1.0 + qb * qb) - math.sqrt(1.0 + qa * qa))
+         + c * (v_b * v_b - v_a * v_a) / (2.0 * w))
+    return x, z
+
+
+def _free_jacobian(htens, v_b, length, w, c):
+    """d(X, Z)/d(H, V_b) of a free segment: (dX/dH, dX/dV = dZ/dH, dZ/dV)."""
+    qa, qb = (v_b - w * length) / htens, v_b / htens
+    ra, rb = math.sqrt(1.0 + qa * qa), math.sqrt(1.0 + qb * qb)
+    dx_dh = (math.asinh(qb) - math.asinh(qa) - qb / rb + qa / ra) / w + length * c
+    dx_dv = (1.0 / rb - 1.0 / ra) / w
+    dz_dv = (qb / rb - qa / ra) / w + length * c
+    return dx_dh, dx_dv, dz_dv
+
+
+def _free_newton(span, rise, htens, v_b, length, w, c):
+    htens = max(htens, 1e-9 * w * length)
+    for it in range(MAX_ITERATIONS):
+        x, z = _free_residual(htens, v_b, length, w, c)
+        rx, rz = x - span, z - rise
+        # x and z are differences of terms of size H / w: under a huge tension (a short
+        # stiff segment pulled beyond its length) rounding alone exceeds 1e-10 L
+        if max(abs(rx), abs(rz)) <= 1e-10 * length + 1e-13 * htens / w:
+            return htens, v_b, it
+        a, b, d = _free_jacobian(htens, v_b, length, w, c)
+        det = a * d - b * b
+        step0 = (d * rx - b * rz) / det
+        step1 = (a * rz - b * rx) / det
+        scale = 1.0
+        while htens - scale * step0 <= 0.0:
+            scale *= 0.5
+        htens -= scale * step0
+        v_b -= scale * step1
+    raise LineSolveError(f'free-segment solve did not converge (span {span:.6g} m)')
 
 
 def _increasing_root(fun, guess, what, tol, hi=None):
@@ -456,8 +537,12 @@ def _free_inextensible(span, rise, length, weight):
                              f'length {length:.3f} m')
     target = math.log(ratio)
     t = math.sqrt(6.0 * target) if target < 0.5 else target + math.log(2.0 * target + 1.0)
+    log, sinh, tanh = math.log, math.sinh, math.tanh
     for it in range(MAX_ITERATIONS):
-        g, dg = _log_sinhc(t)
+        if 1e-2 <= t <= 20.0:  # _log_sinhc's main branch, inlined
+            g, dg = log(sinh(t) / t), 1.0 / tanh(t) - 1.0 / t
+        else:
+            g, dg = _log_sinhc(t)
         step = (g - target) / dg
         t_new = t - step
         t = t_new if t_new > 0.0 else 0.5 * t

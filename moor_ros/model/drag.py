@@ -119,3 +119,118 @@ def _morison(rel, tangent, kn, kt, derivative=True):
     d_n = np.einsum('qij,qjk->qik', d_n, proj_n)
     d_t = (2.0 * kt) * speed_t[:, None, None] * proj_t
     return force, d_n + d_t
+
+
+
+_SYM_I = np.array([0, 1, 2, 0, 0, 1])  # the 6 entries (xx, yy, zz, xy, xz, yz) of a symmetric 3x3
+_SYM_J = np.array([0, 1, 2, 1, 2, 2])
+
+
+def segments_drag(segments, current, motion: bool, derivative: bool = True):
+    """:func:`segment_drag` for many segments at once (one numpy pass over all their arcs).
+
+    Args:
+        segments: sequence of ``(free, H, V_a, V_b, e_x, e_y, length, weight, k_n, k_t, v_a,
+            v_b)``: whether the segment is in the ``free`` regime, its horizontal tension [N],
+            end vertical tensions [N], horizontal direction, unstretched length [m], weight in
+            water [N/m], ``rho C_D d / 2`` normal and tangential [kg/m^2], and the end
+            velocities (3 floats each) [m/s].
+        current: current velocity (3,) [m/s].
+        motion: ``motion`` mode (only the change the motion makes) instead of ``current``.
+        derivative: also compute the velocity derivatives.
+
+    Returns:
+        ``(F_a, F_b, D)``: the lumped forces, arrays (n, 3) [N], and None or an array
+        (n, 3, 3, 3) of dF_a/dv_a, dF_a/dv_b (= dF_b/dv_a), dF_b/dv_b [kg/s].
+    """
+    rows = segments_drag_rows(segments, current, motion, derivative)
+    n = len(segments)
+    out = np.array(rows).reshape(n, -1) if n else np.zeros((0, 24 if derivative else 6))
+    dd = None
+    if derivative:
+        sym = out[:, 6:].reshape(n, 3, 6)
+        dd = sym[:, :, [0, 3, 4, 3, 1, 5, 4, 5, 2]].reshape(n, 3, 3, 3)
+    return out[:, 0:3], out[:, 3:6], dd
+
+
+def segments_drag_rows(segments, current, motion: bool, derivative: bool = True):
+    """The sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
+
+    Returns:
+        Per segment a list: F_a (3), F_b (3) and, with ``derivative``, the three symmetric
+        blocks dF_a/dv_a, dF_a/dv_b, dF_b/dv_b, each as (xx, yy, zz, xy, xz, yz).
+    """
+    width = 24 if derivative else 6
+    pieces, counts = [], []
+    for free, h, v_a, v_b, ex, ey, length, weight, kn, kt, vel_a, vel_b in segments:
+        common = (h * ex, h * ey, length, weight, kn, kt) + tuple(vel_a) + tuple(vel_b)
+        count = 0
+        if free:
+            pieces.append((0.0, length, v_a) + common)
+            count = 1
+        else:  # parts rising from the seabed to each end; V = 0 at the touchdown points
+            stop = -v_a / weight
+            if stop > 0.0:
+                pieces.append((0.0, stop, v_a) + common)
+                count += 1
+            start = length - v_b / weight
+            if length > start:
+                pieces.append((start, length, 0.0) + common)
+                count += 1
+        counts.append(count)
+    if not pieces:
+        return [[0.0] * width for _ in segments]
+    npt = len(_GAUSS_POINTS)
+    table = np.array(pieces)
+    start = table[:, 0:1]
+    half = 0.5 * (table[:, 1:2] - start)
+    s = start + half * (_GAUSS_POINTS + 1.0)
+    ds = (half * _GAUSS_WEIGHTS).ravel()
+    vert = (table[:, 2:3] + table[:, 6:7] * (s - start)).ravel()
+    s = s.ravel()
+    point = np.repeat(table[:, 3:], npt, axis=0)  # hx, hy, length, weight, kn, kt, v_a, v_b
+    tangent = np.column_stack((point[:, 0], point[:, 1], vert))
+    tangent /= np.sqrt(np.einsum('qi,qi->q', tangent, tangent))[:, None]
+    sigma = s / point[:, 2]
+    rel = current - ((1.0 - sigma)[:, None] * point[:, 6:9] + sigma[:, None] * point[:, 9:12])
+    kn, kt = point[:, 4], point[:, 5]
+    along = np.einsum('qi,qi->q', rel, tangent)
+    u_t = along[:, None] * tangent
+    u_n = rel - u_t
+    speed_n = np.sqrt(np.einsum('qi,qi->q', u_n, u_n))
+    speed_t = np.abs(along)
+    force = (kn * speed_n)[:, None] * u_n + (kt * speed_t)[:, None] * u_t
+    if motion:  # minus the drag of the current alone
+        along_c = tangent @ current
+        ut_c = along_c[:, None] * tangent
+        un_c = current - ut_c
+        force -= ((kn * np.sqrt(np.einsum('qi,qi->q', un_c, un_c)))[:, None] * un_c
+                  + (kt * np.abs(along_c))[:, None] * ut_c)
+    wa = ds * (1.0 - sigma)
+    wb = ds * sigma
+    parts = [wa[:, None] * force, wb[:, None] * force]
+    if derivative:
+        # d(force)/d(rel) = k_n |u_n| (I - t t^T) + k_n u_n u_n^T / |u_n| + 2 k_t |u_t| t t^T
+        # (u_n is normal to t), symmetric: its 6 entries
+        safe_n = np.where(speed_n > 0.0, speed_n, 1.0)
+        alpha = kn * speed_n
+        sym = ((2.0 * kt * speed_t - alpha)[:, None] * (tangent[:, _SYM_I] * tangent[:, _SYM_J])
+               + (kn / safe_n)[:, None] * (u_n[:, _SYM_I] * u_n[:, _SYM_J]))
+        sym[:, 0:3] += alpha[:, None]
+        # d(rel)/d(v_a) = -(1 - sigma) I, d(rel)/d(v_b) = -sigma I
+        weights = np.column_stack((wa * (sigma - 1.0), -wa * sigma, -wb * sigma))
+        parts.append((weights[:, :, None] * sym[:, None, :]).reshape(-1, 18))
+    stacked = np.concatenate(parts, axis=1)
+    offsets, at, with_points = [], 0, []
+    for k, count in enumerate(counts):
+        if count:
+            offsets.append(at)
+            with_points.append(k)
+            at += count * npt
+    sums = np.add.reduceat(stacked, offsets, axis=0).tolist()
+    if len(with_points) == len(segments):
+        return sums
+    rows = [[0.0] * width for _ in segments]
+    for k, row in zip(with_points, sums):
+        rows[k] = row
+    return rows

@@ -45,21 +45,40 @@ class Equilibrium:
     stability: Stability = None
 
 
+def _tables(system: MooringSystem):
+    """Index arrays and scales of the static balance, built once per system."""
+    tables = system.__dict__.get('_static_balance')
+    if tables is None:
+        nb = system.n_buoys
+        cols = np.array([3, 4, 5] + [6 + 6 * j + k for j in range(nb) for k in (3, 4, 5)],
+                        dtype=np.intp)
+        rows = np.array([0, 1, 2] + [6 + 6 * j + k for j in range(nb) for k in (0, 1, 2)],
+                        dtype=np.intp)
+        masses = np.array([system.mass_surge, system.mass_sway, system.inertia]
+                          + [m for m in system.buoy_mass for _ in range(3)])
+        tol = np.full(len(rows), FORCE_TOL)
+        tol[2] = MOMENT_TOL
+        tables = system.__dict__['_static_balance'] = (cols, rows, masses, tol,
+                                                        np.ix_(rows, cols))
+    return tables
+
+
 def _unknown_columns(system: MooringSystem):
-    return [3, 4, 5] + [6 + 6 * j + k for j in range(system.n_buoys) for k in (3, 4, 5)]
+    return _tables(system)[0].tolist()
 
 
 def _balance_rows(system: MooringSystem):
-    return [0, 1, 2] + [6 + 6 * j + k for j in range(system.n_buoys) for k in (0, 1, 2)]
+    return _tables(system)[1].tolist()
 
 
 def at_rest(system: MooringSystem, positions: np.ndarray) -> np.ndarray:
     """Full state at rest in the current for given (x, y, psi, buoy positions)."""
     x = np.zeros(system.dimension)
-    cols = _unknown_columns(system)
-    x[cols] = positions
-    rel, _ = system.relative_velocity(x[5])
-    x[0:2] = rel
+    x[_tables(system)[0]] = positions
+    a = system.scenario.current_direction - x[5]  # system.relative_velocity(x[5])[0]
+    speed = system.scenario.current_speed
+    x[0] = -speed * math.cos(a)
+    x[1] = -speed * math.sin(a)
     return x
 
 
@@ -82,24 +101,20 @@ def default_start(system: MooringSystem, pose=None) -> np.ndarray:
 
 def _scaled_forces(system, f):
     """Residual forces [N] (moment [N m]) from the accelerations f[rows]."""
-    masses = [system.mass_surge, system.mass_sway, system.inertia]
-    masses += [m for m in system.buoy_mass for _ in range(3)]
-    return f[_balance_rows(system)] * np.array(masses)
+    _, rows, masses, _, _ = _tables(system)
+    return f[rows] * masses
 
 
 def _merit(system, forces):
-    tol = np.full(forces.shape, FORCE_TOL)
-    tol[2] = MOMENT_TOL
-    return float(np.max(np.abs(forces) / tol))
+    return float(np.max(np.abs(forces) / _tables(system)[3]))
 
 
 def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON) -> Equilibrium:
     """Newton's method on the static balance from ``start`` (a full state)."""
-    cols = _unknown_columns(system)
-    rows = _balance_rows(system)
+    cols, rows, _, _, block = _tables(system)
     q = np.asarray(start, dtype=float)[cols].copy()
-    try:
-        ev = system.evaluate(at_rest(system, q), static=True)
+    try:  # J is computed only where a step is taken, not at every line-search trial
+        ev = system.evaluate(at_rest(system, q), jacobian=False, static=True)
     except LineSolveError as err:
         return Equilibrium(False, f'start state has no line solution: {err}',
                            at_rest(system, q), 0, math.inf)
@@ -110,8 +125,9 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
             return Equilibrium(True, f'converged in {it} Newton iterations',
                                at_rest(system, q), it, float(np.abs(forces).max()))
         _, d_rel = system.relative_velocity(q[2])
-        jac = ev.jacobian[np.ix_(rows, cols)]
-        jac[:, 2] += ev.jacobian[rows, 0] * d_rel[0] + ev.jacobian[rows, 1] * d_rel[1]
+        full = system.evaluate(at_rest(system, q), static=True).jacobian
+        jac = full[block]
+        jac[:, 2] += full[rows, 0] * d_rel[0] + full[rows, 1] * d_rel[1]
         try:
             step = -np.linalg.solve(jac, ev.rates[rows])
         except np.linalg.LinAlgError:
@@ -127,7 +143,7 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
         for _ in range(30):
             trial = q + scale * step
             try:
-                t_ev = system.evaluate(at_rest(system, trial), static=True)
+                t_ev = system.evaluate(at_rest(system, trial), jacobian=False, static=True)
             except LineSolveError:
                 scale *= 0.5
                 continue

@@ -55,7 +55,7 @@ def analyse(jacobian: np.ndarray) -> Stability:
     order = np.lexsort((-np.abs(values.imag), -values.real))
     values, vectors = values[order], vectors[:, order]
     unstable = values.real > 0.0
-    real = np.array([is_real(v) for v in values])
+    real = np.abs(values.imag) <= 1e-12 * np.maximum(1.0, np.abs(values))  # is_real, vectorised
     static = bool(np.any(unstable & real))
     dynamic = bool(np.any(unstable & ~real))
     if not (static or dynamic):

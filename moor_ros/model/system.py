@@ -5,6 +5,18 @@
 State (MODEL §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relative body velocities
 [m/s, m/s, rad/s], inertial position [m] and heading [rad]) followed, per buoy, by
 ``[vx, vy, vz, x, y, z]`` (inertial velocity [m/s] and centre position [m]).
+
+The evaluation is organised for speed (issue 5); :mod:`moor_ros.model.reference` keeps the
+straightforward version it must agree with:
+
+- segments are solved on plain floats (:func:`~moor_ros.model.catenary.segment_raw`), and the
+  line solutions of the last few node positions are kept (they depend on the positions only),
+  as are the last few evaluations (Newton asks for the same point more than once);
+- the segment stiffness matrices and line-drag velocity derivatives of all segments are built
+  at once with numpy and scattered into the Jacobian through precomputed indices;
+- the line drag of all segments is one numpy pass (:func:`~moor_ros.model.drag.segments_drag`);
+- the line drag's shape dependence (central differences, as before) re-solves only the
+  segments that a perturbed state column moves, so its cost grows linearly with the lines.
 """
 
 from dataclasses import dataclass
@@ -13,9 +25,11 @@ import math
 
 import numpy as np
 
-from .drag import quadratic_drag, segment_drag
+from .catenary import segment_raw, _make_solution
+from .drag import segments_drag_rows
+from .errors import LineSolveError
 from .hull import hull_forces, hull_forces_jacobian
-from .line import Line, solve_line
+from .line import Line, LineSolution
 from .scenario import Scenario
 from .statics import place_anchor
 
@@ -72,6 +86,58 @@ class Evaluation:
     fairleads: np.ndarray  # inertial fairlead positions (n_lines, 3) [m]
 
 
+class _LazyEvaluation(Evaluation):
+    """An :class:`Evaluation` whose line solutions are built when first asked for."""
+
+    @property
+    def lines(self):
+        """LineSolution per line."""
+        return self._solved.solutions(self._system)
+
+
+def _evaluation(rates, jacobian, solved, system):
+    ev = object.__new__(_LazyEvaluation)
+    ev.__dict__.update(rates=rates, jacobian=jacobian, fairleads=np.array(solved.fair),
+                       _solved=solved, _system=system)
+    return ev
+
+
+_CACHE_SIZE = 8  # line solutions and evaluations kept per system
+_ANCHOR, _BUOY, _FAIRLEAD = 0, 1, 2  # node kinds
+
+
+def _remember(cache, key, value):
+    """Store in a small FIFO cache (dicts keep insertion order)."""
+    if len(cache) >= _CACHE_SIZE:
+        try:
+            del cache[next(iter(cache))]
+        except (KeyError, RuntimeError, StopIteration):  # another thread got there first
+            pass
+    cache[key] = value
+
+
+class _Lines:
+    """Solved segments at one set of node positions (raw tuples; objects built on demand)."""
+
+    __slots__ = ('raw', 'fair', 'nodes', '_objects')
+
+    def __init__(self, raw, fair, nodes):
+        self.raw = raw  # per segment, the tuple of segment_raw
+        self.fair = fair  # inertial fairlead positions, per line
+        self.nodes = nodes  # node positions, per line (anchor, attachments, fairlead)
+        self._objects = None
+
+    def solutions(self, system):
+        """The LineSolution per line."""
+        if self._objects is None:
+            objects = []
+            for i, segs in enumerate(system._line_segments):
+                objects.append(LineSolution(tuple(_make_solution(self.raw[k]) for k in segs),
+                                            np.array(self.nodes[i])))
+            self._objects = tuple(objects)
+        return self._objects
+
+
 class MooringSystem:
     """The vessel, its lines and buoys as a first-order system x' = f(x)."""
 
@@ -100,6 +166,103 @@ class MooringSystem:
         # global index of the first buoy of each line
         starts = np.cumsum([0] + [len(line.buoys) for line in self.lines])
         self.buoy_start = [int(k) for k in starts[:-1]]
+        self._build_tables()
+
+    def _build_tables(self):
+        """Constants and index tables of the fast evaluation."""
+        n = self.dimension
+        nb = self.n_buoys
+        rows = 3 + 3 * nb  # forces: (X, Y, N) on the vessel, then (x, y, z) on each buoy
+        dummy = rows * n  # where what acts on an anchor goes
+        self._force_rows = rows
+        self._fair_body = [tuple(float(c) for c in line.fairlead) for line in self.lines]
+        self._anchors = [tuple(float(c) for c in line.anchor) for line in self.lines]
+        self._radii = [float(r) for r in self.radii]
+        self._masses = [float(m) for m in self.buoy_mass]
+        self._lift = [float(f) for f in self.net_buoyancy]
+        self._buoy_k = [float(k) for k in self.buoy_drag]
+        self._current = tuple(float(c) for c in self.current)
+        self._external = [float(c) for c in self.external]
+        self._line_drag = self.scenario.line_drag
+        segments, line_segments, fair_segments, touching = [], [], [], {}
+        for i, line in enumerate(self.lines):
+            start = self.buoy_start[i]
+            nodes = ([(_ANCHOR, i)] + [(_BUOY, start + k) for k in range(len(line.buoys))]
+                     + [(_FAIRLEAD, i)])
+            chain = line.chain
+            compliance = 0.0 if math.isinf(chain.axial_stiffness) else 1.0 / chain.axial_stiffness
+            mine = []
+            for k, length in enumerate(line.segment_lengths):
+                index = len(segments)
+                segments.append((i, k, float(length), float(chain.weight), compliance,
+                                 nodes[k], nodes[k + 1], chain))
+                for kind, j in (nodes[k], nodes[k + 1]):
+                    if kind == _BUOY:
+                        touching.setdefault(j, []).append(index)
+                mine.append(index)
+            line_segments.append(mine)
+            fair_segments.append(mine[-1])
+        self._segments = segments
+        self._line_segments = line_segments
+        self._fair_segments = np.array(fair_segments, dtype=int)
+        self._fair_lines = [segments[k][0] for k in fair_segments]
+        self._buoy_segments = [touching.get(j, []) for j in range(nb)]
+
+        def force_rows(node):
+            kind, j = node
+            return None if kind == _ANCHOR else ((0, 1, 2) if kind == _FAIRLEAD else
+                                                 tuple(3 + 3 * j + q for q in range(3)))
+
+        def columns(node, velocity):
+            kind, j = node
+            if kind == _ANCHOR:
+                return None
+            if kind == _FAIRLEAD:
+                return (0, 1, 2) if velocity else (3, 4, 5)
+            base = 6 + 6 * j + (0 if velocity else 3)
+            return (base, base + 1, base + 2)
+
+        def block(rows_of, cols_of):
+            return [r * n + c for r in rows_of for c in cols_of]
+
+        # blocks of the segment matrices (force on end p, motion of end q), anchors left out;
+        # the values of the Jacobian are emitted in exactly this order (see _jacobian_values)
+        self._blocks = []
+        for seg in segments:
+            ends = (seg[5], seg[6])
+            self._blocks.append(tuple((p, q, ends[p][0] == _FAIRLEAD, ends[q][0] == _FAIRLEAD)
+                                      for p in range(2) for q in range(2)
+                                      if ends[p][0] != _ANCHOR and ends[q][0] != _ANCHOR))
+        position, velocity = [], []
+        for seg, blocks in zip(segments, self._blocks):
+            ends = (seg[5], seg[6])
+            for p, q, _, _ in blocks:
+                position += block(force_rows(ends[p]), columns(ends[q], False))
+                velocity += block(force_rows(ends[p]), columns(ends[q], True))
+        for _ in self.lines:  # d(body map)/dpsi times the fairlead force
+            position += block((0, 1, 2), (5,))
+        position += block((0, 1, 2), (0, 1, 2))  # hull
+        for j in range(nb):  # buoy drag
+            position += block(tuple(3 + 3 * j + q for q in range(3)),
+                              tuple(6 + 6 * j + q for q in range(3)))
+        self._scatter_static = np.array(position, dtype=np.intp)
+        self._scatter_drag = np.array(position + velocity, dtype=np.intp)
+        self._scatter_size = dummy + 1
+        # per segment: length, weight, rho C_D d / 2 normal and tangential (line drag)
+        rho = self.rho
+        self._drag_constants = [(seg[2], seg[3], 0.5 * rho * seg[7].cd_normal * seg[7].diameter,
+                                 0.5 * rho * seg[7].cd_tangential * seg[7].diameter)
+                                for seg in segments]
+        # key of the line solutions: the vessel pose and the buoy positions
+        self._position_columns = np.array([3, 4, 5] + [6 + 6 * j + k for j in range(nb)
+                                                       for k in (3, 4, 5)], dtype=np.intp)
+        self._acceleration_rows = np.array([6 + 6 * j + k for j in range(nb) for k in range(3)],
+                                           dtype=np.intp)
+        self._velocity_columns = self._acceleration_rows.copy()
+        self._position_rows = self._acceleration_rows + 3
+        self._mass_rows = np.repeat(self.buoy_mass, 3)[:, None] if nb else np.zeros((0, 1))
+        self._line_cache = {}
+        self._eval_cache = {}
 
     # --- layout -----------------------------------------------------------------------------
 
@@ -146,11 +309,52 @@ class MooringSystem:
 
     def solve_lines(self, x: np.ndarray):
         """Line solutions at state x; raises LineSolveError when a segment cannot be solved."""
-        fair = self.fairlead_positions(x)
-        att = self.attachments(x)
-        return tuple(solve_line(line, att[self.buoy_start[i]:self.buoy_start[i]
-                                          + len(line.buoys)], fair[i], self.seabed_z)
-                     for i, line in enumerate(self.lines)), fair
+        x = np.asarray(x, dtype=float)
+        solved = self._solved(x, x.tolist())
+        return solved.solutions(self), np.array(solved.fair)
+
+    def _solved(self, x, xl):
+        """The :class:`_Lines` at the node positions of state x (``xl``: x as a list)."""
+        key = x[self._position_columns].tobytes()
+        solved = self._line_cache.get(key)
+        if solved is None:
+            solved = self._solve_segments(xl)
+            _remember(self._line_cache, key, solved)
+        return solved
+
+    def _fairleads(self, xl):
+        c, s = math.cos(xl[5]), math.sin(xl[5])
+        x, y = xl[3], xl[4]
+        return [(x + c * fx - s * fy, y + s * fx + c * fy, fz) for fx, fy, fz in self._fair_body]
+
+    def _node(self, node, xl, fair):
+        kind, j = node
+        if kind == _BUOY:
+            b = 9 + 6 * j
+            return (xl[b], xl[b + 1], xl[b + 2] - self._radii[j])
+        return fair[j] if kind == _FAIRLEAD else self._anchors[j]
+
+    def _solve_one(self, index, xl, fair):
+        """segment_raw of segment ``index`` with its ends taken from the state list xl."""
+        i, k, length, weight, compliance, end_a, end_b, _ = self._segments[index]
+        a = self._node(end_a, xl, fair)
+        b = self._node(end_b, xl, fair)
+        try:
+            return segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
+                               self.seabed_z, compliance)
+        except LineSolveError as err:
+            raise LineSolveError(f'{self.lines[i].name} segment {k + 1}: {err}') from None
+
+    def _solve_segments(self, xl):
+        fair = self._fairleads(xl)
+        raw = [self._solve_one(index, xl, fair) for index in range(len(self._segments))]
+        nodes = []
+        for i, line in enumerate(self.lines):
+            start = self.buoy_start[i]
+            nodes.append([self._anchors[i]]
+                         + [self._node((_BUOY, start + k), xl, fair)
+                            for k in range(len(line.buoys))] + [fair[i]])
+        return _Lines(raw, fair, nodes)
 
     def evaluate(self, x: np.ndarray, jacobian: bool = True, static: bool = False) -> Evaluation:
         """Compute f(x) and, if asked, J(x).
@@ -163,202 +367,320 @@ class MooringSystem:
                 then vanishes identically, so it is skipped; J's velocity columns are then
                 incomplete, so do not use it for stability.
         """
-        n = self.dimension
-        u, v, r, _, _, psi = x[:6]
-        c, s = math.cos(psi), math.sin(psi)
-        sols, fair = self.solve_lines(x)
-        f = np.zeros(n)
-        jac = np.zeros((n, n)) if jacobian else None
-        body = np.array(self.external, dtype=float)  # (X, Y, N) on the vessel
-        dbody = np.zeros((3, n)) if jacobian else None
-        buoy_force = np.zeros((self.n_buoys, 3))
-        dbuoy = np.zeros((self.n_buoys, 3, n)) if jacobian else None
-        self._add_line_forces(sols, fair, x, body, dbody, buoy_force, dbuoy)
-        if self.scenario.line_drag == 'current' or (self.scenario.line_drag == 'motion'
-                                                      and not static):
-            self._add_line_drag(sols, x, body, dbody, buoy_force, dbuoy)
-            if jacobian:
-                self._add_line_drag_shape_partials(x, dbody, dbuoy, self._line_drag_moves(x))
-        # hull
-        hx, hy, hn = hull_forces(u, v, r, self.hull)
-        body += (hx, hy, hn)
-        f[0] = (body[0] + self.mass_sway * v * r) / self.mass_surge
-        f[1] = (body[1] - self.mass_surge * u * r) / self.mass_sway
-        f[2] = body[2] / self.inertia
-        f[3] = u * c - v * s + self.current[0]
-        f[4] = u * s + v * c + self.current[1]
-        f[5] = r
-        vel = x[6:].reshape(-1, 6)[:, :3]
-        for j in range(self.n_buoys):
-            drag, ddrag = quadratic_drag(self.buoy_drag[j], self.current - vel[j])
-            total = buoy_force[j] + drag
-            total[2] += self.net_buoyancy[j]
-            row = 6 + 6 * j
-            f[row:row + 3] = total / self.buoy_mass[j]
-            f[row + 3:row + 6] = vel[j]
-            if jacobian:
-                dbuoy[j][:, row:row + 3] -= ddrag
-                jac[row:row + 3] = dbuoy[j] / self.buoy_mass[j]
-                jac[row + 3:row + 6, row:row + 3] = np.eye(3)
-        if jacobian:
-            dbody[:, 0:3] += hull_forces_jacobian(u, v, r, self.hull)
-            jac[0] = dbody[0] / self.mass_surge
-            jac[0, 1] += self.mass_sway * r / self.mass_surge
-            jac[0, 2] += self.mass_sway * v / self.mass_surge
-            jac[1] = dbody[1] / self.mass_sway
-            jac[1, 0] -= self.mass_surge * r / self.mass_sway
-            jac[1, 2] -= self.mass_surge * u / self.mass_sway
-            jac[2] = dbody[2] / self.inertia
-            jac[3, 0:2] = (c, -s)
-            jac[3, 5] = -u * s - v * c
-            jac[4, 0:2] = (s, c)
-            jac[4, 5] = u * c - v * s
-            jac[5, 2] = 1.0
-        return Evaluation(f, jac, sols, fair)
+        x = np.asarray(x, dtype=float)
+        mode = self._line_drag
+        drag = mode == 'current' or (mode == 'motion' and not static)
+        key = (x.tobytes(), drag)
+        hit = self._eval_cache.get(key)
+        if hit is not None and (hit[1] is not None or not jacobian):
+            f, jac, solved = hit
+            return _evaluation(f.copy(), jac.copy() if jacobian else None, solved, self)
+        xl = x.tolist()
+        solved = self._solved(x, xl)
+        f, jac = self._evaluate(xl, solved, jacobian, drag)
+        _remember(self._eval_cache, key, (f, jac, solved))
+        return _evaluation(f.copy(), None if jac is None else jac.copy(), solved, self)
 
     # --- pieces -----------------------------------------------------------------------------
 
-    def _body_map(self, psi, fairlead):
-        """B with (X, Y, N) = B F for an inertial force F at a body-frame fairlead; and dB/dpsi."""
+    def _velocities(self, xl):
+        """Node velocities [m/s]: per fairlead, and d(fairlead velocity)/d(u, v, r) per line."""
+        u, v, r, psi = xl[0], xl[1], xl[2], xl[5]
         c, s = math.cos(psi), math.sin(psi)
-        fx, fy = fairlead[0], fairlead[1]
-        b = np.array([[c, s, 0.0], [-s, c, 0.0], [-fx * s - fy * c, fx * c - fy * s, 0.0]])
-        db = np.array([[-s, c, 0.0], [-c, -s, 0.0], [-fx * c + fy * s, -fx * s - fy * c, 0.0]])
-        return b, db
+        cx, cy, cz = self._current
+        fair, dfair = [], []
+        for fx, fy, _ in self._fair_body:
+            rel_x, rel_y = u - r * fy, v + r * fx
+            fair.append((cx + (c * rel_x - s * rel_y), cy + (s * rel_x + c * rel_y), cz + 0.0))
+            dfair.append(((c, -s, c * -fy - s * fx), (s, c, s * -fy + c * fx), (0.0, 0.0, 0.0)))
+        return fair, dfair
 
-    def _fairlead_partials(self, psi, fairlead):
-        """d(inertial fairlead position)/d(x, y, psi), 3x3."""
-        c, s = math.cos(psi), math.sin(psi)
-        fx, fy = fairlead[0], fairlead[1]
-        return np.array([[1.0, 0.0, -fx * s - fy * c], [0.0, 1.0, fx * c - fy * s],
-                         [0.0, 0.0, 0.0]])
+    def _node_velocity(self, node, xl, fair_velocity):
+        kind, j = node
+        if kind == _BUOY:
+            b = 6 + 6 * j
+            return (xl[b], xl[b + 1], xl[b + 2])
+        return fair_velocity[j] if kind == _FAIRLEAD else (0.0, 0.0, 0.0)
 
-    def _node_columns(self, i, line):
-        """State columns of the positions of each node of line i (None for the anchor)."""
-        cols = [None]
-        for k in range(len(line.buoys)):
-            j = self.buoy_start[i] + k
-            cols.append(self.buoy_columns(j))
-        cols.append('vessel')
-        return cols
+    def _drag_input(self, index, raw, xl, fair_velocity):
+        """A segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
+        seg = self._segments[index]
+        length, weight, kn, kt = self._drag_constants[index]
+        return (raw[0] == 'free', raw[1], raw[2], raw[3], raw[5], raw[6], length, weight, kn, kt,
+                self._node_velocity(seg[5], xl, fair_velocity),
+                self._node_velocity(seg[6], xl, fair_velocity))
 
-    def _add_line_forces(self, sols, fair, x, body, dbody, buoy_force, dbuoy):
-        psi = x[5]
-        for i, (line, sol) in enumerate(zip(self.lines, sols)):
-            forces = sol.node_forces()
-            b, db = self._body_map(psi, line.fairlead)
-            body += b @ forces[-1]
-            nb = len(line.buoys)
-            start = self.buoy_start[i]
-            buoy_force[start:start + nb] += forces[1:-1]
-            if dbody is None:
-                continue
-            k = sol.node_stiffness()
-            pf = self._fairlead_partials(psi, line.fairlead)
-            cols = self._node_columns(i, line)
-            for m in range(1, nb + 2):  # force on node m
-                rows = k[3 * m:3 * m + 3]
-                d = np.zeros((3, self.dimension))
-                for mm, col in enumerate(cols):
-                    if col is None:
-                        continue
-                    block = rows[:, 3 * mm:3 * mm + 3]
-                    if col == 'vessel':
-                        d[:, 3:6] += block @ pf
-                    else:
-                        d[:, col] += block
-                if m == nb + 1:
-                    dbody += b @ d
-                    dbody[:, 5] += db @ forces[-1]
-                else:
-                    dbuoy[start + m - 1] += d
-
-    def _node_velocities(self, x, line, i):
-        """Velocities of the nodes of line i [m/s] and d(fairlead velocity)/d(u, v, r)."""
-        u, v, r, _, _, psi = x[:6]
-        c, s = math.cos(psi), math.sin(psi)
-        fx, fy, _ = line.fairlead
-        rel = np.array([u - r * fy, v + r * fx])
-        rot = np.array([[c, -s], [s, c]])
-        v_fair = self.current + np.append(rot @ rel, 0.0)
-        dv_fair = np.zeros((3, 3))
-        dv_fair[0:2, 0] = rot[:, 0]
-        dv_fair[0:2, 1] = rot[:, 1]
-        dv_fair[0:2, 2] = rot @ np.array([-fy, fx])
-        vel = x[6:].reshape(-1, 6)[:, :3]
-        start = self.buoy_start[i]
-        nodes = [np.zeros(3)] + [vel[start + k] for k in range(len(line.buoys))] + [v_fair]
-        return nodes, dv_fair
-
-    def _add_line_drag(self, sols, x, body, dbody, buoy_force, dbuoy):
-        psi = x[5]
-        mode = self.scenario.line_drag
-        for i, (line, sol) in enumerate(zip(self.lines, sols)):
-            nodes, dv_fair = self._node_velocities(x, line, i)
-            nb = len(line.buoys)
-            start = self.buoy_start[i]
-            b, _ = self._body_map(psi, line.fairlead)
-            # velocity columns of each node: None (anchor), a buoy's velocity, or the vessel
-            vcols = [None] + [slice(6 + 6 * (start + k), 6 + 6 * (start + k) + 3)
-                              for k in range(nb)] + ['vessel']
-            for k, seg in enumerate(sol.segments):
-                f_a, f_b, dd = segment_drag(seg, line.segment_lengths[k], line.chain, self.rho,
-                                            self.current, nodes[k], nodes[k + 1], mode,
-                                            derivative=dbody is not None)
-                for end, force in ((k, f_a), (k + 1, f_b)):
-                    d = None
-                    if dbody is not None:
-                        d = np.zeros((3, self.dimension))
-                        for other, block in ((k, dd[end - k][0]), (k + 1, dd[end - k][1])):
-                            col = vcols[other]
-                            if col is None:
-                                continue
-                            if col == 'vessel':
-                                d[:, 0:3] += block @ dv_fair
-                            else:
-                                d[:, col] += block
-                    if end == nb + 1:
-                        body += b @ force
-                        if d is not None:
-                            dbody += b @ d
-                    elif end > 0:
-                        buoy_force[start + end - 1] += force
-                        if d is not None:
-                            dbuoy[start + end - 1] += d
-
-    def _line_drag_moves(self, x):
+    def _line_drag_moves(self, xl):
         """False in ``motion`` mode when no node moves relative to the ground."""
-        if self.scenario.line_drag == 'current':
+        if self._line_drag == 'current':
             return True
-        return bool(np.any(x[0:3] != self._still_velocity(x)) or
-                    np.any(x[6:].reshape(-1, 6)[:, :3] != 0.0))
+        a = self.scenario.current_direction - xl[5]
+        speed = self.scenario.current_speed
+        still = (-speed * math.cos(a), -speed * math.sin(a), 0.0)
+        return (xl[0] != still[0] or xl[1] != still[1] or xl[2] != still[2]
+                or any(xl[6 + 6 * j + k] != 0.0 for j in range(self.n_buoys) for k in range(3)))
 
-    def _still_velocity(self, x):
-        rel, _ = self.relative_velocity(x[5])
-        return np.array([rel[0], rel[1], 0.0])
+    def _evaluate(self, xl, solved, jacobian, drag):
+        n = self.dimension
+        nb = self.n_buoys
+        u, v, r, psi = xl[0], xl[1], xl[2], xl[5]
+        c, s = math.cos(psi), math.sin(psi)
+        raw = solved.raw
+        segments = self._segments
+        # line forces on the buoys and, in inertial axes, on the fairleads
+        buoy = [[0.0, 0.0, 0.0] for _ in range(nb)]
+        at_fair = [None] * len(self.lines)
+        for (_, _, _, _, _, end_a, end_b, _), sol in zip(segments, raw):
+            h, ex, ey = sol[1], sol[5], sol[6]
+            if end_a[0] == _BUOY:
+                acc = buoy[end_a[1]]
+                acc[0] += h * ex
+                acc[1] += h * ey
+                acc[2] += sol[2]
+            if end_b[0] == _BUOY:
+                acc = buoy[end_b[1]]
+                acc[0] += -h * ex
+                acc[1] += -h * ey
+                acc[2] += -sol[3]
+            elif end_b[0] == _FAIRLEAD:
+                at_fair[end_b[1]] = (-h * ex, -h * ey, -sol[3])
+        bx, by, bn = self._external
+        for (fx, fy, _), force in zip(self._fair_body, at_fair):
+            bx += c * force[0] + s * force[1]
+            by += -s * force[0] + c * force[1]
+            bn += (-fx * s - fy * c) * force[0] + (fx * c - fy * s) * force[1]
+        drag_rows = None
+        if drag:
+            fair_velocity, dfair_velocity = self._velocities(xl)
+            drag_rows = segments_drag_rows(
+                [self._drag_input(k, raw[k], xl, fair_velocity) for k in range(len(raw))],
+                self.current, self._line_drag == 'motion', jacobian)
+            for (_, _, _, _, _, end_a, end_b, _), row in zip(segments, drag_rows):
+                for (kind, j), o in ((end_a, 0), (end_b, 3)):
+                    if kind == _BUOY:
+                        acc = buoy[j]
+                        acc[0] += row[o]
+                        acc[1] += row[o + 1]
+                        acc[2] += row[o + 2]
+                    elif kind == _FAIRLEAD:
+                        fx, fy, _ = self._fair_body[j]
+                        bx += c * row[o] + s * row[o + 1]
+                        by += -s * row[o] + c * row[o + 1]
+                        bn += (-fx * s - fy * c) * row[o] + (fx * c - fy * s) * row[o + 1]
+        hx, hy, hn = hull_forces(u, v, r, self.hull)
+        bx += hx
+        by += hy
+        bn += hn
+        f = [(bx + self.mass_sway * v * r) / self.mass_surge,
+             (by - self.mass_surge * u * r) / self.mass_sway,
+             bn / self.inertia,
+             u * c - v * s + self._current[0],
+             u * s + v * c + self._current[1],
+             r]
+        cx, cy, cz = self._current
+        buoy_drag = []
+        for j in range(nb):
+            b = 6 + 6 * j
+            vx, vy, vz = xl[b], xl[b + 1], xl[b + 2]
+            rx, ry, rz = cx - vx, cy - vy, cz - vz
+            speed = math.sqrt(rx * rx + ry * ry + rz * rz)
+            k = self._buoy_k[j]
+            ks = k * speed
+            m = self._masses[j]
+            acc = buoy[j]
+            f += [(acc[0] + ks * rx) / m, (acc[1] + ks * ry) / m,
+                  (acc[2] + ks * rz + self._lift[j]) / m, vx, vy, vz]
+            buoy_drag.append((k, speed, rx, ry, rz))
+        f = np.array(f)
+        if not jacobian:
+            return f, None
+        values = self._jacobian_values(raw, at_fair, c, s, u, v, r, buoy_drag, drag_rows,
+                                       dfair_velocity if drag else None)
+        index = self._scatter_drag if drag else self._scatter_static
+        forces = np.bincount(index, np.array(values), minlength=self._scatter_size)
+        forces = forces[:-1].reshape(self._force_rows, n)
+        if drag:
+            if self._line_drag_moves(xl):
+                self._drag_shape_columns(xl, forces)
+            else:
+                self._drag_heading_column(xl, forces, drag_rows)
+        jac = np.zeros((n, n))
+        jac[0] = forces[0] / self.mass_surge
+        jac[0, 1] += self.mass_sway * r / self.mass_surge
+        jac[0, 2] += self.mass_sway * v / self.mass_surge
+        jac[1] = forces[1] / self.mass_sway
+        jac[1, 0] -= self.mass_surge * r / self.mass_sway
+        jac[1, 2] -= self.mass_surge * u / self.mass_sway
+        jac[2] = forces[2] / self.inertia
+        jac[3, 0:2] = (c, -s)
+        jac[3, 5] = -u * s - v * c
+        jac[4, 0:2] = (s, c)
+        jac[4, 5] = u * c - v * s
+        jac[5, 2] = 1.0
+        if nb:
+            jac[self._acceleration_rows] = forces[3:] / self._mass_rows
+            jac[self._position_rows, self._velocity_columns] = 1.0
+        return f, jac
 
-    def _line_drag_only(self, x):
-        body = np.zeros(3)
-        buoy_force = np.zeros((self.n_buoys, 3))
-        sols, _ = self.solve_lines(x)
-        self._add_line_drag(sols, x, body, None, buoy_force, None)
-        return body, buoy_force
+    def _jacobian_values(self, raw, at_fair, c, s, u, v, r, buoy_drag, drag_rows, dfair):
+        """The Jacobian's force entries, in the order of the scatter tables of _build_tables.
 
-    def _add_line_drag_shape_partials(self, x, dbody, dbuoy, moving):
+        Each segment block (force on one end, motion of another) is 3x3; a fairlead's rows go
+        to the vessel's (X, Y, N) through the body map B, its position columns to (x, y, psi)
+        through d(fairlead)/d(x, y, psi), its velocity columns to (u, v, r).
+        """
+        out = []
+        emit = out.extend
+        maps = []  # per line: B's (c, s, g0, g1) and the position column map
+        for fx, fy, _ in self._fair_body:
+            g0, g1 = -fx * s - fy * c, fx * c - fy * s
+            maps.append((g0, g1))
+        for seg, sol, blocks in zip(self._segments, raw, self._blocks):
+            h, ex, ey, span = sol[1], sol[5], sol[6], sol[7]
+            h0, h1, h2, a0, a1, a2, b0, b1, b2 = sol[8]
+            t = h / span if span > 0.0 else 0.0
+            # d(H e)/d(p_b xy) = e e^T dH/dX + (I - e e^T) H / X
+            exx = ex * ex * h0 + (1.0 - ex * ex) * t
+            exy = ex * ey * h0 + (0.0 - ex * ey) * t
+            eyy = ey * ey * h0 + (1.0 - ey * ey) * t
+            eh1, eh2, fh1, fh2 = ex * h1, ex * h2, ey * h1, ey * h2
+            k = ((((-exx, -exy, eh1), (-exy, -eyy, fh1), (-a0 * ex, -a0 * ey, a1)),
+                  ((exx, exy, eh2), (exy, eyy, fh2), (a0 * ex, a0 * ey, a2))),
+                 (((exx, exy, -eh1), (exy, eyy, -fh1), (b0 * ex, b0 * ey, -b1)),
+                  ((-exx, -exy, -eh2), (-exy, -eyy, -fh2), (-b0 * ex, -b0 * ey, -b2))))
+            line = maps[seg[0]]
+            for p, q, row_fair, col_fair in blocks:
+                emit(_transformed(k[p][q], row_fair, col_fair and (1.0, 0.0, 0.0, 1.0) + line,
+                                  c, s, line))
+        for (fx, fy, _), force in zip(self._fair_body, at_fair):  # d(B)/dpsi F
+            emit((-s * force[0] + c * force[1], -c * force[0] - s * force[1],
+                  (-fx * c + fy * s) * force[0] + (-fx * s - fy * c) * force[1]))
+        emit(hull_forces_jacobian(u, v, r, self.hull).ravel().tolist())
+        for k, speed, rx, ry, rz in buoy_drag:
+            if speed == 0.0:
+                emit((0.0,) * 9)
+                continue
+            q = rx / speed, ry / speed, rz / speed
+            emit((-k * (speed + rx * q[0]), -k * (rx * q[1]), -k * (rx * q[2]),
+                  -k * (ry * q[0]), -k * (speed + ry * q[1]), -k * (ry * q[2]),
+                  -k * (rz * q[0]), -k * (rz * q[1]), -k * (speed + rz * q[2])))
+        if drag_rows is None:
+            return out
+        for seg, row, blocks in zip(self._segments, drag_rows, self._blocks):
+            d = (_symmetric(row[6:12]), _symmetric(row[12:18]), _symmetric(row[18:24]))
+            d = ((d[0], d[1]), (d[1], d[2]))
+            line = maps[seg[0]]
+            dv = dfair[seg[0]]
+            for p, q, row_fair, col_fair in blocks:
+                emit(_transformed(d[p][q], row_fair,
+                                  col_fair and (dv[0][0], dv[1][0], dv[0][1], dv[1][1],
+                                                dv[0][2], dv[1][2]), c, s, line))
+        return out
+
+    def _drag_shape_columns(self, xl, forces):
         """Central differences of the line drag in the position columns (shape dependence).
 
-        When nothing moves relative to the ground in ``motion`` mode the drag is zero for every
-        shape, so only the heading column (which turns the water-relative velocity) is left.
+        A column moves the fairleads (x, y, psi) or one buoy: only the segments ending there are
+        solved again, so the cost is linear in the number of lines.
         """
-        cols = [5]
-        if moving:
-            cols += [3, 4] + [6 + 6 * j + k for j in range(self.n_buoys) for k in (3, 4, 5)]
+        cols = [3, 4, 5] + [6 + 6 * j + k for j in range(self.n_buoys) for k in (3, 4, 5)]
+        base_fair = self._fairleads(xl)
+        base_velocity, _ = self._velocities(xl)
+        fair_segments = self._fair_segments.tolist()
+        inputs, where = [], []
         for col in cols:
             step = 1e-4 if col == 5 else 1e-2
-            xp, xm = x.copy(), x.copy()
-            xp[col] += step
-            xm[col] -= step
-            bp, fp = self._line_drag_only(xp)
-            bm, fm = self._line_drag_only(xm)
-            dbody[:, col] += (bp - bm) / (2.0 * step)
-            dbuoy[:, :, col] += (fp - fm) / (2.0 * step)
+            affected = fair_segments if col < 6 else self._buoy_segments[(col - 6) // 6]
+            for sign in (1.0, -1.0):
+                xp = list(xl)
+                xp[col] = xl[col] + step if sign > 0.0 else xl[col] - step
+                fair = self._fairleads(xp) if col < 6 else base_fair
+                velocity = self._velocities(xp)[0] if col == 5 else base_velocity
+                for index in affected:
+                    sol = self._solve_one(index, xp, fair)
+                    inputs.append(self._drag_input(index, sol, xp, velocity))
+                    where.append((col, sign, index, xp[5]))
+        rows = segments_drag_rows(inputs, self.current, self._line_drag == 'motion', False)
+        sums = {}
+        for (col, sign, index, psi), row in zip(where, rows):
+            acc = sums.get((col, sign))
+            if acc is None:
+                acc = sums[(col, sign)] = [0.0] * self._force_rows
+            seg = self._segments[index]
+            for (kind, j), o in ((seg[5], 0), (seg[6], 3)):
+                if kind == _BUOY:
+                    acc[3 + 3 * j] += row[o]
+                    acc[4 + 3 * j] += row[o + 1]
+                    acc[5 + 3 * j] += row[o + 2]
+                elif kind == _FAIRLEAD:
+                    c, s = math.cos(psi), math.sin(psi)
+                    fx, fy, _ = self._fair_body[j]
+                    acc[0] += c * row[o] + s * row[o + 1]
+                    acc[1] += -s * row[o] + c * row[o + 1]
+                    acc[2] += (-fx * s - fy * c) * row[o] + (fx * c - fy * s) * row[o + 1]
+        for col in cols:
+            step = 1e-4 if col == 5 else 1e-2
+            plus = sums.get((col, 1.0))
+            if plus is not None:
+                forces[:, col] += (np.array(plus) - np.array(sums[(col, -1.0)])) / (2.0 * step)
+
+
+    def _drag_heading_column(self, xl, forces, drag_rows):
+        """The line drag's heading column when nothing moves relative to the ground.
+
+        In ``motion`` mode the drag is then zero for every shape, so its shape dependence
+        vanishes, and turning the vessel (u, v fixed) only gives the fairleads the velocity
+        d(R(psi) (u - r y_F, v + r x_F))/dpsi: the column is the velocity derivatives times
+        that (plus dB/dpsi times the fairlead drag, zero but for rounding). It is what the
+        central differences of the reference implementation approximate, to O(step^2).
+        """
+        u, v, r, psi = xl[0], xl[1], xl[2], xl[5]
+        c, s = math.cos(psi), math.sin(psi)
+        for (fx, fy, _), k in zip(self._fair_body, self._fair_segments.tolist()):
+            rel_x, rel_y = u - r * fy, v + r * fx
+            dvx, dvy = -s * rel_x - c * rel_y, c * rel_x - s * rel_y
+            row = drag_rows[k]
+            kind, j = self._segments[k][5]
+            if kind == _BUOY:
+                (m00, m01, _), (m10, m11, _), (m20, m21, _) = _symmetric(row[12:18])
+                forces[3 + 3 * j, 5] += m00 * dvx + m01 * dvy
+                forces[4 + 3 * j, 5] += m10 * dvx + m11 * dvy
+                forces[5 + 3 * j, 5] += m20 * dvx + m21 * dvy
+            (m00, m01, _), (m10, m11, _), _ = _symmetric(row[18:24])
+            gx, gy = m00 * dvx + m01 * dvy, m10 * dvx + m11 * dvy
+            px, py = row[3], row[4]  # the drag on the fairlead itself
+            forces[0, 5] += c * gx + s * gy + (-s * px + c * py)
+            forces[1, 5] += -s * gx + c * gy + (-c * px - s * py)
+            forces[2, 5] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy
+                             + (-fx * c + fy * s) * px + (-fx * s - fy * c) * py)
+
+
+def _symmetric(e):
+    """3x3 rows from the entries (xx, yy, zz, xy, xz, yz) of a symmetric matrix."""
+    xx, yy, zz, xy, xz, yz = e
+    return ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+
+
+def _transformed(m, row_fair, col_map, c, s, line):
+    """A 3x3 block (rows of 3) as 9 values, its rows and columns mapped for a fairlead end.
+
+    Args:
+        m: the block, force on one end by motion of another.
+        row_fair: the force acts on a fairlead: rows to (X, Y, N) = B (F_x, F_y, F_z).
+        col_map: False, or the motion is a fairlead's: (a00, a10, a01, a11, a02, a12), new
+            column j = a0j * column 0 + a1j * column 1 (the fairlead's z does not move).
+        c, s: cos and sin of the heading.
+        line: (g0, g1), the third row of B for the line's fairlead.
+    """
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
+    if col_map:
+        a00, a10, a01, a11, a02, a12 = col_map
+        m00, m01, m02 = m00 * a00 + m01 * a10, m00 * a01 + m01 * a11, m00 * a02 + m01 * a12
+        m10, m11, m12 = m10 * a00 + m11 * a10, m10 * a01 + m11 * a11, m10 * a02 + m11 * a12
+        m20, m21, m22 = m20 * a00 + m21 * a10, m20 * a01 + m21 * a11, m20 * a02 + m21 * a12
+    if not row_fair:
+        return (m00, m01, m02, m10, m11, m12, m20, m21, m22)
+    g0, g1 = line
+    return (c * m00 + s * m10, c * m01 + s * m11, c * m02 + s * m12,
+            -s * m00 + c * m10, -s * m01 + c * m11, -s * m02 + c * m12,
+            g0 * m00 + g1 * m10, g0 * m01 + g1 * m11, g0 * m02 + g1 * m12)
