@@ -260,7 +260,9 @@ class MooringSystem:
                                            dtype=np.intp)
         self._velocity_columns = self._acceleration_rows.copy()
         self._position_rows = self._acceleration_rows + 3
-        self._mass_rows = np.repeat(self.buoy_mass, 3)[:, None] if nb else np.zeros((0, 1))
+        self._force_targets = np.concatenate(([0, 1, 2], self._acceleration_rows)).astype(np.intp)
+        self._force_masses = np.concatenate(([self.mass_surge, self.mass_sway, self.inertia],
+                                             np.repeat(self.buoy_mass, 3)))[:, None]
         self._line_cache = {}
         self._eval_cache = {}
 
@@ -505,20 +507,19 @@ class MooringSystem:
             else:
                 self._drag_heading_column(xl, forces, drag_rows)
         jac = np.zeros((n, n))
-        jac[0] = forces[0] / self.mass_surge
+        jac[self._force_targets] = forces / self._force_masses  # accelerations
         jac[0, 1] += self.mass_sway * r / self.mass_surge
         jac[0, 2] += self.mass_sway * v / self.mass_surge
-        jac[1] = forces[1] / self.mass_sway
         jac[1, 0] -= self.mass_surge * r / self.mass_sway
         jac[1, 2] -= self.mass_surge * u / self.mass_sway
-        jac[2] = forces[2] / self.inertia
-        jac[3, 0:2] = (c, -s)
+        jac[3, 0] = c
+        jac[3, 1] = -s
         jac[3, 5] = -u * s - v * c
-        jac[4, 0:2] = (s, c)
+        jac[4, 0] = s
+        jac[4, 1] = c
         jac[4, 5] = u * c - v * s
         jac[5, 2] = 1.0
         if nb:
-            jac[self._acceleration_rows] = forces[3:] / self._mass_rows
             jac[self._position_rows, self._velocity_columns] = 1.0
         return f, jac
 
@@ -544,14 +545,22 @@ class MooringSystem:
             exy = ex * ey * h0 + (0.0 - ex * ey) * t
             eyy = ey * ey * h0 + (1.0 - ey * ey) * t
             eh1, eh2, fh1, fh2 = ex * h1, ex * h2, ey * h1, ey * h2
-            k = ((((-exx, -exy, eh1), (-exy, -eyy, fh1), (-a0 * ex, -a0 * ey, a1)),
-                  ((exx, exy, eh2), (exy, eyy, fh2), (a0 * ex, a0 * ey, a2))),
-                 (((exx, exy, -eh1), (exy, eyy, -fh1), (b0 * ex, b0 * ey, -b1)),
-                  ((-exx, -exy, -eh2), (-exy, -eyy, -fh2), (-b0 * ex, -b0 * ey, -b2))))
             line = maps[seg[0]]
             for p, q, row_fair, col_fair in blocks:
-                emit(_transformed(k[p][q], row_fair, col_fair and (1.0, 0.0, 0.0, 1.0) + line,
-                                  c, s, line))
+                if p == 0:
+                    if q == 0:
+                        m = ((-exx, -exy, eh1), (-exy, -eyy, fh1), (-a0 * ex, -a0 * ey, a1))
+                    else:
+                        m = ((exx, exy, eh2), (exy, eyy, fh2), (a0 * ex, a0 * ey, a2))
+                elif q == 0:
+                    m = ((exx, exy, -eh1), (exy, eyy, -fh1), (b0 * ex, b0 * ey, -b1))
+                else:
+                    m = ((-exx, -exy, -eh2), (-exy, -eyy, -fh2), (-b0 * ex, -b0 * ey, -b2))
+                if row_fair or col_fair:
+                    emit(_transformed(m, row_fair, col_fair and (1.0, 0.0, 0.0, 1.0) + line,
+                                      c, s, line))
+                else:
+                    emit(m[0] + m[1] + m[2])
         for (fx, fy, _), force in zip(self._fair_body, at_fair):  # d(B)/dpsi F
             emit((-s * force[0] + c * force[1], -c * force[0] - s * force[1],
                   (-fx * c + fy * s) * force[0] + (-fx * s - fy * c) * force[1]))
