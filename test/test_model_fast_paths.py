@@ -226,3 +226,22 @@ def test_simulation_matches_the_reference():
     scale = np.abs(b.states).max(axis=0) + np.tile([1e-3, 1e-3, 1e-6, 1.0, 1.0, 1e-3],
                                                    fast.dimension // 6)
     assert np.all(np.abs(a.states - b.states) <= 1e-8 * scale)
+
+
+def test_line_solutions_match_the_reference():
+    from moor_ros.model.line import solve_line
+    from moor_ros.model.reference import _node_stiffness, solve_line_reference
+    for name in ('paper-g1', 'paper-g2'):
+        ms = MooringSystem(_elastic(name)) if name == 'paper-g2' else MooringSystem(
+            scenario.load(name))
+        eq = equilibrium.find_equilibrium(ms)
+        for x in _states(ms, eq.state)[:4]:
+            att, fair = ms.attachments(x), ms.fairlead_positions(x)
+            for i, line in enumerate(ms.lines):
+                mine = att[ms.buoy_start[i]:ms.buoy_start[i] + len(line.buoys)]
+                a = solve_line(line, mine, fair[i], ms.seabed_z)
+                b = solve_line_reference(line, mine, fair[i], ms.seabed_z)
+                forces = b.node_forces()
+                assert np.abs(a.node_forces() - forces).max() <= 1e-12 * np.abs(forces).max()
+                k = _node_stiffness(b)
+                assert np.abs(a.node_stiffness() - k).max() <= MATRIX_RTOL * np.abs(k).max()

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .catenary import solve_segment, SegmentSolution
+from .catenary import SegmentSolution, _make_solution, segment_raw, stiffness_rows
 from .errors import LineSolveError
 
 
@@ -108,18 +108,27 @@ class LineSolution:
 
     def node_forces(self) -> np.ndarray:
         """Force of the line on each node [N], shape (n_nodes, 3)."""
-        forces = np.zeros_like(self.nodes)
+        forces = [[0.0, 0.0, 0.0] for _ in range(len(self.nodes))]
         for k, seg in enumerate(self.segments):
-            forces[k] += seg.force_a
-            forces[k + 1] += seg.force_b
-        return forces
+            ex, ey = seg.direction
+            h = seg.horizontal_tension
+            a, b = forces[k], forces[k + 1]
+            a[0] += h * ex
+            a[1] += h * ey
+            a[2] += seg.vertical_a
+            b[0] += -h * ex
+            b[1] += -h * ey
+            b[2] += -seg.vertical_b
+        return np.array(forces, dtype=float).reshape(-1, 3)
 
     def node_stiffness(self) -> np.ndarray:
         """d(node forces)/d(node positions) [N/m], shape (3 n_nodes, 3 n_nodes)."""
         n = len(self.nodes)
         k = np.zeros((3 * n, 3 * n))
         for i, seg in enumerate(self.segments):
-            k[3 * i:3 * i + 6, 3 * i:3 * i + 6] += seg.stiffness()
+            ex, ey = seg.direction
+            k[3 * i:3 * i + 6, 3 * i:3 * i + 6] += stiffness_rows(
+                seg.horizontal_tension, ex, ey, seg.span, *seg.partials.ravel().tolist())
         return k
 
     @property
@@ -145,11 +154,17 @@ def solve_line(line: Line, buoy_attachments, fairlead_position, seabed_z: float)
                        np.asarray(buoy_attachments, dtype=float).reshape(-1, 3),
                        np.asarray(fairlead_position, dtype=float).reshape(1, 3)))
     chain = line.chain
+    ea = chain.axial_stiffness
+    compliance = 0.0 if math.isinf(ea) else 1.0 / ea
+    weight, seabed_z = float(chain.weight), float(seabed_z)
+    points = nodes.tolist()
     segments = []
     for k, length in enumerate(line.segment_lengths):
+        a, b = points[k], points[k + 1]
         try:
-            segments.append(solve_segment(tuple(nodes[k]), tuple(nodes[k + 1]), length,
-                                          chain.weight, seabed_z, chain.axial_stiffness))
+            segments.append(_make_solution(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2],
+                                                       float(length), weight, seabed_z,
+                                                       compliance)))
         except LineSolveError as err:
             raise LineSolveError(f'{line.name} segment {k + 1}: {err}') from None
     return LineSolution(tuple(segments), nodes)

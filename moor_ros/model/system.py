@@ -103,6 +103,9 @@ def _evaluation(rates, jacobian, solved, system):
 
 
 _CACHE_SIZE = 8  # line solutions and evaluations kept per system
+ANALYTIC_HEADING_AT_REST = True
+"""In ``motion`` mode at rest, the line drag's heading column analytically (else by central
+differences of the segments at the fairleads, as the reference implementation)."""
 _ANCHOR, _BUOY, _FAIRLEAD = 0, 1, 2  # node kinds
 
 
@@ -504,8 +507,10 @@ class MooringSystem:
         if drag:
             if self._line_drag_moves(xl):
                 self._drag_shape_columns(xl, forces)
-            else:
+            elif ANALYTIC_HEADING_AT_REST:
                 self._drag_heading_column(xl, forces, drag_rows)
+            else:
+                self._drag_shape_columns(xl, forces, [5])
         jac = np.zeros((n, n))
         jac[self._force_targets] = forces / self._force_masses  # accelerations
         jac[0, 1] += self.mass_sway * r / self.mass_surge
@@ -586,13 +591,14 @@ class MooringSystem:
                                                 dv[0][2], dv[1][2]), c, s, line))
         return out
 
-    def _drag_shape_columns(self, xl, forces):
+    def _drag_shape_columns(self, xl, forces, cols=None):
         """Central differences of the line drag in the position columns (shape dependence).
 
         A column moves the fairleads (x, y, psi) or one buoy: only the segments ending there are
         solved again, so the cost is linear in the number of lines.
         """
-        cols = [3, 4, 5] + [6 + 6 * j + k for j in range(self.n_buoys) for k in (3, 4, 5)]
+        if cols is None:
+            cols = [3, 4, 5] + [6 + 6 * j + k for j in range(self.n_buoys) for k in (3, 4, 5)]
         base_fair = self._fairleads(xl)
         base_velocity, _ = self._velocities(xl)
         fair_segments = self._fair_segments.tolist()
