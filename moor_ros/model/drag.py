@@ -102,7 +102,7 @@ def segment_drag(seg: SegmentSolution, length: float, chain: Chain, rho: float,
 
 def _morison(rel, tangent, kn, kt, derivative=True):
     """Per-unit-length drag at each node (q, 3) [N/m] and its d/d(rel) (q, 3, 3) [kg/(m s)]."""
-    along = np.einsum('qi,qi->q', rel, tangent)
+    along = (rel * tangent) @ _ONES
     u_t = along[:, None] * tangent
     u_n = rel - u_t
     speed_n = np.linalg.norm(u_n, axis=1)
@@ -124,6 +124,7 @@ def _morison(rel, tangent, kn, kt, derivative=True):
 
 _SYM_I = np.array([0, 1, 2, 0, 0, 1])  # the 6 entries (xx, yy, zz, xy, xz, yz) of a symmetric 3x3
 _SYM_J = np.array([0, 1, 2, 1, 2, 2])
+_ONES = np.ones(3)
 
 
 def segments_drag(segments, current, motion: bool, derivative: bool = True):
@@ -190,21 +191,21 @@ def segments_drag_rows(segments, current, motion: bool, derivative: bool = True)
     s = s.ravel()
     point = np.repeat(table[:, 3:], npt, axis=0)  # hx, hy, length, weight, kn, kt, v_a, v_b
     tangent = np.column_stack((point[:, 0], point[:, 1], vert))
-    tangent /= np.sqrt(np.einsum('qi,qi->q', tangent, tangent))[:, None]
+    tangent /= np.sqrt((tangent * tangent) @ _ONES)[:, None]
     sigma = s / point[:, 2]
     rel = current - ((1.0 - sigma)[:, None] * point[:, 6:9] + sigma[:, None] * point[:, 9:12])
     kn, kt = point[:, 4], point[:, 5]
-    along = np.einsum('qi,qi->q', rel, tangent)
+    along = (rel * tangent) @ _ONES
     u_t = along[:, None] * tangent
     u_n = rel - u_t
-    speed_n = np.sqrt(np.einsum('qi,qi->q', u_n, u_n))
+    speed_n = np.sqrt((u_n * u_n) @ _ONES)
     speed_t = np.abs(along)
     force = (kn * speed_n)[:, None] * u_n + (kt * speed_t)[:, None] * u_t
     if motion:  # minus the drag of the current alone
         along_c = tangent @ current
         ut_c = along_c[:, None] * tangent
         un_c = current - ut_c
-        force -= ((kn * np.sqrt(np.einsum('qi,qi->q', un_c, un_c)))[:, None] * un_c
+        force -= ((kn * np.sqrt((un_c * un_c) @ _ONES))[:, None] * un_c
                   + (kt * np.abs(along_c))[:, None] * ut_c)
     wa = ds * (1.0 - sigma)
     wb = ds * sigma
@@ -214,8 +215,9 @@ def segments_drag_rows(segments, current, motion: bool, derivative: bool = True)
         # (u_n is normal to t), symmetric: its 6 entries
         safe_n = np.where(speed_n > 0.0, speed_n, 1.0)
         alpha = kn * speed_n
-        sym = ((2.0 * kt * speed_t - alpha)[:, None] * (tangent[:, _SYM_I] * tangent[:, _SYM_J])
-               + (kn / safe_n)[:, None] * (u_n[:, _SYM_I] * u_n[:, _SYM_J]))
+        sym = ((2.0 * kt * speed_t - alpha)[:, None] * (tangent.take(_SYM_I, axis=1)
+                                                        * tangent.take(_SYM_J, axis=1))
+               + (kn / safe_n)[:, None] * (u_n.take(_SYM_I, axis=1) * u_n.take(_SYM_J, axis=1)))
         sym[:, 0:3] += alpha[:, None]
         # d(rel)/d(v_a) = -(1 - sigma) I, d(rel)/d(v_b) = -sigma I
         weights = np.column_stack((wa * (sigma - 1.0), -wa * sigma, -wb * sigma))

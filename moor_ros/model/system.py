@@ -97,7 +97,7 @@ class _LazyEvaluation(Evaluation):
 
 def _evaluation(rates, jacobian, solved, system):
     ev = object.__new__(_LazyEvaluation)
-    ev.__dict__.update(rates=rates, jacobian=jacobian, fairleads=np.array(solved.fair),
+    ev.__dict__.update(rates=rates, jacobian=jacobian, fairleads=solved.fair_array(),
                        _solved=solved, _system=system)
     return ev
 
@@ -122,13 +122,20 @@ def _remember(cache, key, value):
 class _Lines:
     """Solved segments at one set of node positions (raw tuples; objects built on demand)."""
 
-    __slots__ = ('raw', 'fair', 'nodes', '_objects')
+    __slots__ = ('raw', 'fair', 'nodes', '_objects', '_fair')
 
     def __init__(self, raw, fair, nodes):
         self.raw = raw  # per segment, the tuple of segment_raw
         self.fair = fair  # inertial fairlead positions, per line
         self.nodes = nodes  # node positions, per line (anchor, attachments, fairlead)
         self._objects = None
+        self._fair = None
+
+    def fair_array(self):
+        """The fairlead positions as a new array (n_lines, 3)."""
+        if self._fair is None:
+            self._fair = np.array(self.fair, dtype=float).reshape(-1, 3)
+        return self._fair.copy()
 
     def solutions(self, system):
         """The LineSolution per line."""
@@ -206,6 +213,16 @@ class MooringSystem:
             line_segments.append(mine)
             fair_segments.append(mine[-1])
         self._segments = segments
+        nl = len(self.lines)
+
+        def node_id(node):
+            kind, j = node
+            return j if kind == _ANCHOR else (nl + j if kind == _BUOY else nl + nb + j)
+
+        self._segment_nodes = [(node_id(seg[5]), node_id(seg[6])) for seg in segments]
+        self._line_nodes = [[node_id(segments[line_segments[i][0]][5])]
+                            + [node_id(segments[k][6]) for k in line_segments[i]]
+                            for i in range(nl)]
         self._line_segments = line_segments
         self._fair_segments = np.array(fair_segments, dtype=int)
         self._fair_lines = [segments[k][0] for k in fair_segments]
@@ -316,7 +333,7 @@ class MooringSystem:
         """Line solutions at state x; raises LineSolveError when a segment cannot be solved."""
         x = np.asarray(x, dtype=float)
         solved = self._solved(x, x.tolist())
-        return solved.solutions(self), np.array(solved.fair)
+        return solved.solutions(self), solved.fair_array()
 
     def _solved(self, x, xl):
         """The :class:`_Lines` at the node positions of state x (``xl``: x as a list)."""
@@ -352,14 +369,21 @@ class MooringSystem:
 
     def _solve_segments(self, xl):
         fair = self._fairleads(xl)
-        raw = [self._solve_one(index, xl, fair) for index in range(len(self._segments))]
-        nodes = []
-        for i, line in enumerate(self.lines):
-            start = self.buoy_start[i]
-            nodes.append([self._anchors[i]]
-                         + [self._node((_BUOY, start + k), xl, fair)
-                            for k in range(len(line.buoys))] + [fair[i]])
-        return _Lines(raw, fair, nodes)
+        radii = self._radii
+        # every node's position: anchors, then buoy attachment points, then fairleads
+        points = self._anchors + [(xl[9 + 6 * j], xl[10 + 6 * j], xl[11 + 6 * j] - radii[j])
+                                  for j in range(self.n_buoys)] + fair
+        seabed_z = self.seabed_z
+        raw = []
+        for (i, k, length, weight, compliance, _, _, _), (ia, ib) in zip(self._segments,
+                                                                         self._segment_nodes):
+            a, b = points[ia], points[ib]
+            try:
+                raw.append(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
+                                       seabed_z, compliance))
+            except LineSolveError as err:
+                raise LineSolveError(f'{self.lines[i].name} segment {k + 1}: {err}') from None
+        return _Lines(raw, fair, [[points[m] for m in ids] for ids in self._line_nodes])
 
     def evaluate(self, x: np.ndarray, jacobian: bool = True, static: bool = False) -> Evaluation:
         """Compute f(x) and, if asked, J(x).
@@ -551,6 +575,25 @@ class MooringSystem:
             eyy = ey * ey * h0 + (1.0 - ey * ey) * t
             eh1, eh2, fh1, fh2 = ex * h1, ex * h2, ey * h1, ey * h2
             line = maps[seg[0]]
+            if len(blocks) == 4 and blocks[3][2] and not blocks[0][2]:  # buoy -> fairlead
+                g0, g1 = line
+                # (buoy, buoy)
+                emit((-exx, -exy, eh1, -exy, -eyy, fh1, -a0 * ex, -a0 * ey, a1))
+                # (buoy, fairlead): columns (x, y, psi) = (c0, c1, g0 c0 + g1 c1)
+                emit((exx, exy, exx * g0 + exy * g1, exy, eyy, exy * g0 + eyy * g1,
+                      a0 * ex, a0 * ey, a0 * ex * g0 + a0 * ey * g1))
+                # (fairlead, buoy): rows (X, Y, N) = B (r0, r1, r2)
+                m0, m1, m2 = (exx, exy, -eh1), (exy, eyy, -fh1), (b0 * ex, b0 * ey, -b1)
+                emit((c * m0[0] + s * m1[0], c * m0[1] + s * m1[1], c * m0[2] + s * m1[2],
+                      -s * m0[0] + c * m1[0], -s * m0[1] + c * m1[1], -s * m0[2] + c * m1[2],
+                      g0 * m0[0] + g1 * m1[0], g0 * m0[1] + g1 * m1[1], g0 * m0[2] + g1 * m1[2]))
+                # (fairlead, fairlead): both
+                m0 = (-exx, -exy, -exx * g0 + -exy * g1)
+                m1 = (-exy, -eyy, -exy * g0 + -eyy * g1)
+                emit((c * m0[0] + s * m1[0], c * m0[1] + s * m1[1], c * m0[2] + s * m1[2],
+                      -s * m0[0] + c * m1[0], -s * m0[1] + c * m1[1], -s * m0[2] + c * m1[2],
+                      g0 * m0[0] + g1 * m1[0], g0 * m0[1] + g1 * m1[1], g0 * m0[2] + g1 * m1[2]))
+                continue
             for p, q, row_fair, col_fair in blocks:
                 if p == 0:
                     if q == 0:
