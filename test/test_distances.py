@@ -144,6 +144,19 @@ def test_warm_start_gives_the_cold_answers_with_fewer_solves(g1_speed, monkeypat
         <= warm['increase'].bracket.hi_value
 
 
+@pytest.mark.parametrize('name, value', [('current_speed', 1.2), ('current_direction', -170.0)])
+def test_current_fast_path_builds_the_same_system(g1, name, value):
+    """Continuation in the current re-uses the parsed scenario: same scenario, same f(x)."""
+    system, eq = g1
+    cont = distances_module._Continuation(system.scenario.source, name, 1e-4, 0.1)
+    fast = cont.system(value)
+    slow = MooringSystem(parse(apply_overrides(system.scenario.source, {name: value})))
+    assert fast.scenario == slow.scenario
+    x = eq.state + 0.01
+    assert np.array_equal(fast.rates(x), slow.rates(x))
+    assert np.array_equal(fast.jacobian(x), slow.jacobian(x))
+
+
 def test_stop_cancels_the_computation(g1):
     """A stop callable that says so ends the computation before the next solve."""
     system, eq = g1

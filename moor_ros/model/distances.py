@@ -21,7 +21,7 @@ usual. The first crossing from the present equilibrium is still found: the branc
 present value to the bracket is walked (in large steps) every time.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -224,12 +224,27 @@ class _Continuation:
         self.raw, self.name = raw, name
         self.tolerance, self.max_step = tolerance, max_step
         self.stop = stop
+        self._base = None  # the parsed scenario, for the current's fast path
 
     def system(self, value):
         """The system at a parameter value (ModelError when the scenario refuses it)."""
         if self.name == 'current_direction':
             value = math.remainder(value, 360.0)
+        if self.name == 'current_speed' and 0.0 <= value <= 10.0 or \
+                self.name == 'current_direction':
+            return MooringSystem(self._with_current(value))
         return MooringSystem(parse(apply_overrides(self.raw, {self.name: value})))
+
+    def _with_current(self, value):
+        """The scenario with another current speed or direction, without parsing it again
+        (the same :class:`Scenario` as ``parse(apply_overrides(raw, {name: value}))``)."""
+        if self._base is None:
+            self._base = parse(self.raw)
+        key = 'speed' if self.name == 'current_speed' else 'direction'
+        source = dict(self.raw, current=dict(self.raw.get('current') or {}, **{key: value}))
+        if key == 'speed':
+            return replace(self._base, current_speed=float(value), source=source)
+        return replace(self._base, current_direction=math.radians(value), source=source)
 
     def point(self, value, near, guess=None):
         """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
