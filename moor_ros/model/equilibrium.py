@@ -113,28 +113,28 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
     """Newton's method on the static balance from ``start`` (a full state)."""
     cols, rows, _, _, block = _tables(system)
     q = np.asarray(start, dtype=float)[cols].copy()
+    x_q = at_rest(system, q)
     try:  # J is computed only where a step is taken, not at every line-search trial
-        ev = system.evaluate(at_rest(system, q), jacobian=False, static=True)
+        ev = system.evaluate(x_q, jacobian=False, static=True)
     except LineSolveError as err:
-        return Equilibrium(False, f'start state has no line solution: {err}',
-                           at_rest(system, q), 0, math.inf)
+        return Equilibrium(False, f'start state has no line solution: {err}', x_q, 0, math.inf)
     forces = _scaled_forces(system, ev.rates)
     merit = _merit(system, forces)
     for it in range(max_iter):
         if merit <= 1.0:
-            return Equilibrium(True, f'converged in {it} Newton iterations',
-                               at_rest(system, q), it, float(np.abs(forces).max()))
+            return Equilibrium(True, f'converged in {it} Newton iterations', x_q, it,
+                               float(np.abs(forces).max()))
         _, d_rel = system.relative_velocity(q[2])
-        full = system.evaluate(at_rest(system, q), static=True).jacobian
+        full = system.evaluate(x_q, static=True).jacobian
         jac = full[block]
         jac[:, 2] += full[rows, 0] * d_rel[0] + full[rows, 1] * d_rel[1]
         try:
             step = -np.linalg.solve(jac, ev.rates[rows])
         except np.linalg.LinAlgError:
-            return Equilibrium(False, 'singular Jacobian in Newton', at_rest(system, q), it,
+            return Equilibrium(False, 'singular Jacobian in Newton', x_q, it,
                                float(np.abs(forces).max()))
         if not np.all(np.isfinite(step)):
-            return Equilibrium(False, 'non-finite Newton step', at_rest(system, q), it,
+            return Equilibrium(False, 'non-finite Newton step', x_q, it,
                                float(np.abs(forces).max()))
         limit = max(np.abs(step[[0, 1]]).max() / 50.0, abs(step[2]) / 0.2,
                     np.abs(step[3:]).max() / 50.0 if len(step) > 3 else 0.0, 1.0)
@@ -142,8 +142,9 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
         scale, accepted = 1.0, False
         for _ in range(30):
             trial = q + scale * step
+            x_trial = at_rest(system, trial)
             try:
-                t_ev = system.evaluate(at_rest(system, trial), jacobian=False, static=True)
+                t_ev = system.evaluate(x_trial, jacobian=False, static=True)
             except LineSolveError:
                 scale *= 0.5
                 continue
@@ -154,11 +155,11 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
                 break
             scale *= 0.5
         if not accepted:
-            return Equilibrium(False, 'line search failed (no feasible step)',
-                               at_rest(system, q), it, float(np.abs(forces).max()))
-        q, ev, forces, merit = trial, t_ev, t_forces, t_merit
-    return Equilibrium(False, f'no convergence in {max_iter} Newton iterations',
-                       at_rest(system, q), max_iter, float(np.abs(forces).max()))
+            return Equilibrium(False, 'line search failed (no feasible step)', x_q, it,
+                               float(np.abs(forces).max()))
+        q, x_q, ev, forces, merit = trial, x_trial, t_ev, t_forces, t_merit
+    return Equilibrium(False, f'no convergence in {max_iter} Newton iterations', x_q,
+                       max_iter, float(np.abs(forces).max()))
 
 
 def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equilibrium:

@@ -164,6 +164,14 @@ def hull_forces(u: float, v: float, r: float,
 def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients) -> np.ndarray:
     """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r).
 
+    See :func:`hull_jacobian_values` (the same numbers as a 3x3 array).
+    """
+    return np.array(hull_jacobian_values(u, v, r, coeffs)).reshape(3, 3)
+
+
+def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients) -> tuple:
+    """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r).
+
     Uses d|u|/du = sgn(u) with sgn(0) = 0; the derivatives of u U (U + u^2/U and u v/U) are
     replaced by their limit 0 at U = 0, so the result is finite everywhere.
 
@@ -174,7 +182,7 @@ def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients)
         coeffs: Hull geometry and hydrodynamic derivatives.
 
     Returns:
-        3x3 array, rows (X_H, Y_H, N_H), columns (u, v, r); units [N s/m] for the force rows
+        The 9 entries of the 3x3 matrix row by row, rows (X_H, Y_H, N_H), columns (u, v, r); units [N s/m] for the force rows
         in the u, v columns, [N s] for the force rows in the r column and for the N_H row in
         the u, v columns, and [N m s] for dN_H/dr.
     """
@@ -195,14 +203,12 @@ def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients)
     cd = coeffs.cross_flow_drag
     x0, xvr, yv, yr, nv, nr = (coeffs.x0, coeffs.xvr, coeffs.yv, coeffs.yr, coeffs.nv,
                                coeffs.nr)
-    return np.array([
-        [half_rho_lt * x0 * d_uspeed_du,
-         half_rho_lt * (x0 * d_uspeed_dv + xvr * c),
-         half_rho_lt * xvr * v * length],
-        [half_rho_lt * (yv * v * sgn_u + yr * c),
-         half_rho_lt * (yv * abs_u - cd * di_dv),
-         half_rho_lt * length * (yr * u - cd * di_dc)],
-        [half_rho_llt * (nv * v + nr * sgn_u * c),
-         half_rho_llt * (nv * u - cd * dj_dv),
-         half_rho_llt * length * (nr * abs_u - cd * dj_dc)],
-    ])
+    return (half_rho_lt * x0 * d_uspeed_du,
+            half_rho_lt * (x0 * d_uspeed_dv + xvr * c),
+            half_rho_lt * xvr * v * length,
+            half_rho_lt * (yv * v * sgn_u + yr * c),
+            half_rho_lt * (yv * abs_u - cd * di_dv),
+            half_rho_lt * length * (yr * u - cd * di_dc),
+            half_rho_llt * (nv * v + nr * sgn_u * c),
+            half_rho_llt * (nv * u - cd * dj_dv),
+            half_rho_llt * length * (nr * abs_u - cd * dj_dc))

@@ -28,7 +28,7 @@ import numpy as np
 from .catenary import segment_raw, _make_solution
 from .drag import segments_drag_rows
 from .errors import LineSolveError
-from .hull import hull_forces, hull_forces_jacobian
+from .hull import hull_forces, hull_jacobian_values
 from .line import Line, LineSolution
 from .scenario import Scenario
 from .statics import place_anchor
@@ -612,7 +612,7 @@ class MooringSystem:
         for (fx, fy, _), force in zip(self._fair_body, at_fair):  # d(B)/dpsi F
             emit((-s * force[0] + c * force[1], -c * force[0] - s * force[1],
                   (-fx * c + fy * s) * force[0] + (-fx * s - fy * c) * force[1]))
-        emit(hull_forces_jacobian(u, v, r, self.hull).ravel().tolist())
+        emit(hull_jacobian_values(u, v, r, self.hull))
         for k, speed, rx, ry, rz in buoy_drag:
             if speed == 0.0:
                 emit((0.0,) * 9)
