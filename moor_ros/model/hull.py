@@ -182,9 +182,10 @@ def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients)
         coeffs: Hull geometry and hydrodynamic derivatives.
 
     Returns:
-        The 9 entries of the 3x3 matrix row by row, rows (X_H, Y_H, N_H), columns (u, v, r); units [N s/m] for the force rows
-        in the u, v columns, [N s] for the force rows in the r column and for the N_H row in
-        the u, v columns, and [N m s] for dN_H/dr.
+        The 9 entries of the 3x3 matrix row by row (plain floats), rows (X_H, Y_H, N_H),
+        columns (u, v, r); units [N s/m] for the force rows in the u, v columns, [N s] for
+        the force rows in the r column and for the N_H row in the u, v columns, and [N m s]
+        for dN_H/dr.
     """
     length = coeffs.length
     half_rho_lt = 0.5 * coeffs.rho * length * coeffs.draft

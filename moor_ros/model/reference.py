@@ -8,7 +8,6 @@ Nothing in the package uses this module: it is slow on purpose (one numpy object
 line-drag shape partials by central differences of the whole system).
 """
 
-from dataclasses import dataclass
 import math
 
 import numpy as np
