@@ -13,6 +13,7 @@ import sys
 
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
+from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
 from moor_ros.tools.outputs import OutputError
 
@@ -87,6 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument('--json', action='store_true', help='print the summary as JSON')
     report.add_argument('--force', action='store_true', help='replace an earlier report')
     add_catastrophe_parser(sub)
+    add_bench_parser(sub)
     return parser
 
 
@@ -227,7 +229,7 @@ def cmd_report(args) -> int:
 
 
 COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate, 'demo': cmd_demo,
-            'report': cmd_report, 'catastrophe': cmd_catastrophe}
+            'report': cmd_report, 'catastrophe': cmd_catastrophe, 'bench': cmd_bench}
 
 
 def main(argv=None) -> int:
