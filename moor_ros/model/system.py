@@ -326,7 +326,11 @@ class MooringSystem:
         return self.evaluate(np.asarray(x, dtype=float), jacobian=False).rates
 
     def jacobian(self, x) -> np.ndarray:
-        """J = df/dx at x (analytic; line drag's shape dependence by central differences)."""
+        """J = df/dx at x (analytic; line drag's shape dependence by central differences).
+
+        In ``motion`` mode at rest the line drag has no shape dependence, and its heading
+        column is analytic (see :data:`ANALYTIC_HEADING_AT_REST`).
+        """
         return self.evaluate(np.asarray(x, dtype=float), jacobian=True).jacobian
 
     def solve_lines(self, x: np.ndarray):
