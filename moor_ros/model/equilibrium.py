@@ -106,7 +106,7 @@ def _scaled_forces(system, f):
 
 
 def _merit(system, forces):
-    return float(np.max(np.abs(forces) / _tables(system)[3]))
+    return float((np.abs(forces) / _tables(system)[3]).max())
 
 
 def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON) -> Equilibrium:
@@ -133,10 +133,10 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
         except np.linalg.LinAlgError:
             return Equilibrium(False, 'singular Jacobian in Newton', x_q, it,
                                float(np.abs(forces).max()))
-        if not np.all(np.isfinite(step)):
+        if not np.isfinite(step).all():
             return Equilibrium(False, 'non-finite Newton step', x_q, it,
                                float(np.abs(forces).max()))
-        limit = max(np.abs(step[[0, 1]]).max() / 50.0, abs(step[2]) / 0.2,
+        limit = max(np.abs(step[0:2]).max() / 50.0, abs(step[2]) / 0.2,
                     np.abs(step[3:]).max() / 50.0 if len(step) > 3 else 0.0, 1.0)
         step /= limit  # at most 50 m / 0.2 rad per iteration
         scale, accepted = 1.0, False

@@ -439,9 +439,18 @@ class MooringSystem:
         """A segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
         seg = self._segments[index]
         length, weight, kn, kt = self._drag_constants[index]
+        kind_a, j_a = seg[5]
+        kind_b, j_b = seg[6]
+        if kind_a == _BUOY:
+            v_a = (xl[6 + 6 * j_a], xl[7 + 6 * j_a], xl[8 + 6 * j_a])
+        else:
+            v_a = self._node_velocity(seg[5], xl, fair_velocity)
+        if kind_b == _FAIRLEAD:
+            v_b = fair_velocity[j_b]
+        else:
+            v_b = self._node_velocity(seg[6], xl, fair_velocity)
         return (raw[0] == 'free', raw[1], raw[2], raw[3], raw[5], raw[6], length, weight, kn, kt,
-                self._node_velocity(seg[5], xl, fair_velocity),
-                self._node_velocity(seg[6], xl, fair_velocity))
+                v_a, v_b)
 
     def _line_drag_moves(self, xl):
         """False in ``motion`` mode when no node moves relative to the ground."""
@@ -698,23 +707,25 @@ class MooringSystem:
         """
         u, v, r, psi = xl[0], xl[1], xl[2], xl[5]
         c, s = math.cos(psi), math.sin(psi)
+        column = [0.0] * self._force_rows
         for (fx, fy, _), k in zip(self._fair_body, self._fair_segments.tolist()):
             rel_x, rel_y = u - r * fy, v + r * fx
             dvx, dvy = -s * rel_x - c * rel_y, c * rel_x - s * rel_y
             row = drag_rows[k]
             kind, j = self._segments[k][5]
-            if kind == _BUOY:
-                (m00, m01, _), (m10, m11, _), (m20, m21, _) = _symmetric(row[12:18])
-                forces[3 + 3 * j, 5] += m00 * dvx + m01 * dvy
-                forces[4 + 3 * j, 5] += m10 * dvx + m11 * dvy
-                forces[5 + 3 * j, 5] += m20 * dvx + m21 * dvy
-            (m00, m01, _), (m10, m11, _), _ = _symmetric(row[18:24])
-            gx, gy = m00 * dvx + m01 * dvy, m10 * dvx + m11 * dvy
+            if kind == _BUOY:  # dF_a/dv_b (xx, yy, zz, xy, xz, yz) times the fairlead's
+                xx, yy, _, xy, xz, yz = row[12:18]
+                column[3 + 3 * j] += xx * dvx + xy * dvy
+                column[4 + 3 * j] += xy * dvx + yy * dvy
+                column[5 + 3 * j] += xz * dvx + yz * dvy
+            xx, yy, _, xy, _, _ = row[18:24]
+            gx, gy = xx * dvx + xy * dvy, xy * dvx + yy * dvy
             px, py = row[3], row[4]  # the drag on the fairlead itself
-            forces[0, 5] += c * gx + s * gy + (-s * px + c * py)
-            forces[1, 5] += -s * gx + c * gy + (-c * px - s * py)
-            forces[2, 5] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy
-                             + (-fx * c + fy * s) * px + (-fx * s - fy * c) * py)
+            column[0] += c * gx + s * gy + (-s * px + c * py)
+            column[1] += -s * gx + c * gy + (-c * px - s * py)
+            column[2] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy
+                          + (-fx * c + fy * s) * px + (-fx * s - fy * c) * py)
+        forces[:, 5] += column
 
 
 def _symmetric(e):
