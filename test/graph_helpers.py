@@ -52,6 +52,15 @@ def processes(*procs):
             stop(proc)
 
 
+@contextlib.contextmanager
+def closing(thing):
+    """``thing`` in a with-block, its ``close()`` called on the way out, whatever happened."""
+    try:
+        yield thing
+    finally:
+        thing.close()
+
+
 def spin_until(executor, predicate, timeout, step=0.05):
     """Spin until predicate() is true or timeout [s] passes; returns predicate()."""
     deadline = time.monotonic() + timeout

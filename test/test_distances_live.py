@@ -13,7 +13,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 
-from graph_helpers import Listener, node_process, processes
+from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model.distances import distances
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.scenario import load
@@ -32,11 +32,8 @@ AGREEMENT = 0.02  # [-] relative agreement of live and offline distances (the is
 
 @pytest.fixture
 def listener():
-    lis = Listener()
-    try:
+    with closing(Listener()) as lis:
         yield lis
-    finally:
-        lis.close()
 
 
 def _offline(speed):

@@ -4,7 +4,7 @@
 
 import pytest
 
-from graph_helpers import Listener, node_process, processes
+from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model import equilibrium, scenario, system
 
 
@@ -17,11 +17,8 @@ def offline(name, **overrides):
 
 @pytest.fixture
 def listener():
-    lis = Listener()
-    try:
+    with closing(Listener()) as lis:
         yield lis
-    finally:
-        lis.close()
 
 
 def start_nodes(name, *params):

@@ -24,7 +24,7 @@ from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
 
-from graph_helpers import node_process, spin_until, stop
+from graph_helpers import closing, node_process, spin_until, stop
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
 
@@ -166,11 +166,8 @@ class Listener:
 
 @pytest.fixture
 def listener():
-    lis = Listener()
-    try:
+    with closing(Listener()) as lis:
         yield lis
-    finally:
-        lis.close()
 
 
 def _bad_scenario_files(folder: Path) -> dict:

@@ -29,9 +29,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
@@ -43,6 +40,7 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import CANONICAL, load, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
+from moor_ros.ros.run import run_node
 from moor_ros.ros.params import double, text, text_array
 
 BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
@@ -417,24 +415,7 @@ class _DistanceWorker:
 
 def main(args=None):
     """Entry point of `moor_monitor`."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = MonitorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ModelError, ParameterException, MonitorSetupError) as err:
-        print(f'moor_monitor: error: {_one_line(err)}', file=sys.stderr)
-        return 2
-    except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
-        if node is None or node.context.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(MonitorNode, 'moor_monitor', args, errors=(MonitorSetupError,))
 
 
 if __name__ == '__main__':

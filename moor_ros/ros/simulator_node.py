@@ -19,9 +19,6 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
@@ -33,6 +30,7 @@ from moor_ros.model.integrate import Simulation
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
+from moor_ros.ros.run import run_node
 from moor_ros.ros.params import (CANONICAL_RANGES, changed_overrides, double,
                                  scenario_defaults, text)
 
@@ -265,24 +263,7 @@ class SimulatorNode(Node):
 
 def main(args=None):
     """Entry point of `moor_simulator`."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimulatorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ModelError, ParameterException) as err:
-        print(f'moor_simulator: error: {err}', file=sys.stderr)
-        return 2
-    except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
-        if node is None or node.context.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimulatorNode, 'moor_simulator', args)
 
 
 if __name__ == '__main__':
