@@ -116,10 +116,15 @@ def bialternate(matrix: np.ndarray) -> np.ndarray:
         matrix: square real matrix A (n >= 2).
     """
     a = np.asarray(matrix, dtype=float)
-    m, rows, cols, src_i, src_j, signs = _bialternate_pattern(a.shape[0])
-    out = np.zeros((m, m))
-    np.add.at(out, (rows, cols), signs * a[src_i, src_j])
-    return out
+    m, flat, src_i, src_j, signs = _bialternate_scatter(a.shape[0])
+    # np.add.at(out, (rows, cols), ...) as one bincount (the same sums, in the same order)
+    return np.bincount(flat, signs * a[src_i, src_j], minlength=m * m).reshape(m, m)
+
+
+@functools.lru_cache(maxsize=8)
+def _bialternate_scatter(n: int):
+    m, rows, cols, src_i, src_j, signs = _bialternate_pattern(n)
+    return m, rows * m + cols, src_i, src_j, signs
 
 
 def static_test(jacobian: np.ndarray, eigenvalues=None) -> float:
