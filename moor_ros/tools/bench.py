@@ -50,6 +50,11 @@ and says so next to each number it changed.
     CPU count, Python, numpy, scipy and MoorPy versions, load average at the start, UTC date,
     ``mode`` (``full`` or ``quick``).
 
+The monitor, simulation and scaling steps run in a child process with one BLAS thread
+(``OPENBLAS_NUM_THREADS=1``, as the catastrophe workers): the matrices are small, and on a
+busy 2-core machine a second BLAS thread made the 100x100 and 200x200 systems' updates 30x
+slower, at random. ``blas_threads`` in their entries says so.
+
 Child processes (recorder, publisher, demo, catastrophe workers) run on loopback DDS
 (:mod:`moor_ros.ros.dds`) with a random ``ROS_DOMAIN_ID`` of their own, and are stopped (by
 PID) when a step ends or Ctrl-C interrupts the run.
@@ -57,6 +62,7 @@ PID) when a step ends or Ctrl-C interrupts the run.
 
 import argparse
 import copy
+import functools
 from datetime import datetime, timezone
 import json
 import math
@@ -120,9 +126,9 @@ def add_parser(sub):
 class _Progress:
     """Progress lines on stderr."""
 
-    def __init__(self, stream=sys.stderr):
+    def __init__(self, stream=sys.stderr, elapsed: float = 0.0):
         self.stream = stream
-        self.started = time.monotonic()
+        self.started = time.monotonic() - elapsed
 
     def __call__(self, text: str) -> None:
         elapsed = time.monotonic() - self.started
@@ -507,6 +513,36 @@ def machine() -> dict:
 
 # --- the command ----------------------------------------------------------------------------
 
+BLAS_THREADS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
+# Steps timed in a child process whose BLAS runs one thread: its matrices are small, and on a
+# busy 2-core machine a second BLAS thread stalls every call of the 100x100 and 200x200
+# systems of the scaling study (seen: 16 lines 11 ms -> 340 ms, 32 lines 31 ms -> 1.1 s).
+# numpy is already loaded here, and its thread count is fixed when it loads.
+_CHILD_STEPS = ('monitor_update', 'simulation', 'scaling')
+
+
+def _step_in_child(key: str, quick: bool, progress):
+    """Run one step in ``python -m moor_ros.tools.bench --step KEY`` with BLAS threads = 1."""
+    env = dict(os.environ)
+    env.update({name: '1' for name in BLAS_THREADS})
+    cmd = [sys.executable, '-m', 'moor_ros.tools.bench', '--step', key,
+           '--elapsed', f'{time.monotonic() - progress.started:.3f}']
+    proc = subprocess.Popen(cmd + (['--quick'] if quick else []), stdout=subprocess.PIPE,
+                            text=True, env=env)  # its progress goes straight to our stderr
+    try:
+        output, _ = proc.communicate(timeout=1800.0)
+    finally:
+        stop_process(proc)
+    if proc.returncode != 0:
+        raise RuntimeError(f'the {key} step exited with {proc.returncode}')
+    result = json.loads(output)
+    if isinstance(result, dict) and set(result) == {'error'}:
+        raise RuntimeError(result['error'])
+    for entry in (result if isinstance(result, list) else [result]):
+        entry['blas_threads'] = 1
+    return result
+
+
 def run_bench(quick: bool, progress) -> dict:
     """Run every step; returns the document of ``moor bench --json``."""
     from moor_ros.tools.bench_recorder import bench_recorder
@@ -515,6 +551,8 @@ def run_bench(quick: bool, progress) -> dict:
              ('catastrophe', bench_catastrophe), ('recorder', bench_recorder),
              ('scaling', bench_scaling), ('memory', bench_memory))
     for key, step in steps:
+        if key in _CHILD_STEPS:
+            step = functools.partial(_step_in_child, key)
         try:
             doc[key] = step(quick, progress)
         except (KeyboardInterrupt, SystemExit):
@@ -589,6 +627,9 @@ def bench_text(doc: dict) -> str:
     notes = [d['note'] for d in (sim, cat, rec) if isinstance(d, dict) and d.get('note')]
     if 'measured' in rec:
         notes.append(f'recorder: {rec["measured"]}')
+    if mon.get('blas_threads') == 1:
+        notes.append('monitor update, simulation and scaling timed in a child process with '
+                     'one BLAS thread (moor_ros/tools/bench.py says why)')
     if mon.get('moorpy_problem'):
         notes.append(f'MoorPy: {mon["moorpy_problem"]}')
     if notes:
@@ -605,3 +646,26 @@ def cmd_bench(args) -> int:
         print(f'moor bench: failed steps: {", ".join(failed)}', file=sys.stderr)
         return 1
     return 0
+
+
+def _child_main(argv=None) -> int:
+    """``python -m moor_ros.tools.bench --step KEY [--quick]``: one step, JSON on stdout."""
+    parser = argparse.ArgumentParser(prog='moor_ros.tools.bench')
+    parser.add_argument('--step', required=True, choices=_CHILD_STEPS)
+    parser.add_argument('--quick', action='store_true')
+    parser.add_argument('--elapsed', type=float, default=0.0)
+    args = parser.parse_args(argv)
+    step = {'monitor_update': bench_monitor, 'simulation': bench_simulation,
+            'scaling': bench_scaling}[args.step]
+    try:
+        result = step(args.quick, _Progress(elapsed=args.elapsed))
+    except KeyboardInterrupt:
+        return 130
+    except Exception as err:  # noqa: B902 - reported by the parent as the step's error
+        result = {'error': f'{type(err).__name__}: {" ".join(str(err).split())}'}
+    print(json.dumps(result))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(_child_main())

@@ -11,11 +11,10 @@ everything; the recorder is then stopped with SIGINT, which finishes the bag. Th
 back with :class:`moor_ros.ros.bag.BagReader`: ``recorded`` = distinct sequence numbers in it,
 ``lost`` = published - recorded, ``msgs_per_s`` = recorded / publishing time.
 
-Full run: a 3 s probe as fast as the publisher can, then a 30 s trial at the 20,000 msg/s
-target (or below it, at 90 % of what the probe offered, if the publisher cannot offer 20,000),
-then a 30 s trial as fast as possible (or, when the first trial lost messages, at 75 % of its
-rate). The reported numbers are those of the fastest trial without loss (the highest rate
-found with zero loss), else of the first trial. Quick run: one 3 s trial at 5,000 msg/s.
+Full run: a 30 s trial at the 20,000 msg/s target; then, if nothing was lost, a 30 s trial
+as fast as the publisher can, else a 30 s trial at 75 % of the rate offered. The reported
+numbers are those of the fastest trial without loss (the highest rate found with zero loss),
+else of the first trial; every trial is listed. Quick run: one 3 s trial at 5,000 msg/s.
 
 On Linux, each trial also reports how many UDP datagrams the kernel dropped for want of
 socket buffer (``/proc/net/snmp`` ``RcvbufErrors``, system-wide): that, not the recorder's
@@ -36,7 +35,6 @@ import yaml
 
 TOPIC = '/moor/bench/seq'
 FULL_DURATION_S = 30.0
-PROBE_S = 3.0
 QUICK_RATE_HZ = 5000.0
 QUICK_DURATION_S = 3.0
 TARGET_HZ = 20000.0
@@ -136,9 +134,18 @@ def run_trial(rate: float, duration: float, env: dict, folder: Path) -> dict:
         _, sent, elapsed, acked = publisher.find('DONE')[0].split()
         sent, elapsed = int(sent), float(elapsed)
         udp_after = _udp_rcvbuf_errors()
-        # everything acknowledged has reached the recorder; let it reach the disk (bounded)
+        # everything acknowledged has reached the recorder; let it reach the disk (bounded:
+        # until all of it is there, or the count stood still for 2 s, or 15 s)
         deadline = time.monotonic() + 15.0
-        while time.monotonic() < deadline and _on_disk(bag) < sent:
+        last, still = -1, time.monotonic()
+        while time.monotonic() < deadline:
+            count = _on_disk(bag)
+            if count >= sent:
+                break
+            if count != last:
+                last, still = count, time.monotonic()
+            elif time.monotonic() - still >= 2.0:
+                break
             time.sleep(0.25)
         cpu = recorder.cpu_seconds()
         code = recorder.stop(signal.SIGINT)
@@ -192,18 +199,15 @@ def bench_recorder(quick: bool, progress) -> dict:
         if quick:
             chosen = trial(QUICK_RATE_HZ, QUICK_DURATION_S, 'quick')
         else:
-            probe = trial(0.0, PROBE_S, 'probe')
-            offered = probe['offered_msgs_per_s'] or 0.0
-            first_rate = TARGET_HZ if offered >= 1.02 * TARGET_HZ else \
-                max(1000.0, 1000.0 * int(0.9 * offered / 1000.0))
-            first = trial(first_rate, FULL_DURATION_S, 'sustained')
+            first = trial(TARGET_HZ, FULL_DURATION_S, 'at the target rate')
             if first['lost'] == 0:
-                trial(0.0, FULL_DURATION_S, 'sustained, as fast as possible')
+                trial(0.0, FULL_DURATION_S, 'as fast as possible')
             else:
-                trial(max(1000.0, 1000.0 * int(0.75 * first_rate / 1000.0)),
-                      FULL_DURATION_S, 'sustained, lower rate')
-            sustained = [t for t in trials if t['label'] != 'probe']
-            clean = [t for t in sustained if t['lost'] == 0]
+                # the publisher's own pace, if it could not offer the target, else 75 %
+                base = min(TARGET_HZ, first['offered_msgs_per_s'] or TARGET_HZ)
+                trial(max(1000.0, 1000.0 * int(0.75 * base / 1000.0)), FULL_DURATION_S,
+                      'at a lower rate')
+            clean = [t for t in trials if t['lost'] == 0]
             chosen = max(clean, key=lambda t: t['msgs_per_s']) if clean else first
     out = {'msgs_per_s': chosen['msgs_per_s'], 'lost': chosen['lost'],
            'published': chosen['published'], 'recorded': chosen['recorded'],
