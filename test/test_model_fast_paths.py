@@ -128,7 +128,25 @@ def _many_lines(count):
     return scenario.parse(raw)
 
 
+def _buoys_per_line(name, buoys):
+    """The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
+    (None: no buoy on the first two lines)."""
+    raw = scenario.load_raw(name)
+    for k, line in enumerate(raw['lines']):
+        if buoys is None and k >= 2:
+            continue
+        shape = line['buoys'][0]
+        line['buoys'] = [dict(shape, distance_from_fairlead=d, diameter=dia)
+                         for d, dia in (buoys or ())]
+        line['anchor'].pop('reference_buoys', None)
+    return scenario.parse(raw)
+
+
 SYSTEMS = {
+    'g2-two-buoys': lambda: _buoys_per_line('paper-g2', ((450.0, 6.0), (950.0, 6.0))),
+    'g2-two-buoys-current': lambda: replace(
+        _buoys_per_line('paper-g2', ((450.0, 6.0), (950.0, 6.0))), line_drag='current'),
+    'g1-plain-lines': lambda: _buoys_per_line('paper-g1', None),
     'g1-motion': lambda: scenario.load('paper-g1'),
     'g1-current': lambda: replace(scenario.load('paper-g1'), line_drag='current'),
     'g1-off': lambda: replace(scenario.load('paper-g1'), line_drag='off'),
@@ -181,7 +199,7 @@ def test_system_rates_and_jacobians_match_the_reference(name):
                 for sa, sb in zip(a.segments, b.segments):
                     assert sa.regime == sb.regime
                     assert _close(sa.horizontal_tension, sb.horizontal_tension, VALUE_RTOL)
-        assert np.array_equal(fast.rates(x), fast.evaluate(x, jacobian=False).rates)
+            assert np.array_equal(fast.rates(x), fast.evaluate(x, jacobian=False).rates)
 
 
 def test_results_returned_from_the_caches_are_copies():
