@@ -219,7 +219,7 @@ def bench_recorder(quick: bool, progress) -> dict:
                         'distinct messages in the finished bag / publishing time of the '
                         f'reported trial ({_describe(chosen)}); lost = published - recorded'
                         + ('' if quick else '; reported trial = the fastest without loss')
-                        + (f'; rate_hz 0 = as fast as the publisher could'
+                        + ('; rate_hz 0 = as fast as the publisher could'
                            if chosen['rate_hz'] == 0 else ''))}
     if quick:
         out['note'] = (f'quick: recorder at {QUICK_RATE_HZ:.0f} msg/s for '
