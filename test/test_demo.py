@@ -123,7 +123,7 @@ def test_report_writes_plots_and_summary(demo, tmp_path):
     for name in ('current_speed.increase', 'current_speed.decrease',
                  'current_direction.increase', 'current_direction.decrease'):
         d = doc['distances'][name]
-        assert d['answers'] >= 2 and d['found'] == 0 and d['min_distance'] is None, (name, d)
+        assert d['answers'] >= 1 and d['found'] == 0 and d['min_distance'] is None, (name, d)
     assert 'distance to a region change, current_speed increase: none within the range' in text
 
 

@@ -175,6 +175,9 @@ CASES = [
     (['report', 'bad_metadata_bag'], 'is not a rosbag2 metadata file'),
     (['report', 'missing_file_bag'], 'bag file missing'),
     (['report', 'reported_bag'], 'margin_region.png exists; pass --force'),
+    # bench: flags only
+    (['bench', '--frobnicate'], 'unrecognized arguments: --frobnicate'),
+    (['bench', 'extra'], 'unrecognized arguments: extra'),
     # catastrophe: ranges, depths, scenarios, overrides
     (CATASTROPHE + ['--x', 'buoy_diameter:5'], 'expected NAME:MIN:MAX'),
     (CATASTROPHE + ['--x', 'wind:1:2'], "unknown parameter 'wind'"),

@@ -9,6 +9,10 @@
     UDPv4 transport whose interface whitelist holds only 127.0.0.1.
   * Discovery is announced by unicast to 127.0.0.1 (initial peers), because multicast on the
     loopback interface is not reliable everywhere.
+  * Receive sockets ask for 4 MiB of buffer (the kernel default is about 208 KiB): at 20,000
+    small messages per second a recorder that is briefly descheduled otherwise finds datagrams
+    dropped by the kernel (RcvbufErrors in /proc/net/snmp). Linux caps the request at
+    net.core.rmem_max (4 MiB on the machines this was measured on).
 
   Use it with: FASTRTPS_DEFAULT_PROFILES_FILE=/path/to/this/file (moor_ros.ros.dds does it).
   To run across machines, add this host's address to interfaceWhiteList and the other host's
@@ -25,6 +29,7 @@
         </interfaceWhiteList>
         <!-- initial peers: participant ids 0..31 on each peer address get the announcements -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
 
