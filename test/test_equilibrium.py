@@ -118,3 +118,21 @@ def test_unreachable_start_is_a_result_not_an_exception():
     bad[3] += 2000.0  # vessel far beyond the lines' reach
     result = equilibrium.newton(ms, bad)
     assert not result.converged and 'taut' in result.message
+
+
+def test_a_past_deadline_stops_newton_after_one_iteration_and_says_so():
+    """The live monitor's time budget: no iteration starts after the deadline."""
+    from moor_ros.model.assess import assess_near
+    ms = system.MooringSystem(scenario.load('paper-g1'))
+    eq = equilibrium.find_equilibrium(ms)
+    far = eq.state.copy()
+    far[4] += 40.0  # several iterations away
+    assert equilibrium.newton(ms, far).iterations >= 3
+    stopped = equilibrium.newton(ms, far, deadline=0.0)
+    assert not stopped.converged and stopped.iterations == 1
+    assert 'within the time budget (1 Newton iterations)' in stopped.message
+    result = assess_near(ms, far, budget=0.0)
+    assert not result.ok and 'no equilibrium near the state' in result.message
+    assert 'within the time budget' in result.message
+    warm = assess_near(ms, far, previous=eq, budget=0.0)  # the warm start converges at once
+    assert warm.ok and warm.equilibrium.state == pytest.approx(eq.state, abs=1e-6)

@@ -67,8 +67,8 @@ def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN
     A live state that has no line solution (a segment would be taut) is far from any
     equilibrium by definition, and the previous equilibrium is not reported for it.
 
-    Newton runs one iteration at a time, so the work is bounded by ``budget`` [s] plus one
-    iteration (at most 31 model evaluations with its line search) and by ``max_iter``
+    Newton starts no iteration after its deadline, so the work is bounded by ``budget`` [s] plus
+    one iteration (at most 31 model evaluations with its line search) and by ``max_iter``
     iterations per start; the live start gets two thirds of the budget, the warm start the
     rest.
 
@@ -89,14 +89,14 @@ def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN
         return Assessment(False, 'state is malformed or not finite')
     start = time.monotonic()
     try:
-        system.solve_lines(state)
+        system.check_lines(state)
     except LineSolveError as err:
         return Assessment(False, f'no equilibrium near the state: it has no line solution '
                                  f'({err})')
-    result = _bounded_newton(system, state, start + 2.0 * budget / 3.0, max_iter)
+    result = newton(system, state, max_iter, deadline=start + 2.0 * budget / 3.0)
     reasons = [f'from the live state: {result.message}']
     if not result.converged and previous is not None:
-        result = _bounded_newton(system, previous.state, start + budget, max_iter)
+        result = newton(system, previous.state, max_iter, deadline=start + budget)
         reasons.append(f'from the previous equilibrium: {result.message}')
     if not result.converged:
         return Assessment(False, f'no equilibrium near the state ({"; ".join(reasons)})')
@@ -104,21 +104,3 @@ def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN
     offset = float(np.hypot(*(state[3:5] - result.state[3:5])))
     return Assessment(True, result.message, replace(result, stability=stability), stability,
                       offset)
-
-
-def _bounded_newton(system, start, deadline, max_iter):
-    """Newton from ``start``, one iteration per call, until converged, failed or ``deadline``."""
-    result = newton(system, start, max_iter=1)
-    total = result.iterations
-    while not result.converged and result.iterations > 0:
-        if total >= max_iter:
-            return replace(result, message=f'no convergence in {total} Newton iterations')
-        if time.monotonic() >= deadline:
-            return replace(result, message=f'no convergence within the time budget '
-                                           f'({total} Newton iterations)')
-        result = newton(system, result.state, max_iter=1)
-        total += result.iterations
-    if result.converged:
-        return replace(result, iterations=total,
-                       message=f'converged in {total} Newton iterations')
-    return replace(result, iterations=total)

@@ -11,6 +11,7 @@ zero (continuation), each step starting from the previous equilibrium.
 
 from dataclasses import dataclass, replace
 import math
+import time
 
 import numpy as np
 
@@ -109,8 +110,13 @@ def _merit(system, forces):
     return float((np.abs(forces) / _tables(system)[3]).max())
 
 
-def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON) -> Equilibrium:
-    """Newton's method on the static balance from ``start`` (a full state)."""
+def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON,
+           deadline: float = None) -> Equilibrium:
+    """Newton's method on the static balance from ``start`` (a full state).
+
+    ``deadline``: optional ``time.monotonic()`` value after which no further iteration starts
+    (the live monitor's time budget); the result then says so and is not converged.
+    """
     cols, rows, _, _, block = _tables(system)
     q = np.asarray(start, dtype=float)[cols].copy()
     x_q = at_rest(system, q)
@@ -124,6 +130,9 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON)
         if merit <= 1.0:
             return Equilibrium(True, f'converged in {it} Newton iterations', x_q, it,
                                float(np.abs(forces).max()))
+        if deadline is not None and it and time.monotonic() >= deadline:
+            return Equilibrium(False, f'no convergence within the time budget ({it} Newton '
+                                      f'iterations)', x_q, it, float(np.abs(forces).max()))
         _, d_rel = system.relative_velocity(q[2])
         full = system.evaluate(x_q, static=True).jacobian
         jac = full[block]

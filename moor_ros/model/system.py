@@ -339,6 +339,12 @@ class MooringSystem:
         solved = self._solved(x, x.tolist())
         return solved.solutions(self), solved.fair_array()
 
+    def check_lines(self, x: np.ndarray) -> None:
+        """Raise LineSolveError when state x has no line solution (the solution found is kept
+        for the next evaluation at the same node positions)."""
+        x = np.asarray(x, dtype=float)
+        self._solved(x, x.tolist())
+
     def _solved(self, x, xl):
         """The :class:`_Lines` at the node positions of state x (``xl``: x as a list)."""
         key = x[self._position_columns].tobytes()
