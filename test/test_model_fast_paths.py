@@ -2,8 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """The fast model paths (issue 5) agree with the straightforward reference implementation.
 
-`moor_ros.model.reference` keeps the model as it was before the fast paths: one numpy object per
-segment, the line-drag shape partials by central differences of the whole system. Here both are
+`reference_model` (beside the tests) keeps the model as it was before the fast paths: one
+numpy object per segment, the line-drag shape partials by central differences of the whole
+system. Here both are
 evaluated on the same states and compared within explicit tolerances. Physics and behaviour
 only: nothing here measures time.
 """
@@ -21,7 +22,7 @@ from moor_ros.model.catenary import solve_segment
 from moor_ros.model.drag import segment_drag, segments_drag
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.line import Chain
-from moor_ros.model.reference import ReferenceSystem, solve_segment_reference, stiffness_reference
+from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 from moor_ros.model.system import MooringSystem
 
 DEPTH = 750.0
@@ -248,7 +249,7 @@ def test_simulation_matches_the_reference():
 
 def test_line_solutions_match_the_reference():
     from moor_ros.model.line import solve_line
-    from moor_ros.model.reference import _node_stiffness, solve_line_reference
+    from reference_model import _node_stiffness, solve_line_reference
     for name in ('paper-g1', 'paper-g2'):
         ms = MooringSystem(_elastic(name)) if name == 'paper-g2' else MooringSystem(
             scenario.load(name))

@@ -6,7 +6,7 @@ State (MODEL §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relative body 
 [m/s, m/s, rad/s], inertial position [m] and heading [rad]) followed, per buoy, by
 ``[vx, vy, vz, x, y, z]`` (inertial velocity [m/s] and centre position [m]).
 
-The evaluation is organised for speed (issue 5); :mod:`moor_ros.model.reference` keeps the
+The evaluation is organised for speed (issue 5); ``test/reference_model.py`` keeps the
 straightforward version it must agree with:
 
 - segments are solved on plain floats (:func:`~moor_ros.model.catenary.segment_raw`), and the
@@ -602,7 +602,7 @@ class MooringSystem:
                 emit((exx, exy, exx * g0 + exy * g1, exy, eyy, exy * g0 + eyy * g1,
                       a0 * ex, a0 * ey, a0 * ex * g0 + a0 * ey * g1))
                 # (fairlead, buoy): rows (X, Y, N) = B (r0, r1, r2)
-                m0, m1, m2 = (exx, exy, -eh1), (exy, eyy, -fh1), (b0 * ex, b0 * ey, -b1)
+                m0, m1 = (exx, exy, -eh1), (exy, eyy, -fh1)  # vertical row: no vessel DOF
                 emit((c * m0[0] + s * m1[0], c * m0[1] + s * m1[1], c * m0[2] + s * m1[2],
                       -s * m0[0] + c * m1[0], -s * m0[1] + c * m1[1], -s * m0[2] + c * m1[2],
                       g0 * m0[0] + g1 * m1[0], g0 * m0[1] + g1 * m1[1], g0 * m0[2] + g1 * m1[2]))

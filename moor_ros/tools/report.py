@@ -37,7 +37,7 @@ class Run:
     track: list = field(default_factory=list)  # (t, x, y, yaw)
     margin: list = field(default_factory=list)  # (t, margin)
     region: list = field(default_factory=list)  # (t, region)
-    distances: list = field(default_factory=list)  # (t, {label: value}) of /moor/stability/distances
+    distances: list = field(default_factory=list)  # (t, {label: value}), stability/distances
     tension: list = field(default_factory=list)  # (t, values)
     tension_labels: list = field(default_factory=list)
     buoys: list = field(default_factory=list)  # (t, [z...])

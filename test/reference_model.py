@@ -4,7 +4,7 @@
 
 The package's fast paths (:mod:`moor_ros.model.catenary`, :mod:`moor_ros.model.system`)
 restructure these computations for speed; `test/test_model_fast_paths.py` checks that both agree.
-Nothing in the package uses this module: it is slow on purpose (one numpy object per segment,
+It lives beside the tests, not in the package: it is slow on purpose (one numpy object per segment,
 line-drag shape partials by central differences of the whole system).
 """
 
@@ -12,12 +12,12 @@ import math
 
 import numpy as np
 
-from .catenary import SegmentSolution, MAX_ITERATIONS, _ON_SEABED
-from .drag import quadratic_drag, segment_drag
-from .errors import LineSolveError
-from .hull import hull_forces, hull_forces_jacobian
-from .line import Line, LineSolution
-from .system import Evaluation, MooringSystem
+from moor_ros.model.catenary import SegmentSolution, MAX_ITERATIONS, _ON_SEABED
+from moor_ros.model.drag import quadratic_drag, segment_drag
+from moor_ros.model.errors import LineSolveError
+from moor_ros.model.hull import hull_forces, hull_forces_jacobian
+from moor_ros.model.line import Line, LineSolution
+from moor_ros.model.system import Evaluation, MooringSystem
 
 
 def solve_line_reference(line: Line, buoy_attachments, fairlead_position,
