@@ -25,10 +25,6 @@ from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
 HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
 QUICK_TIMEOUT_S = 240.0  # quick mode takes about 30 s on 2 idle cores
-# test_colcon.py's nested `colcon test` (it sets MOOR_ROS_IN_COLCON) leaves the runs of
-# `moor bench` to the outer suite, as it does for the other long-running modules.
-NESTED = pytest.mark.skipif(bool(os.environ.get('MOOR_ROS_IN_COLCON')),
-                            reason='nested colcon test: the outer suite runs moor bench')
 
 
 def _positive(value):
@@ -44,7 +40,6 @@ def quick():
     return json.loads(proc.stdout), proc.stderr
 
 
-@NESTED
 @pytest.mark.timeout(QUICK_TIMEOUT_S + 30)
 def test_quick_json_has_every_key_with_sane_values(quick):
     doc, stderr = quick
@@ -88,7 +83,6 @@ def test_bad_flags_exit_2_with_one_line(flags):
     assert proc.stdout == ''
 
 
-@NESTED
 @pytest.mark.timeout(180)
 def test_ctrl_c_during_the_recorder_step_stops_cleanly(tmp_path):
     proc = subprocess.Popen(MOOR + ['bench', '--quick'], stdout=subprocess.PIPE,
