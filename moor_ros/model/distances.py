@@ -400,3 +400,32 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
         texts.append(f"buoy{'s' if len(labels) > 1 else ''} {', '.join(labels)} "
                      f"{way.replace('+', '/')}")
     return ', '.join(texts) if texts else 'no dominant displacement'
+
+
+def serve(connection) -> None:
+    """Loop of a worker process: answer distance jobs received on a ``multiprocessing`` pipe.
+
+    A job is ``(raw scenario, equilibrium state, parameters, hints)``; the answer is
+    ``('done', results, elapsed_s)``, ``('failed', reason, elapsed_s)`` or, when anything
+    arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``. ``None``
+    instead of a job, the parent closing the pipe, or Ctrl-C ends the loop.
+    """
+    import time
+    try:
+        while True:
+            job = connection.recv()
+            if job is None:
+                return
+            raw, state, names, hints = job
+            started = time.monotonic()
+            try:
+                system = MooringSystem(parse(raw))
+                answer = ('done', distances(system, state, names, hints=hints,
+                                            stop=connection.poll))
+            except DistanceCancelled:
+                answer = ('cancelled', None)
+            except (ModelError, ValueError, ArithmeticError) as err:
+                answer = ('failed', ' '.join(str(err).split()))
+            connection.send(answer + (time.monotonic() - started,))
+    except (EOFError, BrokenPipeError, KeyboardInterrupt):
+        return

@@ -21,6 +21,7 @@ with the reason and nothing changes.
 """
 
 import math
+import multiprocessing
 import sys
 import threading
 import time
@@ -34,8 +35,7 @@ from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
 
 from moor_ros.model.assess import assess_near, MIN_BUDGET
-from moor_ros.model.distances import check_parameters, DistanceCancelled, distances, \
-    present_value
+from moor_ros.model.distances import check_parameters, present_value, serve
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import CANONICAL, load, parse
 from moor_ros.model.system import MooringSystem
@@ -351,15 +351,29 @@ def _one_line(err) -> str:
 
 
 class _DistanceWorker:
-    """Computes distances in a thread of its own: one job at a time, the newest job only."""
+    """Computes distances in a process of its own (no contention with the node for Python's
+    lock): one job at a time, the newest job only.
+
+    A thread of the node hands each job to the process over a pipe and waits for the answer
+    (waiting releases the lock), then calls ``done(system, results, elapsed)``. The process is
+    started with ``spawn`` (never a fork of a process with DDS threads), imports the model
+    only, and ends when the node closes the pipe or is gone.
+    """
 
     def __init__(self, done, logger):
         self._done, self._logger = done, logger
         self._lock = threading.Lock()
+        self._send_lock = threading.Lock()
         self._job = None
         self._busy = False
         self._wake = threading.Event()
         self._closing = threading.Event()
+        context = multiprocessing.get_context('spawn')
+        self._pipe, child = context.Pipe()
+        self._process = context.Process(target=serve, args=(child,), daemon=True,
+                                        name='moor_monitor distances')
+        self._process.start()
+        child.close()
         self._thread = threading.Thread(target=self._run, name='moor_monitor distances',
                                         daemon=True)
         self._thread.start()
@@ -377,10 +391,20 @@ class _DistanceWorker:
         self._wake.set()
 
     def close(self, timeout: float = 5.0):
-        """End the thread; a computation in progress is cancelled at its next solve."""
+        """End the thread and the process; a computation in progress is cancelled."""
         self._closing.set()
         self._wake.set()
+        with self._send_lock:
+            try:
+                self._pipe.send(None)  # cancels a computation, then ends the loop
+            except (OSError, ValueError):
+                pass
         self._thread.join(timeout)
+        self._process.join(timeout)
+        if self._process.is_alive():
+            self._process.terminate()  # our own child, by its PID
+            self._process.join(timeout)
+        self._pipe.close()
 
     def _run(self):
         while not self._closing.is_set():
@@ -392,22 +416,21 @@ class _DistanceWorker:
             if job is None:
                 continue
             system, state, names, hints = job
-            # a system of its own: the node's may be evaluated at the same time
-            own = MooringSystem(system.scenario)
-            started = time.monotonic()
             try:
-                results = distances(own, state, names, hints=hints,
-                                    stop=self._closing.is_set)
+                with self._send_lock:
+                    if self._closing.is_set():
+                        return
+                    self._pipe.send((system.scenario.source, state, names, hints))
+                kind, payload, elapsed = self._pipe.recv()
+                if kind == 'done' and not self._closing.is_set():
+                    self._done(system, payload, elapsed)
+                elif kind == 'failed':
+                    self._logger.warning(f'distances failed: {payload}')
+            except (EOFError, OSError, ValueError) as err:
                 if not self._closing.is_set():
-                    self._done(system, results, time.monotonic() - started)
-            except DistanceCancelled:
-                pass
-            except (ModelError, ValueError, ArithmeticError) as err:
-                self._logger.warning(f'distances failed: {_one_line(err)}')
-            except Exception as err:  # noqa: B902 - the worker must outlive one bad answer
-                if not self._closing.is_set():
-                    self._logger.error(f'distances failed: {type(err).__name__}: '
+                    self._logger.error(f'distances worker ended: {type(err).__name__}: '
                                        f'{_one_line(err)}')
+                return
             finally:
                 with self._lock:
                     self._busy = False

@@ -300,15 +300,25 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
                 'Stability margin and region')
         ax1.grid(True, alpha=0.3)
         for ax, parameter in zip(axes[1:-1], parameters):
+            nothing = []
             for direction in ('increase', 'decrease'):
                 if (parameter, direction) in series:
                     td, d = series[(parameter, direction)]
-                    ax.plot(td, np.abs(d), '.-', label=direction)
+                    if np.isfinite(d).any():
+                        ax.plot(td, np.abs(d), '.-', label=direction)
+                    else:
+                        nothing.append(direction)
             ax.set_title(f'distance in {parameter} to the first region change (gaps: none '
                          f'within the range)', fontsize=9)
             ax.set(ylabel=f'[{UNITS.get(parameter, "")}]')
-            ax.set_ylim(bottom=0.0)
-            ax.legend(fontsize=7, loc='best')
+            top = max((float(np.nanmax(np.abs(line.get_ydata()))) for line in ax.get_lines()),
+                      default=1.0)
+            ax.set_ylim(0.0, 1.15 * top if top > 0.0 else 1.0)
+            if nothing:
+                ax.text(0.5, 0.5, f'{" and ".join(nothing)}: no region change within the '
+                        f'range', transform=ax.transAxes, ha='center', va='center', fontsize=9)
+            if ax.get_lines():
+                ax.legend(fontsize=7, loc='best')
             ax.grid(True, alpha=0.3)
         if run.region:
             order = ['unknown', 'I', 'II', 'III']
