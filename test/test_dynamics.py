@@ -139,3 +139,13 @@ def test_bad_simulation_input_is_a_model_error():
         integrate.simulate(ms, eq.state, -1.0)
     with pytest.raises(ModelError, match='non-finite'):
         integrate.Simulation(ms, np.full(ms.dimension, np.nan))
+
+
+def test_a_start_without_line_solution_is_a_line_solve_error():
+    """A start where a line would be taut is refused with the reason, not an internal error."""
+    from moor_ros.model.errors import LineSolveError
+    ms, eq = build('paper-g2')
+    far = eq.state.copy()
+    far[3] += 2000.0  # the vessel 2 km forward: the aft lines cannot reach
+    with pytest.raises(LineSolveError, match='initial state: .*taut'):
+        integrate.Simulation(ms, far)

@@ -63,6 +63,10 @@ class Simulation:
         method: ``'BDF'`` (default) or ``'Radau'``.
         rtol: relative tolerance.
         max_step: largest step [s].
+
+    Raises:
+        ModelError: a bad method or state; :class:`LineSolveError` when the initial state has
+            no line solution (a segment would be taut).
     """
 
     def __init__(self, system: MooringSystem, state, t0: float = 0.0, method: str = 'BDF',
@@ -83,8 +87,11 @@ class Simulation:
         self._t0 = t0
         self._state0 = state
         rtol, atol = tolerances(system, rtol)
-        self._solver = METHODS[method](self._rates, t0, state, np.inf, rtol=rtol, atol=atol,
-                                       max_step=max_step, jac=self._jacobian)
+        try:  # the solver evaluates f (and J) at the start already
+            self._solver = METHODS[method](self._rates, t0, state, np.inf, rtol=rtol,
+                                           atol=atol, max_step=max_step, jac=self._jacobian)
+        except _StepFailed as err:
+            raise LineSolveError(f'initial state: {err}') from None
         self._last_t, self._last_x = t0, state.copy()
 
     def _rates(self, t, x):
