@@ -433,8 +433,6 @@ def _contact(h_a, h_b, span, ex, ey, h_star, iterations, length, w, c):
 
 
 def _free(span, rise, ex, ey, length, w, c):
-    if c == 0.0 and span > 0.0:
-        return _free_rigid(span, rise, ex, ey, length, w)
     chord = math.hypot(span, rise)
     if chord >= length and c == 0.0:
         raise LineSolveError(
@@ -461,47 +459,6 @@ def _free(span, rise, ex, ey, length, w, c):
     # R = (X_f - X, Z_f - (z_b - z_a)): R_g = [[-1, 0, 0], [0, 1, -1]]
     return ('free', htens, v_b - w * length, v_b, 0.0, ex, ey, span,
             (i00, -i01, i01, i01, -i11, i11, i01, -i11, i11), iterations)
-
-
-def _free_rigid(span, rise, ex, ey, length, w):
-    """:func:`_free` of an inextensible segment with span > 0, its helpers inlined."""
-    sqrt, log = math.sqrt, math.log
-    chord = math.hypot(span, rise)
-    if chord >= length:
-        raise LineSolveError(
-            f'segment is taut: chord {chord:.3f} m >= length {length:.3f} m')
-    # _free_inextensible
-    ratio = sqrt(max((length - rise) * (length + rise), 0.0)) / span
-    if not ratio > 1.0:  # the chord equals the length to rounding: no sag left
-        raise LineSolveError(f'segment is taut: chord {math.hypot(span, rise):.3f} m >= '
-                             f'length {length:.3f} m')
-    target = log(ratio)
-    t = sqrt(6.0 * target) if target < 0.5 else target + log(2.0 * target + 1.0)
-    sinh, tanh = math.sinh, math.tanh
-    for it in range(MAX_ITERATIONS):
-        if 1e-2 <= t <= 20.0:  # _log_sinhc's main branch, inlined
-            g, dg = log(sinh(t) / t), 1.0 / tanh(t) - 1.0 / t
-        else:
-            g, dg = _log_sinhc(t)
-        step = (g - target) / dg
-        t_new = t - step
-        t = t_new if t_new > 0.0 else 0.5 * t
-        if abs(step) <= 1e-14 * max(t, 1e-300) or abs(g - target) <= 1e-15:
-            break
-    else:
-        raise LineSolveError('free-segment shape solve did not converge')
-    a = span / (2.0 * t)
-    htens, v_b = w * a, 0.5 * w * (length + rise / tanh(t))
-    # _free_jacobian
-    qa, qb = (v_b - w * length) / htens, v_b / htens
-    ra, rb = sqrt(1.0 + qa * qa), sqrt(1.0 + qb * qb)
-    jx = (math.asinh(qb) - math.asinh(qa) - qb / rb + qa / ra) / w + length * 0.0
-    jv = (1.0 / rb - 1.0 / ra) / w
-    jz = (qb / rb - qa / ra) / w + length * 0.0
-    det = jx * jz - jv * jv
-    i00, i01, i11 = jz / det, -jv / det, jx / det
-    return ('free', htens, v_b - w * length, v_b, 0.0, ex, ey, span,
-            (i00, -i01, i01, i01, -i11, i11, i01, -i11, i11), it + 1)
 
 
 def _free_residual(htens, v_b, length, w, c):
