@@ -23,6 +23,7 @@ present value to the bracket is walked (in large steps) every time.
 
 from dataclasses import dataclass, field, replace
 import math
+import time
 
 import numpy as np
 
@@ -332,9 +333,9 @@ class _Continuation:
 
 def _classify(system, state, value):
     jac = system.jacobian(state)
-    values = np.linalg.eigvals(jac)
-    return _Point(float(value), state, jac, values, unstable_counts(values),
-                  analyse(jac).region)
+    stability = analyse(jac)  # one eigenvalue solve serves the counts and the region
+    return _Point(float(value), state, jac, stability.eigenvalues,
+                  unstable_counts(stability.eigenvalues), stability.region)
 
 
 def _critical_vector(point, kind):
@@ -410,7 +411,6 @@ def serve(connection) -> None:
     arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``. ``None``
     instead of a job, the parent closing the pipe, or Ctrl-C ends the loop.
     """
-    import time
     try:
         while True:
             job = connection.recv()
