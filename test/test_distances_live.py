@@ -118,8 +118,8 @@ def test_monitor_refuses_distance_settings_that_do_not_fit(tmp_path):
                          (['-p', "distance_parameters:=['wind']"],
                           "parameter 'wind': must be one of")):
         log = tmp_path / 'monitor.log'
-        with open(log, 'w') as out:
-            proc = node_process('moor_ros.ros.monitor_node', *args, log=out)
-            assert proc.wait(timeout=60) == 2
+        with open(log, 'w') as out, processes(
+                node_process('moor_ros.ros.monitor_node', *args, log=out)) as (proc,):
+            assert proc.wait(timeout=60) == 2  # processes() stops it if it did not exit
         text = log.read_text()
         assert reason in text and 'Traceback' not in text, text
