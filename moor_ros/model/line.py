@@ -21,6 +21,7 @@ class Chain:
         diameter: nominal (drag) diameter d [m].
         cd_normal: normal drag coefficient on d [-].
         cd_tangential: tangential drag coefficient on d [-].
+        breaking_strength: minimum breaking strength MBS [N]; None when not given.
     """
 
     weight: float
@@ -28,6 +29,7 @@ class Chain:
     diameter: float
     cd_normal: float
     cd_tangential: float
+    breaking_strength: float = None
 
 
 @dataclass(frozen=True)

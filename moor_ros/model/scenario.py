@@ -189,6 +189,15 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
     return data
 
 
+def freeze_reference_design(raw: dict) -> dict:
+    """A copy of the raw scenario in which every pretension-placed anchor names the buoys it
+    was placed for (``anchor.reference_buoys``), so that changing or removing the line's buoys
+    leaves the anchor where it is."""
+    data = copy.deepcopy(raw)
+    _freeze_reference_design(data)
+    return data
+
+
 def _freeze_reference_design(data):
     """Keep the buoys a pretension was given for as the anchors' reference design."""
     for line in data.get('lines') or []:
@@ -366,7 +375,9 @@ def _parse_chain(f: _Fields) -> Chain:
                                           allow_inf=True),
                  diameter=f.number('diameter', positive=True, maximum=2.0),
                  cd_normal=f.number('cd_normal', minimum=0.0, maximum=10.0),
-                 cd_tangential=f.number('cd_tangential', minimum=0.0, maximum=10.0))
+                 cd_tangential=f.number('cd_tangential', minimum=0.0, maximum=10.0),
+                 breaking_strength=f.number('breaking_strength', None, positive=True)
+                 if f.has('breaking_strength') else None)
 
 
 def _parse_buoy(f: _Fields) -> Buoy:

@@ -56,6 +56,7 @@ chains:
     diameter: 0.084        # [m] nominal (drag) diameter
     cd_normal: 2.6         # [-] normal drag coefficient on the nominal diameter
     cd_tangential: 1.4     # [-] tangential drag coefficient on the nominal diameter
+    breaking_strength: 5.159e6  # [N] MBS, the paper's average breaking strength (MODEL 11)
 
 drag:
   buoys: true              # sphere drag, C_D below (MODEL 3)
