@@ -11,6 +11,7 @@ import json
 import math
 import sys
 
+from moor_ros.model.conditions import SAFETY_FACTORS
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
@@ -53,6 +54,13 @@ def build_parser() -> argparse.ArgumentParser:
                          'region change (distance to the stability boundary)')
     eq.add_argument('--parameters', default=','.join(CANONICAL), metavar='A,B,...',
                     help=f'parameters of --distances (default all: {", ".join(CANONICAL)})')
+    eq.add_argument('--damaged', action='store_true',
+                    help='also the one-line-damaged check: equilibrium, offset, line '
+                         'utilisation and stability with each line failed and each buoy lost')
+    eq.add_argument('--safety-factors', default=','.join(f'{f:g}' for f in SAFETY_FACTORS),
+                    metavar='INTACT,DAMAGED',
+                    help='factors on the breaking strength of --damaged; the allowed '
+                         'utilisation is their inverse (default %(default)s)')
     sim = sub.add_parser('simulate', help='time-domain simulation to CSV',
                          description='Integrate the slow-motion dynamics from the equilibrium '
                                      '(plus a perturbation) and write the state over time.')
@@ -101,12 +109,34 @@ def _system(args):
     return MooringSystem(load(args.scenario, _overrides(args.set)))
 
 
+def parse_safety_factors(text) -> tuple:
+    """``1.67,1.25`` to (intact, damaged) factors on the breaking strength, each >= 1."""
+    items = text.split(',')
+    if len(items) != 2:
+        raise UsageError(f'--safety-factors {text!r}: expected INTACT,DAMAGED, e.g. '
+                         f'{",".join(f"{f:g}" for f in SAFETY_FACTORS)}')
+    factors = []
+    for item in items:
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f'--safety-factors {text!r}: {item.strip()!r} is not a '
+                             f'number') from None
+        if not (math.isfinite(value) and value >= 1.0):
+            raise UsageError(f'--safety-factors {text!r}: each factor must be a finite number '
+                             f'>= 1')
+        factors.append(value)
+    return tuple(factors)
+
+
 def cmd_equilibrium(args) -> int:
-    from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
-    from moor_ros.tools.results import equilibrium_dict, equilibrium_text
+    from moor_ros.model.conditions import analyse_conditions
     from moor_ros.model.distances import check_parameters, distances
-    from moor_ros.tools.results import distance_dict
+    from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
+    from moor_ros.tools.results import condition_dict, damaged_text, distance_dict
+    from moor_ros.tools.results import equilibrium_dict, equilibrium_text
     names = check_parameters(p.strip() for p in args.parameters.split(',') if p.strip())
+    factors = parse_safety_factors(args.safety_factors)
     system = _system(args)
     eq = find_equilibrium(system)
     mirrors = mirror_equilibria(system, eq) if eq.converged else []
@@ -114,7 +144,14 @@ def cmd_equilibrium(args) -> int:
     if args.distances:
         doc['distances'] = ([distance_dict(d) for d in distances(system, eq, names)]
                             if eq.converged else [])
-    print(json.dumps(doc, indent=2) if args.json else equilibrium_text(doc))
+    if args.damaged:
+        doc['safety_factors'] = {'intact': factors[0], 'damaged': factors[1]}
+        doc['damaged'] = [condition_dict(r) for r in
+                          analyse_conditions(system.scenario, safety_factors=factors)]
+    text = None if args.json else equilibrium_text(doc)
+    if args.damaged and not args.json:
+        text += '\n' + damaged_text(doc['damaged'], factors)
+    print(json.dumps(doc, indent=2) if args.json else text)
     if not eq.converged:
         print(f'moor equilibrium: no equilibrium found: {eq.message}', file=sys.stderr)
         return 1

@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 
+from moor_ros.model.conditions import ConditionResult, line_utilisations
 from moor_ros.model.equilibrium import Equilibrium
+from moor_ros.model.errors import LineSolveError
 from moor_ros.model.lines_report import line_report
 from moor_ros.model.stability import Stability
 from moor_ros.model.system import MooringSystem
@@ -48,6 +50,12 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
         sols, fair = system.solve_lines(state)
     except ValueError:
         sols, fair = None, system.fairlead_positions(state)
+    utilisation = {}
+    if sols is not None:
+        try:
+            utilisation = line_utilisations(system, state)
+        except LineSolveError:
+            utilisation = {}
     lines = []
     for i, line in enumerate(system.lines):
         entry = {'name': line.name, 'anchor': [float(c) for c in line.anchor],
@@ -63,7 +71,8 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
                           'tension_anchor': rep.tension_anchor,
                           'horizontal_tension_ac': rep.horizontal_tension_ac,
                           'horizontal_tension_sc': rep.horizontal_tension_sc,
-                          'regimes': [s.regime for s in sols[i].segments]})
+                          'regimes': [s.regime for s in sols[i].segments],
+                          'utilisation': _finite(utilisation.get(line.name))})
         lines.append(entry)
     buoys = []
     for j, buoy in enumerate(system.buoys):
@@ -96,7 +105,7 @@ def equilibrium_text(doc: dict) -> str:
         rows.append(f"stability: region {st['region']}, margin {st['margin']:.4e} 1/s "
                     f"(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)")
     rows.append(f"{'line':8} {'h1 [m]':>9} {'h2A [m]':>9} {'h2B [m]':>9} {'T_F [kN]':>10} "
-                f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10}")
+                f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10} {'util.':>6}")
     for line in doc['lines']:
         if 'tension_fairlead' not in line:
             rows.append(f"{line['name']:8} (no line solution)")
@@ -107,7 +116,8 @@ def equilibrium_text(doc: dict) -> str:
         rows.append(f"{line['name']:8} {m(line['h1'])} {m(line['h2A'])} {m(line['h2B'])} "
                     f"{line['tension_fairlead'] / 1e3:10.2f} {line['tension_anchor'] / 1e3:10.2f} "
                     f"{line['horizontal_tension_ac'] / 1e3:10.2f} "
-                    f"{line['horizontal_tension_sc'] / 1e3:10.2f}")
+                    f"{line['horizontal_tension_sc'] / 1e3:10.2f} "
+                    f"{_number(line.get('utilisation'))}")
     for b in doc['buoys']:
         rows.append(f"buoy on {b['line']}: ({b['x']:.2f}, {b['y']:.2f}, {b['z']:.2f}) m, "
                     f"D = {b['diameter']:g} m, net buoyancy {b['net_buoyancy'] / 1e3:.1f} kN")
@@ -118,4 +128,68 @@ def equilibrium_text(doc: dict) -> str:
                     f"{mirror['stability']['region']}")
     for d in doc.get('distances') or []:
         rows.append(f"distance: {d['parameter']} {d['direction']}: {d['message']}")
+    return '\n'.join(rows)
+
+
+def _finite(value):
+    """A finite float, or None (JSON has no NaN)."""
+    return float(value) if value is not None and math.isfinite(value) else None
+
+
+def _number(value, width=6, digits=3) -> str:
+    return f'{value:{width}.{digits}f}' if value is not None else f"{'-':>{width}}"
+
+
+def condition_dict(result: ConditionResult) -> dict:
+    """One entry of the ``damaged`` list of the JSON output (a :class:`ConditionResult`).
+
+    Offsets [m], angles [rad], utilisation = largest tension along a line / its breaking
+    strength (None when unknown); pose, offset, region and margin are None without an
+    equilibrium.
+    """
+    converged = result.converged
+    st = result.stability
+    line, peak = result.max_utilisation
+    x, y, yaw = result.vessel
+    allowed = result.allowed_utilisation
+    utilisation = {name: _finite(u) for name, u in result.utilisation.items()}
+    return {'condition': result.condition.label, 'key': result.condition.key,
+            'converged': converged, 'reason': result.reason,
+            'vessel': {'x': x, 'y': y, 'yaw': yaw} if converged else None,
+            'offset': _finite(result.offset) if converged else None,
+            'heading_change': _finite(result.heading_change) if converged else None,
+            'max_utilisation': _finite(peak), 'max_utilisation_line': line,
+            'allowed_utilisation': allowed, 'utilisation': utilisation,
+            'lines_over_allowed': [name for name, u in utilisation.items()
+                                   if u is not None and u > allowed],
+            'region': st.region if st is not None else None,
+            'margin': st.margin if st is not None else None}
+
+
+def damaged_text(entries, safety_factors) -> str:
+    """The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
+    :func:`condition_dict` entry)."""
+    intact, damaged = safety_factors
+    rows = [f'one-line-damaged check (utilisation = largest tension along the line / breaking '
+            f'strength;',
+            f'allowed utilisation 1/{intact:g} = {1 / intact:.3f} intact, 1/{damaged:g} = '
+            f'{1 / damaged:.3f} damaged)',
+            f"{'condition':20} {'x [m]':>9} {'y [m]':>9} {'yaw [deg]':>9} {'offset [m]':>10} "
+            f"{'most loaded':>11} {'util.':>6} {'allowed':>7} {'region':>6} "
+            f"{'margin [1/s]':>12}"]
+    flagged = False
+    for d in entries:
+        if not d['converged']:
+            rows.append(f"{d['condition']:20} no equilibrium: {d['reason']}")
+            continue
+        v = d['vessel']
+        over = bool(d['lines_over_allowed'])
+        flagged = flagged or over
+        rows.append(f"{d['condition']:20} {v['x']:9.2f} {v['y']:9.2f} "
+                    f"{math.degrees(v['yaw']):9.3f} {d['offset']:10.2f} "
+                    f"{d['max_utilisation_line'] or '-':>11} {_number(d['max_utilisation'])}"
+                    f"{'!' if over else ' '} {d['allowed_utilisation']:6.3f} "
+                    f"{d['region']:>6} {d['margin']:12.4e}")
+    if flagged:
+        rows.append('! a line above the allowed utilisation')
     return '\n'.join(rows)
