@@ -63,6 +63,70 @@ def test_region_two_reports_its_mirror_equilibria():
     assert len(yaws) == 2 and yaws[0] == pytest.approx(-yaws[1]) and yaws[1] > 0.01
 
 
+MIRRORS = (('line1', 'line2'), ('line3', 'line4'))
+CONDITIONS = ['intact'] + [f'line{k} failed' for k in range(1, 5)] + \
+    [f'buoy on line{k} lost' for k in range(1, 5)]
+
+
+@pytest.fixture(scope='module', params=['paper-g1', 'paper-g2'])
+def damaged_json(request):
+    proc = run('equilibrium', '--scenario', request.param, '--damaged', '--json')
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def _mirror(name):
+    return {a: b for pair in MIRRORS for a, b in (pair, pair[::-1])}.get(name, name)
+
+
+def test_damaged_check_mirrors_symmetric_lines_and_loads_the_rest_more(damaged_json):
+    doc = damaged_json
+    assert doc['water_depth'] == 750.0
+    by = {d['condition']: d for d in doc['damaged']}
+    assert [d['condition'] for d in doc['damaged']] == CONDITIONS
+    assert all(d['converged'] for d in doc['damaged'])
+    intact = by['intact']
+    assert intact['offset'] == 0.0 and intact['heading_change'] == 0.0
+    assert intact['allowed_utilisation'] == pytest.approx(1 / 1.67, rel=1e-12)
+    assert doc['safety_factors'] == {'intact': 1.67, 'damaged': 1.25}
+    # the intact check is the plain equilibrium; utilisation >= every end tension / MBS
+    for line in doc['lines']:
+        u = line['utilisation']
+        assert u == pytest.approx(intact['utilisation'][line['name']], rel=1e-9)
+        assert u * 5.159e6 >= max(line['tension_fairlead'], line['tension_anchor']) * (1 - 1e-9)
+    for a, b in MIRRORS:
+        for kind in ('{} failed', 'buoy on {} lost'):
+            first, second = by[kind.format(a)], by[kind.format(b)]
+            assert first['allowed_utilisation'] == pytest.approx(1 / 1.25, rel=1e-12)
+            assert first['offset'] > 1.0
+            assert second['offset'] == pytest.approx(first['offset'], rel=1e-6)
+            assert second['vessel']['x'] == pytest.approx(first['vessel']['x'], rel=1e-6)
+            assert second['vessel']['y'] == pytest.approx(-first['vessel']['y'], rel=1e-6)
+            assert second['vessel']['yaw'] == pytest.approx(-first['vessel']['yaw'], rel=1e-6)
+            assert second['max_utilisation'] == pytest.approx(first['max_utilisation'],
+                                                              rel=1e-6)
+            assert second['max_utilisation_line'] == _mirror(first['max_utilisation_line'])
+            for name, u in first['utilisation'].items():
+                assert second['utilisation'][_mirror(name)] == pytest.approx(u, rel=1e-6)
+    for a, b in MIRRORS + tuple(m[::-1] for m in MIRRORS):
+        failed = by[f'{a} failed']
+        assert set(failed['utilisation']) == set(intact['utilisation']) - {a}
+        # the symmetric partner of a failed line takes over part of its load
+        assert failed['utilisation'][b] > intact['utilisation'][b] * 1.01
+        lost = by[f'buoy on {a} lost']  # a line without its buoy hangs heavier
+        assert lost['utilisation'][a] > intact['utilisation'][a] * 1.2
+        assert lost['max_utilisation_line'] == a
+
+
+def test_damaged_check_prints_one_row_per_condition():
+    proc = run('equilibrium', '--scenario', 'paper-g2', '--damaged')
+    assert proc.returncode == 0, proc.stderr
+    table = proc.stdout.split('one-line-damaged check')[1].splitlines()
+    rows = [r for r in table if r.split('  ')[0] in CONDITIONS]
+    assert [r.split('  ')[0] for r in rows] == CONDITIONS
+    assert all(' I ' in r for r in rows) and '1/1.25 = 0.800 damaged' in table[1]
+
+
 def test_simulate_writes_csv_atomically_and_refuses_to_overwrite(tmp_path):
     out = tmp_path / 'run.csv'
     proc = run('simulate', '--scenario', 'paper-g2', '--duration', '60', '--interval', '5',
@@ -102,6 +166,9 @@ BAD_YAML = 'name: x\nwater: {density: 1025\n'
     (['equilibrium', '--scenario', '/nonexistent/file.yaml'], 'cannot read scenario file'),
     (['equilibrium', '--scenario', 'BAD'], 'malformed YAML'),
     (['equilibrium', '--nonsense'], 'unrecognized arguments'),
+    (['equilibrium', '--damaged', '--safety-factors', '1.67'], 'expected INTACT,DAMAGED'),
+    (['equilibrium', '--damaged', '--safety-factors', '0.9,1.25'], 'finite number >= 1'),
+    (['equilibrium', '--damaged', '--safety-factors', '1.67,x'], "'x' is not a number"),
     (['simulate', '--duration', '-5'], '--duration'),
     (['simulate', '--perturb', 'vessel.q=1', '--output', 'OUT'], '--perturb'),
     (['simulate', '--output', '/nonexistent/dir/x.csv'], 'does not exist'),

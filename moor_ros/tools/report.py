@@ -17,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from moor_ros.model.distances import UNITS
+from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
 
 NS = '/moor'
 PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.png',
-         'buoy_depths.png')
+         'buoy_depths.png') + integrity_report.PLOTS
 SUMMARY = 'summary.txt'
 
 
@@ -41,12 +42,16 @@ class Run:
     tension: list = field(default_factory=list)  # (t, values)
     tension_labels: list = field(default_factory=list)
     buoys: list = field(default_factory=list)  # (t, [z...])
+    integrity_status: list = field(default_factory=list)  # (t, {key: text}), the monitor's
+    integrity_conditions: list = field(default_factory=list)  # (t, {label: value})
+    integrity_condition: list = field(default_factory=list)  # (t, label)
     complete: bool = True
     problem: str = ''
 
 
 def _decoders():
     """Type name and class of each topic the report decodes (the others are only counted)."""
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseArray
     from nav_msgs.msg import Odometry
     from rosgraph_msgs.msg import Clock
@@ -57,7 +62,10 @@ def _decoders():
             f'{NS}/stability/margin': ('std_msgs/msg/Float64', Float64),
             f'{NS}/stability/region': ('std_msgs/msg/String', String),
             f'{NS}/stability/distances': ('std_msgs/msg/Float64MultiArray', Float64MultiArray),
-            f'{NS}/lines/tension': ('std_msgs/msg/Float64MultiArray', Float64MultiArray)}
+            f'{NS}/lines/tension': ('std_msgs/msg/Float64MultiArray', Float64MultiArray),
+            '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', DiagnosticArray),
+            f'{NS}/integrity/conditions': ('std_msgs/msg/Float64MultiArray', Float64MultiArray),
+            f'{NS}/integrity/condition': ('std_msgs/msg/String', String)}
 
 
 def read_run(path) -> Run:
@@ -104,10 +112,21 @@ def read_run(path) -> Run:
             pending.append((log, 'margin', msg.data))
         elif topic == f'{NS}/stability/region':
             pending.append((log, 'region', msg.data))
-        elif topic == f'{NS}/stability/distances':
+        elif topic in (f'{NS}/stability/distances', f'{NS}/integrity/conditions'):
             labels = msg.layout.dim[0].label.split(',') if msg.layout.dim else []
             if len(labels) == len(msg.data):
-                pending.append((log, 'distances', dict(zip(labels, msg.data))))
+                pending.append((log, 'distances' if topic.endswith('distances') else
+                                'integrity_conditions', dict(zip(labels, msg.data))))
+        elif topic == f'{NS}/integrity/condition':
+            pending.append((log, 'integrity_condition', msg.data))
+        elif topic == '/diagnostics':
+            for status in msg.status:
+                if status.name == integrity_report.STATUS_NAME:
+                    values = {kv.key: kv.value for kv in status.values}
+                    if _stamp(msg) > 0.0:
+                        run.integrity_status.append((_stamp(msg), values))
+                    else:
+                        pending.append((log, 'integrity_status', values))
         elif topic == f'{NS}/lines/tension':
             if not run.tension_labels and msg.layout.dim:
                 run.tension_labels = msg.layout.dim[0].label.split(',')
@@ -121,6 +140,7 @@ def read_run(path) -> Run:
         getattr(run, kind).append((to_sim(log), value))
     run.track.sort()
     run.buoys.sort(key=lambda b: b[0])
+    run.integrity_status.sort(key=lambda s: s[0])
     return run
 
 
@@ -185,6 +205,8 @@ def summary(run: Run) -> dict:
             line, _, kind = label.partition('.')
             per[line][f'max_{kind}'] = float(values[:, k].max())
         out['lines'] = dict(per)
+    if integrity_report.has_integrity(run):
+        out['integrity'] = integrity_report.integrity_summary(run)
     return out
 
 
@@ -244,6 +266,8 @@ def summary_text(doc: dict) -> str:
         rows.append(f"{line}: max fairlead tension "
                     f"{values.get('max_tension_fairlead', float('nan')) / 1e3:.1f} kN, max anchor "
                     f"tension {values.get('max_tension_anchor', float('nan')) / 1e3:.1f} kN")
+    if 'integrity' in doc:
+        rows += integrity_report.integrity_text(doc['integrity'])
     rows.append('messages: ' + ', '.join(f'{k} {v}' for k, v in doc['messages'].items()))
     return '\n'.join(rows)
 
@@ -352,4 +376,7 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
         ax.legend()
         ax.grid(True, alpha=0.3)
         save(fig, 'buoy_depths.png')
+    if integrity_report.has_integrity(run):
+        save(integrity_report.plot_timeline(run, plt), 'integrity_timeline.png')
+        save(integrity_report.plot_plan(run, plt), 'integrity_plan.png')
     return written

@@ -170,8 +170,8 @@ def damaged_text(entries, safety_factors) -> str:
     """The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
     :func:`condition_dict` entry)."""
     intact, damaged = safety_factors
-    rows = [f'one-line-damaged check (utilisation = largest tension along the line / breaking '
-            f'strength;',
+    rows = ['one-line-damaged check (utilisation = largest tension along the line / breaking '
+            'strength;',
             f'allowed utilisation 1/{intact:g} = {1 / intact:.3f} intact, 1/{damaged:g} = '
             f'{1 / damaged:.3f} damaged)',
             f"{'condition':20} {'x [m]':>9} {'y [m]':>9} {'yaw [deg]':>9} {'offset [m]':>10} "
