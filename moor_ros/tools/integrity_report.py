@@ -104,8 +104,9 @@ def residual_series(run) -> dict:
 def predicted_positions(run) -> dict:
     """``{key: (x, y)}`` [m]: each condition's latest finite predicted equilibrium in odom."""
     out = {}
+    keys = condition_keys(run)
     for _, values in run.integrity_conditions:
-        for key in condition_keys(run):
+        for key in keys:
             x, y = values.get(f'{key}.x', math.nan), values.get(f'{key}.y', math.nan)
             if math.isfinite(x) and math.isfinite(y):
                 out[key] = (x, y)
