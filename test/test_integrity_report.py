@@ -122,6 +122,11 @@ def write_integrity_bag(path):
     return path
 
 
+@pytest.fixture(scope='module')
+def integrity_bag(tmp_path_factory):
+    return write_integrity_bag(tmp_path_factory.mktemp('integrity') / 'integrity_bag')
+
+
 def test_condition_labels_from_keys():
     assert integrity_report.condition_label('intact') == 'intact'
     assert integrity_report.condition_label('line3_failed') == 'line3 failed'
@@ -129,8 +134,8 @@ def test_condition_labels_from_keys():
     assert integrity_report.condition_label('weird') == 'weird'
 
 
-def test_report_draws_the_integrity_timeline_and_plan(tmp_path):
-    bag = write_integrity_bag(tmp_path / 'integrity_bag')
+def test_report_draws_the_integrity_timeline_and_plan(integrity_bag):
+    bag = integrity_bag
     proc = subprocess.run(MOOR + ['report', str(bag), '--json'], capture_output=True, text=True,
                           timeout=120,
                           env=dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1])))
@@ -152,8 +157,8 @@ def test_report_draws_the_integrity_timeline_and_plan(tmp_path):
     assert 'line3 failed identified at 338.5 s' in text
 
 
-def test_series_follow_the_recording(tmp_path):
-    run = read_run(write_integrity_bag(tmp_path / 'integrity_bag'))
+def test_series_follow_the_recording(integrity_bag):
+    run = read_run(integrity_bag)
     series = integrity_report.residual_series(run)
     assert list(series) == list(PREDICTED)
     times, values = series['line3_failed']
