@@ -186,3 +186,16 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     assert needle in lines[0]
     assert 'Traceback' not in proc.stderr
     assert not (tmp_path / 'o.csv').exists()
+
+
+def test_damaged_table_flags_overloads_and_names_missing_equilibria():
+    from moor_ros.tools.results import damaged_text
+    over = {'condition': 'buoy on line1 lost', 'converged': True, 'reason': 'converged',
+            'vessel': {'x': 1.0, 'y': 2.0, 'yaw': 0.0}, 'offset': 2.2,
+            'max_utilisation': 0.9, 'max_utilisation_line': 'line1', 'allowed_utilisation': 0.8,
+            'lines_over_allowed': ['line1'], 'region': 'II', 'margin': -1e-4}
+    lost = {'condition': 'line1 failed', 'converged': False, 'reason': 'Newton failed'}
+    rows = damaged_text([over, lost], (1.67, 1.25)).splitlines()
+    assert rows[3].startswith('buoy on line1 lost') and '0.900! ' in rows[3]
+    assert rows[4] == f"{'line1 failed':20} no equilibrium: Newton failed"
+    assert rows[5] == '! a line above the allowed utilisation'
