@@ -3,6 +3,7 @@
 """What the stability monitor computes for one live state (no ROS here)."""
 
 from dataclasses import dataclass, replace
+import math
 import time
 
 import numpy as np
@@ -10,6 +11,7 @@ import numpy as np
 from .equilibrium import Equilibrium, find_equilibrium, MAX_NEWTON, newton
 from .errors import LineSolveError
 from .stability import analyse, Stability
+from .statics import solve_buoys
 from .system import MooringSystem
 
 MIN_BUDGET = 0.25  # [s] wall time a live update may always spend looking for the equilibrium
@@ -104,3 +106,46 @@ def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN
     offset = float(np.hypot(*(state[3:5] - result.state[3:5])))
     return Assessment(True, result.message, replace(result, stability=stability), stability,
                       offset)
+
+
+def state_from_pose(system: MooringSystem, pose, velocity=(0.0, 0.0, 0.0),
+                    previous=None) -> np.ndarray:
+    """A full state from what a vessel's navigation gives, with the buoys from the model.
+
+    Nobody measures subsurface buoys: each line's buoys are put where the line holds them
+    statically with its fairlead at the measured pose (chain pulls and net buoyancy; no drag),
+    starting from their positions in ``previous`` when given. The equilibrium search that
+    follows (:func:`assess_near`) then moves vessel and buoys together, drag included.
+
+    Args:
+        system: the moored system.
+        pose: vessel (x [m], y [m], heading [rad]) in the model's inertial frame.
+        velocity: vessel velocity over ground (u [m/s], v [m/s], r [rad/s]) in the body frame.
+        previous: a state of the same system to start the buoys from (e.g. the last
+            equilibrium), or None.
+
+    Raises:
+        LineSolveError: a line cannot hold its buoys with the fairlead there (e.g. taut).
+    """
+    x = np.zeros(system.dimension)
+    x[3:6] = pose
+    heading = float(pose[2])
+    c, s = math.cos(heading), math.sin(heading)
+    cx, cy = float(system.current[0]), float(system.current[1])
+    x[0] = velocity[0] - (c * cx + s * cy)  # over ground -> relative to the water
+    x[1] = velocity[1] - (-s * cx + c * cy)
+    x[2] = velocity[2]
+    fair = system.fairlead_positions(x)
+    sc = system.scenario
+    for i, line in enumerate(system.lines):
+        if not line.buoys:
+            continue
+        first = system.buoy_start[i]
+        guess = None
+        if previous is not None:
+            guess = np.array([previous[system.buoy_columns(first + k)] - (0.0, 0.0, b.radius)
+                              for k, b in enumerate(line.buoys)])
+        points, _ = solve_buoys(line, fair[i], system.seabed_z, sc.rho, sc.g, guess=guess)
+        for k, point in enumerate(points):
+            x[system.buoy_columns(first + k)] = point + (0.0, 0.0, line.buoys[k].radius)
+    return x

@@ -517,4 +517,3 @@ def identify_stream(identifier: Identifier, samples, update_interval: float = 10
         if sample.t >= next_update:
             next_update = sample.t + update_interval
             yield sample.t, identifier.update(sample.t)
-

@@ -24,6 +24,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 
 from moor_ros.model.lines_report import line_report
+from moor_ros.model.signatures import REGION_CODES
 
 ODOM_FRAME = 'odom'
 BODY_FRAME = 'base_link'
@@ -235,14 +236,15 @@ def labelled_values(msg: Float64MultiArray) -> dict:
 
 
 def diagnostics(name: str, hardware_id: str, level: str, message: str, values: dict,
-                t: float) -> DiagnosticArray:
-    """/diagnostics with one status."""
+                t: float, more=()) -> DiagnosticArray:
+    """/diagnostics with one status, and the ``(name, level, message, values)`` of ``more``."""
     msg = DiagnosticArray()
     msg.header.stamp = stamp(t)
-    status = DiagnosticStatus(level=LEVELS[level], name=name, message=message,
-                              hardware_id=hardware_id)
-    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
-    msg.status = [status]
+    for name, level, message, values in ((name, level, message, values),) + tuple(more):
+        status = DiagnosticStatus(level=LEVELS[level], name=name, message=message,
+                                  hardware_id=hardware_id)
+        status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
+        msg.status.append(status)
     return msg
 
 
@@ -286,3 +288,96 @@ def markers(system, x, sols, t: float) -> MarkerArray:
     m.color.r, m.color.g, m.color.b = 0.3, 0.3, 0.35
     out.markers.append(m)
     return out
+
+
+# --- a real vessel's sensors and the integrity outputs ----------------------------------------
+
+class MooringFrame:
+    """Where the model's inertial frame (the mooring frame) lies in the navigation frame.
+
+    Args:
+        frame_id: the navigation frame the odometry and current must be given in.
+        origin: the mooring frame's origin in the navigation frame (x [m], y [m]).
+        rotation: the mooring frame's x axis from the navigation frame's, counter-clockwise
+            [deg].
+    """
+
+    def __init__(self, frame_id: str = ODOM_FRAME, origin=(0.0, 0.0), rotation: float = 0.0):
+        self.frame_id = frame_id
+        self.origin = (float(origin[0]), float(origin[1]))
+        self.rotation = math.radians(rotation)
+
+    def _rotate(self, x, y):
+        c, s = math.cos(self.rotation), math.sin(self.rotation)
+        return c * x + s * y, -s * x + c * y  # navigation axes -> mooring axes
+
+    def check(self, frame_id: str, what: str):
+        """Raise ValueError when a message is not in the navigation frame."""
+        if frame_id != self.frame_id:
+            raise ValueError(f'{what} in frame {frame_id!r}, expected {self.frame_id!r} '
+                             f'(parameter navigation_frame)')
+
+
+def sensor_pose(odom: Odometry, frame: MooringFrame):
+    """(t [s], (x, y, heading) in the mooring frame [m, m, rad], (u, v, r) over ground in
+    base_link [m/s, m/s, rad/s]) of an odometry message; ValueError for a wrong frame or a
+    non-finite value."""
+    frame.check(odom.header.frame_id, 'odometry')
+    p, q = odom.pose.pose.position, odom.pose.pose.orientation
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    x, y = frame._rotate(p.x - frame.origin[0], p.y - frame.origin[1])
+    lin = odom.twist.twist.linear
+    values = (x, y, yaw - frame.rotation, lin.x, lin.y, odom.twist.twist.angular.z)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError('odometry has non-finite entries')
+    return seconds(odom.header.stamp), values[:3], values[3:]
+
+
+def sensor_current(msg: Vector3Stamped, frame: MooringFrame):
+    """(t [s], (cx, cy) in the mooring frame [m/s]) of a current message; ValueError for a
+    wrong frame or a non-finite value."""
+    frame.check(msg.header.frame_id, 'current')
+    values = frame._rotate(msg.vector.x, msg.vector.y)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError('current has non-finite entries')
+    if math.hypot(*values) > 10.0:
+        raise ValueError(f'current of {math.hypot(*values):.1f} m/s is not a sea current')
+    return seconds(msg.header.stamp), values
+
+
+def fairlead_tensions(msg: Float64MultiArray) -> dict:
+    """``{line: fairlead tension [N]}`` of a ``/moor/lines/tension`` message (entries
+    ``L.tension_fairlead``); ValueError when it carries none."""
+    values = labelled_values(msg)
+    out = {label[:-len('.tension_fairlead')]: value for label, value in values.items()
+           if label.endswith('.tension_fairlead')}
+    if not out:
+        raise ValueError('tension message has no L.tension_fairlead entries')
+    return out
+
+
+def utilisation(names, model: dict, measured: dict, allowed: float) -> Float64MultiArray:
+    """/moor/lines/utilisation: per line ``L.model``, ``L.measured`` (NaN without a load cell)
+    and ``L.allowed``."""
+    labels, values = [], []
+    nan = float('nan')
+    for name in names:
+        labels += [f'{name}.model', f'{name}.measured', f'{name}.allowed']
+        values += [model.get(name, 0.0), measured.get(name, nan), allowed]
+    return labelled_array(labels, values)
+
+
+CONDITION_FIELDS = ('offset', 'utilisation', 'margin', 'region', 'residual', 'x', 'y', 'yaw')
+
+
+def integrity_conditions(summaries, residuals: dict) -> Float64MultiArray:
+    """/moor/integrity/conditions: per condition key K the fields of
+    :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0 unknown)."""
+    labels, values = [], []
+    nan = float('nan')
+    for s in summaries:
+        labels += [f'{s.key}.{f}' for f in CONDITION_FIELDS]
+        x, y, yaw = s.vessel if s.converged else (nan, nan, nan)
+        values += [s.offset, s.max_utilisation[1], s.margin, REGION_CODES.get(s.region, 0.0),
+                   residuals.get(s.key, nan), x, y, yaw]
+    return labelled_array(labels, values)

@@ -1,0 +1,149 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The stability monitor's integrity part: which condition is the mooring in (no ROS here
+except the logger it is given).
+
+It feeds the identifier (:mod:`moor_ros.model.identify`) with the sensor samples, keeps the
+condition signatures (:mod:`moor_ros.model.signatures`) up to date in a worker process (at the
+start, for every new scenario, and when the measured current has moved far from the one they
+were computed for, but never while an event is being identified), and holds the verdict.
+"""
+
+import math
+import threading
+
+from moor_ros.model import signatures
+from moor_ros.model.conditions import Condition, INTACT, SAFETY_FACTORS
+from moor_ros.model.identify import Identifier, IdentifySettings
+from moor_ros.ros.worker import ModelWorker
+
+SIGNATURE_DURATION = 3600.0  # [s] predicted transient per condition
+SIGNATURE_INTERVAL = 10.0  # [s] its sampling
+RECOMPUTE_SPEED = 0.1  # [m/s] signatures are recomputed when the current moves this much ...
+RECOMPUTE_TURN = math.radians(10.0)  # ... or turns this much
+
+
+class Integrity:
+    """Identifier, signatures and verdict of one monitor.
+
+    Args:
+        logger: the node's logger.
+        settings: the identifier's tuning.
+        safety_factors: (intact, damaged) factors on the breaking strength.
+    """
+
+    def __init__(self, logger, settings: IdentifySettings = IdentifySettings(),
+                 safety_factors=SAFETY_FACTORS):
+        self._logger = logger
+        self.settings = settings
+        self.safety_factors = tuple(safety_factors)
+        self._lock = threading.Lock()
+        self.identifier = None
+        self.base = None  # the intact system the signatures are for
+        self.signatures = None
+        self.verdict = None
+        self.failure = None  # why the signatures could not be computed
+        self._requested = None
+        self._worker = ModelWorker(signatures.serve, self._on_signatures, logger,
+                                   'moor_monitor signatures', failed=self._on_failure)
+
+    def close(self):
+        """Stop the worker process."""
+        self._worker.close()
+
+    def use(self, system, settings: IdentifySettings = None):
+        """Watch a new intact system (None: nothing); the identification starts anew (with
+        ``settings`` when given)."""
+        with self._lock:
+            if settings is not None:
+                self.settings = settings
+            self.base = system
+            self.signatures = None
+            self.verdict = None
+            self.failure = None
+            self._requested = None
+            self.identifier = None if system is None else Identifier(
+                [line.name for line in system.lines], self.settings)
+
+    @property
+    def condition(self) -> Condition:
+        """The identified condition (intact until a damaged one is identified)."""
+        v = self.verdict
+        if v is None or v.state != 'identified' or self.signatures is None:
+            return INTACT
+        try:
+            s = self.signatures.by_key(v.key).summary
+        except KeyError:
+            return INTACT
+        return Condition(failed_lines=s.failed_lines, lost_buoys=s.lost_buoys)
+
+    # --- samples -------------------------------------------------------------------------------
+
+    def add_pose(self, t, pose) -> str:
+        """A navigation sample; returns None or why it was rejected."""
+        with self._lock:
+            if self.identifier is None:
+                return None
+            return self.identifier.add_pose(t, *pose)
+
+    def add_current(self, t, current):
+        """The filtered current the analysis uses [m/s], mooring frame."""
+        with self._lock:
+            if self.identifier is not None:
+                self.identifier.add_current(t, *current)
+
+    def add_tensions(self, t, tensions: dict) -> str:
+        """Load-cell fairlead tensions [N]; returns None or why they were rejected."""
+        with self._lock:
+            if self.identifier is None:
+                return None
+            return self.identifier.add_tensions(t, tensions)
+
+    # --- signatures ----------------------------------------------------------------------------
+
+    def request(self, scenario):
+        """Ask for signatures under ``scenario``'s current when there are none for it yet, or
+        they are far from it, and no event is being identified."""
+        with self._lock:
+            if self.base is None or self._worker.busy:
+                return
+            if self.verdict is not None and self.verdict.state in ('event', 'identified',
+                                                                   'unexplained'):
+                return
+            have = self._requested if self.signatures is None else self.signatures.current
+            if have is not None and not _far(have, (scenario.current_speed,
+                                                    scenario.current_direction)):
+                return
+            self._requested = (scenario.current_speed, scenario.current_direction)
+            base = self.base
+        self._worker.submit(base, (scenario.source, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
+                                   self.safety_factors))
+
+    def _on_signatures(self, base, result, elapsed):
+        with self._lock:
+            if base is not self.base or self.identifier is None:
+                return  # the scenario was replaced meanwhile
+            self.signatures = result
+            self.identifier.set_signatures(result)
+        self._logger.info(f'integrity: signatures of {len(result.items)} conditions in '
+                          f'{elapsed:.1f} s')
+
+    def _on_failure(self, base, reason):
+        with self._lock:
+            if base is self.base:
+                self.failure = reason
+
+    # --- verdict -------------------------------------------------------------------------------
+
+    def update(self, t):
+        """The verdict at sensor time ``t`` (None when nothing is watched or no sample yet)."""
+        with self._lock:
+            if self.identifier is None:
+                return None
+            self.verdict = self.identifier.update(t)
+            return self.verdict
+
+
+def _far(a, b) -> bool:
+    turn = abs((a[1] - b[1] + math.pi) % (2.0 * math.pi) - math.pi)
+    return abs(a[0] - b[0]) > RECOMPUTE_SPEED or turn > RECOMPUTE_TURN

@@ -1,0 +1,113 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""What the stability monitor keeps of a vessel's sensors (no ROS here but the messages it is
+handed through :mod:`moor_ros.ros.convert`).
+
+- Odometry: the newest accepted sample (mooring frame) and its wall receive time.
+- Current: a low-pass filter of the measured current (time constant in the sensor clock) and
+  the wall time of the last accepted sample; stale after ``current_timeout`` wall seconds.
+- Load cells: the newest fairlead tensions.
+Every rejected sample is counted with its reason, so ``/diagnostics`` can say what was
+ignored; none of them reaches the analysis or the identifier.
+"""
+
+import math
+import time
+
+from moor_ros.model.identify import LowPass
+from moor_ros.ros import convert
+
+
+class SensorInputs:
+    """The newest accepted sensor samples, and the reasons of the rejected ones.
+
+    Args:
+        frame: the mooring frame in the navigation frame.
+        current_time_constant: low-pass time constant of the measured current [s].
+    """
+
+    def __init__(self, frame: convert.MooringFrame, current_time_constant: float):
+        self.frame = frame
+        self.current_filter = LowPass(current_time_constant)
+        self.odometry = None  # (wall, t, pose, velocity)
+        self.current = None  # (wall, t) of the last accepted current sample
+        self.tensions = None  # (wall, t, {line: N})
+        self.rejected = {}  # input: (count, last reason)
+
+    def _reject(self, what, reason):
+        count = self.rejected.get(what, (0, ''))[0] + 1
+        self.rejected[what] = (count, reason)
+        return reason
+
+    def add_odometry(self, msg, check_pose=None):
+        """Accept an odometry message; returns (t, pose) or None when rejected.
+
+        ``check_pose(t, pose)`` may reject it further (returns a reason, e.g. a jump).
+        """
+        try:
+            t, pose, velocity = convert.sensor_pose(msg, self.frame)
+        except ValueError as err:
+            self._reject('odometry', str(err))
+            return None
+        if check_pose is not None:
+            reason = check_pose(t, pose)
+            if reason:
+                self._reject('odometry', reason)
+                return None
+        self.odometry = (time.monotonic(), t, pose, velocity)
+        return t, pose
+
+    def add_current(self, msg):
+        """Accept a current message into the filter; returns the filtered (cx, cy) or None."""
+        try:
+            t, value = convert.sensor_current(msg, self.frame)
+        except ValueError as err:
+            self._reject('current', str(err))
+            return None
+        if self.current_filter.t is not None and t <= self.current_filter.t:
+            self._reject('current', f'stamp {t:.3f} s not after the last '
+                                    f'({self.current_filter.t:.3f} s)')
+            return None
+        self.current_filter.add(t, value)
+        self.current = (time.monotonic(), t)
+        return tuple(float(v) for v in self.current_filter.value)
+
+    def add_tensions(self, msg):
+        """Accept a tension message (load cells); returns (t, {line: N}) or None."""
+        try:
+            values = convert.fairlead_tensions(msg)
+        except ValueError as err:
+            self._reject('tension', str(err))
+            return None
+        bad = sorted(k for k, v in values.items() if not (math.isfinite(v) and v >= 0.0))
+        if bad:
+            self._reject('tension', f'tension of {", ".join(bad)} not a finite non-negative '
+                                    f'number')
+            return None
+        t = self.odometry[1] if self.odometry is not None else 0.0
+        self.tensions = (time.monotonic(), t, values)
+        return t, values
+
+    def current_age(self) -> float:
+        """Wall seconds since the last accepted current sample (inf when none)."""
+        return math.inf if self.current is None else time.monotonic() - self.current[0]
+
+    def filtered_current(self):
+        """The filtered current (cx, cy) [m/s] in the mooring frame, or None."""
+        if self.current_filter.value is None:
+            return None
+        return tuple(float(v) for v in self.current_filter.value)
+
+    def fresh_tensions(self, timeout: float):
+        """The newest tensions when younger than ``timeout`` wall seconds, else None."""
+        if self.tensions is None or time.monotonic() - self.tensions[0] > timeout:
+            return None
+        return self.tensions[2]
+
+    def rejection_values(self) -> dict:
+        """Diagnostic key/values of what was rejected."""
+        out = {}
+        for what, (count, reason) in self.rejected.items():
+            out[f'rejected.{what}'] = count
+            out[f'rejected.{what}.last'] = reason
+        return out
