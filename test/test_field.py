@@ -1,0 +1,183 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The field vessel (model/field.py): truth, failures, buoy losses, noisy sensors."""
+
+import math
+
+import numpy as np
+import pytest
+
+from moor_ros.model.conditions import Condition, INTACT
+from moor_ros.model.errors import ModelError as Refused, ScenarioError
+from moor_ros.model.field import (FieldVessel, ModelError, next_condition, NO_NOISE,
+                                  SensorNoise, truth_raw)
+from moor_ros.model.scenario import apply_overrides, load_raw, parse
+from moor_ros.model.system import MooringSystem
+
+RAW = load_raw('paper-g2')
+
+
+@pytest.fixture(scope='module')
+def quiet():
+    """A noiseless vessel 300 s after line3 failed at 60 s, with its states along the way."""
+    vessel = FieldVessel(RAW, noise=NO_NOISE)
+    vessel.advance(60.0)
+    before = vessel.state
+    vessel.fail(Condition(failed_lines=('line3',)))
+    after = vessel.state
+    track = [vessel.advance(60.0 + k * 10.0)[3:6] for k in range(1, 31)]
+    return vessel, before, after, np.array(track)
+
+
+def test_truth_pins_anchors_and_scales_hull_chain_and_load():
+    error = ModelError(hull_scale=1.2, chain_weight_scale=0.9, external_load=(1e5, -2e4, 3e6))
+    raw = truth_raw(RAW, error)
+    nominal = MooringSystem(parse(RAW))
+    truth = MooringSystem(parse(raw))
+    for a, b in zip(nominal.lines, truth.lines):
+        assert raw['lines'][0]['anchor'].keys() == {'position'}
+        np.testing.assert_allclose(b.anchor, a.anchor, rtol=0, atol=1e-9)
+        assert b.chain.weight == pytest.approx(0.9 * a.chain.weight, rel=1e-12)
+    for key in ('x0', 'yv', 'nr', 'cross_flow_drag'):
+        assert getattr(truth.hull, key) == pytest.approx(1.2 * getattr(nominal.hull, key),
+                                                         rel=1e-12)
+    np.testing.assert_allclose(truth.external, [1e5, -2e4, 3e6])
+    assert RAW['lines'][0]['anchor'] == {'pretension': 260562.8}  # the input is untouched
+    # a lighter chain placed by the pretension rule would sit elsewhere: pinning matters
+    light = dict(RAW, chains={'paper_chain': dict(RAW['chains']['paper_chain'], weight=1400.0)})
+    moved = MooringSystem(parse(light)).lines[0].anchor
+    assert np.hypot(*(np.subtract(moved, nominal.lines[0].anchor)[:2])) > 1.0
+
+
+def test_external_load_moves_the_real_vessel():
+    nominal = FieldVessel(RAW, noise=NO_NOISE)
+    pushed = FieldVessel(RAW, ModelError(external_load=(2e5, 0.0, 0.0)), NO_NOISE)
+    assert pushed.state[3] - nominal.state[3] > 1.0  # pushed ahead (body x is north here)
+
+
+def test_noise_statistics_follow_the_levels():
+    noise = SensorNoise(position=1.0, heading=0.2, current=0.05, tension=0.03)
+    vessel = FieldVessel(RAW, noise=noise, seed=7)
+    x = vessel.state
+    samples = [vessel.sample() for _ in range(1500)]
+    n = len(samples)
+    pose = np.array([s.pose for s in samples])
+    current = np.array([s.current for s in samples])
+    tension = np.array([s.tensions['line1'] for s in samples])
+    truth = FieldVessel(RAW, noise=NO_NOISE).sample()
+    for values, mean, sigma in ((pose[:, 0], x[3], 1.0), (pose[:, 1], x[4], 1.0),
+                                (pose[:, 2], x[5], math.radians(0.2)),
+                                (current[:, 0], truth.current[0], 0.05),
+                                (current[:, 1], truth.current[1], 0.05),
+                                (tension, truth.tensions['line1'],
+                                 0.03 * truth.tensions['line1'])):
+        assert values.mean() == pytest.approx(mean, abs=4.0 * sigma / math.sqrt(n))
+        assert values.std() == pytest.approx(sigma, rel=0.1)
+    assert abs(np.corrcoef(pose[:, 0], pose[:, 1])[0, 1]) < 0.1  # independent axes
+
+
+def test_same_seed_same_samples_other_seed_other_samples():
+    def run(seed):
+        vessel = FieldVessel(RAW, seed=seed)
+        out = []
+        for k in range(1, 4):
+            vessel.advance(10.0 * k)
+            out.append(vessel.sample())
+        return out
+
+    first, again, other = run(3), run(3), run(4)
+    assert first == again
+    assert first[0].pose != other[0].pose
+    assert [s.t for s in first] == [10.0, 20.0, 30.0]
+
+
+def test_failed_line_stops_pulling_and_reads_zero(quiet):
+    vessel, before, after, track = quiet
+    assert vessel.condition == Condition(failed_lines=('line3',))
+    assert [line.name for line in vessel.system.lines] == ['line1', 'line2', 'line4']
+    # the state carries over by label at the moment of failure
+    np.testing.assert_array_equal(after[:6], before[:6])
+    assert vessel.t == pytest.approx(360.0)
+    # line3 pulled astern, toward its anchor at x = -866 m: the vessel runs away from it
+    anchor = np.array(MooringSystem(parse(RAW)).lines[2].anchor[:2])
+    away = (before[3:5] - anchor) / np.linalg.norm(before[3:5] - anchor)
+    moved = (track[:, :2] - before[3:5]) @ away
+    assert moved[-1] > 10.0 and np.all(np.diff(moved[:10]) > 0.0)
+    sample = vessel.sample()
+    assert sample.tensions['line3'] == 0.0 and set(sample.tensions) == {
+        'line1', 'line2', 'line3', 'line4'}
+    assert min(sample.tensions[n] for n in ('line1', 'line2', 'line4')) > 5e5
+    intact = FieldVessel(RAW, noise=NO_NOISE)
+    assert np.hypot(*(intact.advance(360.0)[3:5] - before[3:5])) < 0.01  # at rest intact
+
+
+def test_failed_line_reads_only_noise():
+    vessel = FieldVessel(RAW, seed=1)
+    range_ = vessel.sample().tensions['line2']
+    vessel.fail(Condition(failed_lines=('line2',)))
+    readings = [vessel.sample().tensions['line2'] for _ in range(200)]
+    assert np.std(readings) == pytest.approx(0.02 * range_, rel=0.2)
+    assert abs(np.mean(readings)) < 0.01 * range_
+
+
+def test_lost_buoy_leaves_a_plain_line_and_failures_add_up():
+    vessel = FieldVessel(RAW, noise=NO_NOISE)
+    anchors = [line.anchor for line in vessel.system.lines]
+    vessel.fail(Condition(lost_buoys=('line1',)))
+    line1 = vessel.system.lines[0]
+    assert line1.name == 'line1' and not line1.buoys
+    assert sum(line1.segment_lengths) == pytest.approx(1500.0)
+    assert line1.anchor == anchors[0]  # the anchor stays where the design placed it
+    assert not any(label.startswith('line1.') for label in vessel.system.labels())
+    assert vessel.system.n_buoys == 3
+    plain = vessel.sample().tensions['line1']
+    vessel.fail(Condition(failed_lines=('line4',)))
+    assert vessel.condition == Condition(failed_lines=('line4',), lost_buoys=('line1',))
+    assert vessel.sample().tensions['line1'] == pytest.approx(plain, rel=1e-9)
+    vessel.advance(30.0)
+    assert vessel.failure is None and vessel.t == 30.0
+
+
+def test_impossible_failures_are_refused_and_change_nothing():
+    vessel = FieldVessel(RAW, noise=NO_NOISE)
+    vessel.fail(Condition(failed_lines=('line1', 'line2', 'line3')))
+    state, condition = vessel.state, vessel.condition
+    with pytest.raises(ScenarioError, match='at least one line must remain'):
+        vessel.fail(Condition(failed_lines=('line4',)))
+    with pytest.raises(ScenarioError, match="'line9': not a line"):
+        vessel.fail(Condition(lost_buoys=('line9',)))
+    assert vessel.condition == condition
+    np.testing.assert_array_equal(vessel.state, state)
+
+
+def test_next_condition_adds_and_never_heals():
+    scenario = parse(RAW)
+    one = next_condition(scenario, INTACT, ['line3'], [''])
+    assert one == Condition(failed_lines=('line3',))
+    both = next_condition(scenario, one, ['line3'], ['line1'])
+    assert both.label == 'line3 failed, buoy on line1 lost'
+    with pytest.raises(ScenarioError, match='line3 failed: damage cannot be undone'):
+        next_condition(scenario, both, [], ['line1'])
+    with pytest.raises(ScenarioError, match="'lineX'"):
+        next_condition(scenario, INTACT, ['lineX'], [])
+
+
+def test_live_environment_change_keeps_the_damage():
+    vessel = FieldVessel(RAW, noise=NO_NOISE)
+    vessel.fail(Condition(failed_lines=('line3',)))
+    slower = apply_overrides(RAW, {'current_speed': 0.5})
+    vessel.apply(vessel.prepare(raw=slower))
+    assert vessel.condition.failed_lines == ('line3',)
+    assert np.linalg.norm(vessel.system.current) == pytest.approx(0.5)
+    assert vessel.nominal.current_speed == pytest.approx(0.5)
+
+
+def test_bad_levels_and_scales_are_refused():
+    with pytest.raises(Refused, match='noise.position'):
+        SensorNoise(position=-1.0)
+    with pytest.raises(Refused, match='noise.tension'):
+        SensorNoise(tension=math.nan)
+    with pytest.raises(Refused, match='model_error.hull_scale'):
+        ModelError(hull_scale=0.0)
+    with pytest.raises(Refused, match='external_load'):
+        ModelError(external_load=(1.0, math.inf, 0.0))
