@@ -199,13 +199,15 @@ class FieldVessel:
         noise: the sensors' noise levels.
         seed: seed of the noise (numpy Generator); equal seeds give equal samples.
         offset: ``{state label: value}`` added to the truth's equilibrium at the start.
+        t0: time of the start [s].
 
     Raises:
         ModelError: an invalid scenario, no equilibrium of the truth, or a bad offset.
     """
 
     def __init__(self, raw: dict, model_error: ModelError = ModelError(),
-                 noise: SensorNoise = SensorNoise(), seed: int = 0, offset=None):
+                 noise: SensorNoise = SensorNoise(), seed: int = 0, offset=None,
+                 t0: float = 0.0):
         self.model_error = model_error
         self.noise = noise
         self._rng = np.random.default_rng(seed)
@@ -228,7 +230,7 @@ class FieldVessel:
             state[labels.index(label)] += value
         self._range = fairlead_tensions(system, eq.state)  # the load cells' working range
         self.system = system
-        self._t, self._state = 0.0, state
+        self._t, self._state = float(t0), state
         self._sim = self._simulation(system, state)
         self._steps0 = 0
 

@@ -89,21 +89,30 @@ def _yaw_quaternion(yaw):
     return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
 
 
-def odometry(system, x, t: float) -> Odometry:
-    """/moor/vessel/odom: pose in odom, velocity over ground in base_link."""
+def _odometry(pose, velocity, t: float) -> Odometry:
     msg = Odometry()
     msg.header.stamp = stamp(t)
     msg.header.frame_id = ODOM_FRAME
     msg.child_frame_id = BODY_FRAME
-    msg.pose.pose.position.x, msg.pose.pose.position.y = float(x[3]), float(x[4])
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(pose[0]), float(pose[1])
     q = msg.pose.pose.orientation
-    q.x, q.y, q.z, q.w = _yaw_quaternion(float(x[5]))
+    q.x, q.y, q.z, q.w = _yaw_quaternion(float(pose[2]))
+    lin = msg.twist.twist.linear
+    lin.x, lin.y, msg.twist.twist.angular.z = (float(v) for v in velocity)
+    return msg
+
+
+def odometry(system, x, t: float) -> Odometry:
+    """/moor/vessel/odom: pose in odom, velocity over ground in base_link."""
     c, s = math.cos(x[5]), math.sin(x[5])
     cx, cy = system.current[0], system.current[1]
-    msg.twist.twist.linear.x = float(x[0] + c * cx + s * cy)
-    msg.twist.twist.linear.y = float(x[1] - s * cx + c * cy)
-    msg.twist.twist.angular.z = float(x[2])
-    return msg
+    return _odometry(x[3:6], (x[0] + c * cx + s * cy, x[1] - s * cx + c * cy, x[2]), t)
+
+
+def sensed_odometry(sample) -> Odometry:
+    """/moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample` (the same frames:
+    pose in odom, velocity over ground in base_link)."""
+    return _odometry(sample.pose, sample.velocity, sample.t)
 
 
 def buoys(system, x, t: float) -> PoseArray:
@@ -152,13 +161,29 @@ def tensions(system, sols) -> Float64MultiArray:
     return labelled_array(labels, values)
 
 
-def current(system, t: float) -> Vector3Stamped:
-    """/moor/current: the current velocity in odom [m/s]."""
+def _current(vector, t: float) -> Vector3Stamped:
     msg = Vector3Stamped()
     msg.header.stamp = stamp(t)
     msg.header.frame_id = ODOM_FRAME
-    msg.vector.x, msg.vector.y, msg.vector.z = (float(c) for c in system.current)
+    msg.vector.x, msg.vector.y, msg.vector.z = (float(c) for c in vector)
     return msg
+
+
+def current(system, t: float) -> Vector3Stamped:
+    """/moor/current: the current velocity in odom [m/s]."""
+    return _current(system.current, t)
+
+
+def sensed_current(sample) -> Vector3Stamped:
+    """/moor/current from a current meter's sample (horizontal, odom) [m/s]."""
+    return _current((sample.current[0], sample.current[1], 0.0), sample.t)
+
+
+def sensed_tensions(sample) -> Float64MultiArray:
+    """/moor/lines/tension from load cells: ``L.tension_fairlead`` [N] per line."""
+    names = list(sample.tensions)
+    return labelled_array([f'{name}.tension_fairlead' for name in names],
+                          [sample.tensions[name] for name in names])
 
 
 def scenario_message(scenario) -> String:

@@ -6,6 +6,7 @@ import math
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
+from moor_ros.model.field import ModelError, SensorNoise
 from moor_ros.model.scenario import CANONICAL
 
 # name: (description with unit, lowest, highest)
@@ -16,6 +17,43 @@ CANONICAL_RANGES = {
     'current_speed': ('current speed U_c [m/s]', 0.0, 10.0),
     'current_direction': ('direction the current flows toward, inertial [deg]', -360.0, 360.0),
 }
+
+# simulator in sensors_only mode, name: (SensorNoise field, description with unit, highest)
+NOISE_PARAMETERS = {
+    'noise.position': ('position', 'DGPS position noise per axis, standard deviation [m]',
+                       100.0),
+    'noise.heading': ('heading', 'heading noise, standard deviation [deg]', 10.0),
+    'noise.current': ('current', 'current meter noise per component, standard deviation '
+                                 '[m/s]', 5.0),
+    'noise.tension': ('tension', 'load cell noise, standard deviation relative to the line\'s '
+                                 'intact fairlead tension [-]', 1.0),
+    'noise.velocity': ('velocity', 'velocity-over-ground noise per axis, standard deviation '
+                                   '[m/s]', 5.0),
+    'noise.yaw_rate': ('yaw_rate', 'yaw rate noise, standard deviation [deg/s]', 10.0),
+}
+# name: (description with unit, default, lowest, highest)
+MODEL_ERROR_PARAMETERS = {
+    'model_error.hull_scale': ('real / nominal hull coefficients [-]', 1.0, 0.01, 100.0),
+    'model_error.chain_weight_scale': ('real / nominal chain weight in water [-]', 1.0, 0.01,
+                                       100.0),
+    'model_error.external_load_surge': ("steady surge load added to the scenario's, body "
+                                        "frame [N]", 0.0, -1e9, 1e9),
+    'model_error.external_load_sway': ("steady sway load added to the scenario's, body "
+                                       "frame [N]", 0.0, -1e9, 1e9),
+    'model_error.external_load_yaw': ("steady yaw moment added to the scenario's [N m]", 0.0,
+                                      -1e12, 1e12),
+}
+
+
+def field_settings(values: dict):
+    """(SensorNoise, ModelError) from the ``noise.*`` and ``model_error.*`` values."""
+    noise = SensorNoise(**{field: float(values[name])
+                           for name, (field, _, _) in NOISE_PARAMETERS.items()})
+    load = tuple(float(values[f'model_error.external_load_{axis}'])
+                 for axis in ('surge', 'sway', 'yaw'))
+    return noise, ModelError(hull_scale=float(values['model_error.hull_scale']),
+                             chain_weight_scale=float(values['model_error.chain_weight_scale']),
+                             external_load=load)
 
 
 def double(description: str, low: float, high: float, read_only: bool = False):

@@ -7,6 +7,12 @@ built and the integrator is started from the present state (or the new equilibri
 that fails is refused with the reason and nothing changes. When a step fails (a line goes
 taut), the node stops integrating, publishes no further state and reports ERROR on
 ``/diagnostics`` until a parameter change restarts it.
+
+Naming lines in ``failed_lines`` / ``lost_buoys`` breaks them at the fairlead / detaches their
+buoys from that moment (never undone). With ``sensors_only`` the node plays a real vessel
+(:class:`moor_ros.model.field.FieldVessel`): it publishes only noisy odometry, current and
+fairlead tensions, and ``/moor/scenario`` stays the nominal intact one whatever fails;
+otherwise a failure re-publishes the damaged scenario with the full state.
 """
 
 import math
@@ -24,18 +30,22 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
+from moor_ros.model.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
+from moor_ros.model.field import FieldVessel, next_condition, NO_NOISE, Restart, SensorNoise
 from moor_ros.model.integrate import Simulation
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
 from moor_ros.ros.run import run_node
 from moor_ros.ros.params import (CANONICAL_RANGES, changed_overrides, double,
-                                 scenario_defaults, text)
+                                 field_settings, MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS,
+                                 scenario_defaults, text, text_array)
 
 TICK = 0.02  # [s] wall period of the integration timer
 TICK_BUDGET = 0.6 * TICK  # [s] wall time one tick may spend, so other callbacks get their turn
+DAMAGE = ('failed_lines', 'lost_buoys')
 
 
 class SimulatorNode(Node):
@@ -70,23 +80,33 @@ class SimulatorNode(Node):
             self.declare_parameter(key, defaults.get(key, low), double(desc, low, high))
         self._raw, self._defaults = raw, defaults
         system = self._build(raw, self._canonical_values())
+        self._declare_field_parameters()
+        self.sensors_only = self.get_parameter('sensors_only').value
         self._pub = {
             'odom': self.create_publisher(Odometry, topics.VESSEL_ODOM, topics.RELIABLE_10),
-            'buoys': self.create_publisher(PoseArray, topics.BUOYS, topics.RELIABLE_10),
-            'state': self.create_publisher(Float64MultiArray, topics.STATE, topics.RELIABLE_10),
             'tension': self.create_publisher(Float64MultiArray, topics.LINE_TENSION,
                                              topics.RELIABLE_10),
-            'markers': self.create_publisher(MarkerArray, topics.MARKERS, topics.RELIABLE_1),
             'current': self.create_publisher(Vector3Stamped, topics.CURRENT, topics.RELIABLE_10),
             'scenario': self.create_publisher(String, topics.SCENARIO, topics.LATCHED),
             'diagnostics': self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                  topics.RELIABLE_10),
             'clock': self.create_publisher(Clock, topics.CLOCK, 10),
         }
+        if not self.sensors_only:  # what no sensor of a real vessel gives
+            self._pub.update({
+                'buoys': self.create_publisher(PoseArray, topics.BUOYS, topics.RELIABLE_10),
+                'state': self.create_publisher(Float64MultiArray, topics.STATE,
+                                               topics.RELIABLE_10),
+                'markers': self.create_publisher(MarkerArray, topics.MARKERS,
+                                                 topics.RELIABLE_1)})
         self._pending = None
         self.failure = None
         self._published_t = -1.0
-        self._start(system, self._initial_state(system))
+        self.nominal, self.condition = system, INTACT
+        condition = next_condition(system.scenario, INTACT,
+                                   *(self.get_parameter(k).value for k in DAMAGE))
+        self._start(*self._engine(system, condition, None, 0.0), 0.0)
+        self.condition = condition
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._wall = time.monotonic()
@@ -96,6 +116,26 @@ class SimulatorNode(Node):
     def publishers(self) -> list:
         """The node's publishers (to check that a recorder has subscribed to all)."""
         return list(self._pub.values())
+
+    def _declare_field_parameters(self):
+        self.declare_parameter('sensors_only', False, ParameterDescriptor(
+            description='publish only what a real vessel\'s sensors give (noisy odometry, '
+                        'current, fairlead tensions), never the state or the buoys',
+            type=ParameterType.PARAMETER_BOOL, read_only=True))
+        for name, (field, desc, high) in NOISE_PARAMETERS.items():
+            self.declare_parameter(name, float(getattr(SensorNoise(), field)),
+                                   double(f'{desc}, sensors_only', 0.0, high, read_only=True))
+        self.declare_parameter('noise.seed', 0, ParameterDescriptor(
+            description='seed of the measurement noise, sensors_only',
+            type=ParameterType.PARAMETER_INTEGER, read_only=True,
+            integer_range=[IntegerRange(from_value=0, to_value=2 ** 31 - 1, step=1)]))
+        for name, (desc, default, low, high) in MODEL_ERROR_PARAMETERS.items():
+            self.declare_parameter(name, default,
+                                   double(f'{desc}, sensors_only', low, high, read_only=True))
+        self.declare_parameter('failed_lines', [''], text_array(
+            'lines broken at the fairlead from the moment they are named (never undone)'))
+        self.declare_parameter('lost_buoys', [''], text_array(
+            'lines whose buoys detach from the moment they are named (never undone)'))
 
     # --- scenario and state ------------------------------------------------------------------
 
@@ -112,12 +152,9 @@ class SimulatorNode(Node):
         system = MooringSystem(scenario)
         return system
 
-    def _initial_state(self, system):
-        eq = find_equilibrium(system)
-        if not eq.converged:
-            raise ModelError(f'no equilibrium to start from: {eq.message}')
-        state = eq.state.copy()
-        labels = system.labels()
+    def _perturbation(self, labels) -> dict:
+        """``{label: offset}`` of the ``perturbation`` parameter."""
+        offsets = {}
         for item in self.get_parameter('perturbation').value:
             if not item:
                 continue
@@ -129,8 +166,44 @@ class SimulatorNode(Node):
             if not sep or key.strip() not in labels or not math.isfinite(delta):
                 raise ModelError(f'perturbation {item!r}: expected LABEL=VALUE with a label of '
                                  f'/moor/state and a finite number')
-            state[labels.index(key.strip())] += delta
+            offsets[key.strip()] = offsets.get(key.strip(), 0.0) + delta
+        return offsets
+
+    def _initial_state(self, system):
+        eq = find_equilibrium(system)
+        if not eq.converged:
+            raise ModelError(f'no equilibrium to start from: {eq.message}')
+        state = eq.state.copy()
+        labels = system.labels()
+        for key, delta in self._perturbation(labels).items():
+            state[labels.index(key)] += delta
         return state
+
+    def _engine(self, nominal, condition, state, t0):
+        """(published system, state, integration) of the nominal system in a condition,
+        from ``state`` (None: the equilibrium plus the perturbation) at ``t0`` [s]; in
+        sensors_only mode the integration is a :class:`FieldVessel` or a :class:`Restart` of
+        the present one, and the published system the nominal one."""
+        if self.sensors_only:
+            if state is not None:
+                restart = self.sim.prepare(condition, nominal.scenario.source)
+                return nominal, restart.simulation.state, restart
+            values = {p: self.get_parameter(p).value
+                      for p in list(NOISE_PARAMETERS) + list(MODEL_ERROR_PARAMETERS)}
+            noise, error = field_settings(values)
+            vessel = FieldVessel(nominal.scenario.source, error, noise,
+                                 self.get_parameter('noise.seed').value,
+                                 self._perturbation(nominal.labels()), t0)
+            if condition.damaged:
+                vessel.fail(condition)
+            return nominal, vessel.state, vessel
+        system = MooringSystem(damaged_scenario(nominal.scenario, condition))
+        if state is None:  # damage named at the start acts from the intact equilibrium
+            state, labels = self._initial_state(nominal), nominal.labels()
+        else:
+            labels = self.system.labels()
+        state = map_state(labels, system.labels(), state)
+        return system, state, self._simulation(system, state, t0)
 
     @staticmethod
     def _simulation(system, state, t0):
@@ -143,15 +216,19 @@ class SimulatorNode(Node):
         except Exception as err:  # noqa: B902 - the integrator's own first-step failure
             raise ModelError(f'cannot integrate from the present state: {err}') from None
 
-    def _start(self, system, state, t0=0.0, sim=None):
+    def _start(self, system, state, sim, t0, publish=True):
+        if isinstance(sim, Restart):
+            self.sim.apply(sim)
+        else:
+            self.sim = sim
         self.system = system
-        self.sim = sim or self._simulation(system, state, t0)
         rate = self.get_parameter('publish_rate').value
         self._rate = rate
         self._sample = 0 if t0 == 0.0 else math.floor(t0 * rate + 1e-9) + 1
         self._next_marker = self._sample / rate
         self._last_state = state
-        self._pub['scenario'].publish(convert.scenario_message(system.scenario))
+        if publish:
+            self._pub['scenario'].publish(convert.scenario_message(system.scenario))
 
     @property
     def sim_time(self) -> float:
@@ -165,19 +242,28 @@ class SimulatorNode(Node):
         physics = {k: float(v) if isinstance(v, int) else v for k, v in changes.items()
                    if k in CANONICAL}
         try:
+            condition = self.condition
+            if any(k in changes for k in DAMAGE):
+                condition = next_condition(self.nominal.scenario, self.condition, *(
+                    changes.get(k, self.get_parameter(k).value) for k in DAMAGE))
             if 'scenario' in changes:
+                if condition.damaged:
+                    raise ModelError(f'scenario: cannot change with {condition.label} (a '
+                                     f'damaged mooring stays; restart the simulator)')
                 raw = load_raw(changes['scenario'])
-                system = self._build(raw, {**scenario_defaults(raw), **physics})
-                state = self._initial_state(system)
-            elif physics:
+                nominal = self._build(raw, {**scenario_defaults(raw), **physics})
+                state = None
+            elif physics or condition != self.condition:
                 raw = self._raw
-                system = self._build(raw, self._canonical_values(physics))
+                nominal = self._build(raw, self._canonical_values(physics)) if physics \
+                    else self.nominal
                 state = self._last_state  # the integration continues from where it is
             else:
                 return SetParametersResult(successful=True)
             # a value the scenario allows can still be impossible from the present state
             # (e.g. a shorter suspended length with the buoys where they are)
-            self._pending = (raw, system, state, self._simulation(system, state, self.sim.t))
+            self._pending = (raw, nominal, condition, bool(physics or 'scenario' in changes),
+                             self._engine(nominal, condition, state, self.sim.t))
         except (ModelError, OSError) as err:
             self._pending = None
             return SetParametersResult(successful=False, reason=' '.join(str(err).split()))
@@ -186,12 +272,16 @@ class SimulatorNode(Node):
     def _apply_parameters(self, params):
         if self._pending is None:
             return
-        raw, system, state, sim = self._pending
+        raw, nominal, condition, environment, (system, state, sim) = self._pending
         self._pending = None
-        self._raw = raw
+        t0 = self.sim.t
+        self._raw, self.nominal, self.condition = raw, nominal, condition
         self.failure = None
-        self._start(system, state, sim.t, sim)
-        self.get_logger().info(f'parameters changed: {", ".join(p.name for p in params)}')
+        # a real vessel's monitor learns of no damage: the nominal scenario is published again
+        # only when the environment changed
+        self._start(system, state, sim, t0, environment or not self.sensors_only)
+        self.get_logger().info(f'parameters changed: {", ".join(p.name for p in params)}; '
+                               f'{condition.label}')
 
     # --- the loop ----------------------------------------------------------------------------
 
@@ -232,9 +322,8 @@ class SimulatorNode(Node):
             self.failure = f'non-finite state at t = {t:.3f} s'
             self._diagnose('ERROR', self.failure)
             return
-        system = self.system
         try:
-            sols, _ = system.solve_lines(state)
+            messages = self._messages(t, state)
         except ModelError as err:
             self.failure = f'line solve failed at t = {t:.3f} s: {err}'
             self._diagnose('ERROR', self.failure)
@@ -242,16 +331,30 @@ class SimulatorNode(Node):
         self._last_state = state
         self._published_t = t
         self._pub['clock'].publish(convert.clock(t))
-        self._pub['state'].publish(convert.state_message(system, state))
-        self._pub['odom'].publish(convert.odometry(system, state, t))
-        self._pub['buoys'].publish(convert.buoys(system, state, t))
-        self._pub['tension'].publish(convert.tensions(system, sols))
-        self._pub['current'].publish(convert.current(system, t))
+        for key, msg in messages:
+            self._pub[key].publish(msg)
+        self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
+
+    def _messages(self, t, state) -> list:
+        """(publisher, message) of one sample: the sensors' readings in sensors_only mode,
+        else the full state (markers at their own rate)."""
+        if self.sensors_only:
+            sample = self.sim.sample()
+            return [('odom', convert.sensed_odometry(sample)),
+                    ('tension', convert.sensed_tensions(sample)),
+                    ('current', convert.sensed_current(sample))]
+        system = self.system
+        sols, _ = system.solve_lines(state)
+        out = [('state', convert.state_message(system, state)),
+               ('odom', convert.odometry(system, state, t)),
+               ('buoys', convert.buoys(system, state, t)),
+               ('tension', convert.tensions(system, sols)),
+               ('current', convert.current(system, t))]
         marker_rate = self.get_parameter('marker_rate').value
         if marker_rate > 0.0 and t >= self._next_marker:
-            self._pub['markers'].publish(convert.markers(system, state, sols, t))
+            out.append(('markers', convert.markers(system, state, sols, t)))
             self._next_marker = t + 1.0 / marker_rate
-        self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
+        return out
 
     def _diagnose(self, level, message, t=None):
         values = {'simulated_time_s': f'{self.sim.t:.3f}', 'steps': self.sim.n_steps,
