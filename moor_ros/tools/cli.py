@@ -80,6 +80,13 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
                       help='initial perturbation of the equilibrium (default vessel.y=5)')
     demo.add_argument('--force', action='store_true', help='replace an existing bag')
+    demo.add_argument('--field', action='store_true',
+                      help='the simulator plays a real vessel: only noisy odometry, current '
+                           'and fairlead tensions, the nominal scenario (no perturbation '
+                           'unless --perturb)')
+    demo.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
+                      help='with --field: break LINE (buoy:LINE: detach its buoys) at that '
+                           'simulated time; repeatable')
     report = sub.add_parser('report', help='plots and summary of a recorded bag',
                             description='Read a recorded bag (rosbag2 directory with MCAP) and '
                                         'write PNG plots and a summary.')
@@ -187,23 +194,31 @@ def cmd_simulate(args) -> int:
 
 def cmd_demo(args) -> int:
     from moor_ros.tools.demo import run_demo
+    from moor_ros.tools.demo_field import integrity_text, parse_failures
     from moor_ros.tools.report import summary_text
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise UsageError(f'--duration {args.duration}: must be a positive number of seconds')
     if not (math.isfinite(args.time_scale) and 0.01 <= args.time_scale <= 1e5):
         raise UsageError(f'--time-scale {args.time_scale}: must lie in [0.01, 1e5]')
+    if args.fail and not args.field:
+        raise UsageError('--fail needs --field (failures are injected into the field vessel)')
     overrides = _overrides(args.set)
     # bad input fails here, before any node starts or any file is written
-    _equilibrium_start(_system(args), args.perturb)
+    system = _system(args)
+    _equilibrium_start(system, args.perturb)
+    failures = parse_failures(args.fail, system.scenario, args.duration)
+    perturbation = args.perturb or ([] if args.field else ['vessel.y=5'])
     doc = run_demo(args.scenario, overrides, args.duration, args.output, args.time_scale,
-                   args.force, args.perturb or ['vessel.y=5'],
-                   progress=None if args.json else sys.stderr)
+                   args.force, perturbation, progress=None if args.json else sys.stderr,
+                   field=args.field, failures=failures)
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
         print(f"moor demo: {args.scenario}, {doc.get('simulated_s', 0.0):.0f} s simulated in "
               f"{doc['wall_s']:.1f} s wall; bag {doc['bag']}")
         print(summary_text(doc))
+        if 'integrity' in doc:
+            print(integrity_text(doc['integrity']))
     if doc.get('failure'):
         print(f"moor demo: simulation stopped: {doc['failure']}", file=sys.stderr)
         return 1

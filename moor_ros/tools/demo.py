@@ -6,6 +6,9 @@ DDS stays on loopback (the package's Fast DDS profile) and on a random domain id
 user set ``FASTRTPS_DEFAULT_PROFILES_FILE`` / ``ROS_DOMAIN_ID``. The run is recorded into a
 rosbag2 directory; on Ctrl-C or SIGTERM the bag is finished properly before exiting. If the
 nodes cannot start, the new bag directory is removed again.
+
+With ``field`` the simulator plays a real vessel (``sensors_only``, default noise) and the
+given failures are injected at their simulated times (:mod:`moor_ros.tools.demo_field`).
 """
 
 import os
@@ -60,9 +63,26 @@ def _spin(executor, stop):
         executor.spin_once(timeout_sec=0.05)
 
 
+def _inject(simulator, injection):
+    """Set the simulator's damage parameters to the injection's condition; '' when accepted,
+    else the reason."""
+    from rclpy.parameter import Parameter
+    condition = injection.condition
+    result = simulator.set_parameters_atomically([
+        Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
+        Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])])
+    return '' if result.successful else result.reason or 'refused'
+
+
 def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_scale: float,
-             force: bool, perturbation=(), progress=sys.stderr) -> dict:
-    """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary."""
+             force: bool, perturbation=(), progress=sys.stderr, field: bool = False,
+             failures=()) -> dict:
+    """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary.
+
+    With ``field`` the simulator runs ``sensors_only`` and the ``failures``
+    (:class:`moor_ros.tools.demo_field.Injection`) are injected when the simulated time passes
+    theirs; the summary gains ``integrity``.
+    """
     from moor_ros.ros.dds import apply_loopback_environment, random_domain_id
     apply_loopback_environment()
     os.environ.setdefault('ROS_DOMAIN_ID', str(random_domain_id()))
@@ -74,11 +94,13 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     from moor_ros.ros.monitor_node import MonitorNode
     from moor_ros.ros.recorder import RecorderNode
     from moor_ros.ros.simulator_node import SimulatorNode
+    from moor_ros.tools.demo_field import integrity_summary, read_integrity_statuses
     from moor_ros.tools.report import read_run, summary
 
     params = [Parameter('scenario', value=scenario), Parameter('time_scale', value=time_scale),
               Parameter('end_time', value=float(duration)),
-              Parameter('perturbation', value=list(perturbation) or [''])]
+              Parameter('perturbation', value=list(perturbation) or ['']),
+              Parameter('sensors_only', value=bool(field))]
     params += [Parameter(k, value=float(v)) for k, v in overrides.items()]
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -92,6 +114,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     start = time.monotonic()
     recording = None
     running = False
+    pending, injected, refused = list(failures), [], ''
     try:
         # The recorder spins in its own thread so that the simulator's work never starves its
         # subscriptions (a starved reliable reader stops receiving).
@@ -118,8 +141,16 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         shown = -1.0
         wall_limit = 120.0 + 20.0 * duration / time_scale
         while (simulator.sim_time < duration - 1e-9 and simulator.failure is None
-               and stop['signal'] is None and time.monotonic() - start < wall_limit):
+               and stop['signal'] is None and time.monotonic() - start < wall_limit
+               and not refused):
             executor.spin_once(timeout_sec=0.05)
+            while pending and simulator.sim_time >= pending[0].at_s:
+                injection = pending.pop(0)
+                refused = _inject(simulator, injection)
+                if refused:
+                    refused = f'{injection.added.label} at {injection.at_s:g} s refused: {refused}'
+                    break
+                injected.append((simulator.sim_time, injection.condition))
             if progress is not None and simulator.sim_time - shown >= duration / 20.0:
                 shown = simulator.sim_time
                 progress.write(f'\rmoor demo: {min(shown, duration):7.1f} / {duration:g} s '
@@ -131,7 +162,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         _wait_for_quiet(recorder)
         if progress is not None:
             progress.write('\n')
-        failure = simulator.failure
+        failure = simulator.failure or refused
         interrupted = stop['signal']
     finally:
         stop['done'] = True
@@ -147,6 +178,8 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         if not running:  # the nodes could not start: leave no empty bag behind
             shutil.rmtree(bag, ignore_errors=True)
     doc = summary(read_run(bag))
+    if field:
+        doc['integrity'] = integrity_summary(injected, read_integrity_statuses(bag))
     doc.update({'bag': str(bag), 'wall_s': time.monotonic() - start,
                 'scenario': scenario, 'requested_s': duration})
     if failure:

@@ -1,0 +1,78 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor demo --field`: parsing --fail and the integrity summary, on synthetic statuses."""
+
+import math
+
+import pytest
+
+from moor_ros.model.conditions import Condition
+from moor_ros.model.errors import ScenarioError
+from moor_ros.model.scenario import load
+from moor_ros.tools.cli import main
+from moor_ros.tools.demo_field import integrity_summary, integrity_text, parse_failures
+
+LINE3 = Condition(failed_lines=('line3',))
+BOTH = Condition(failed_lines=('line3',), lost_buoys=('line1',))
+
+
+def _status(state, condition, first=math.nan):
+    return {'state': state, 'condition': condition, 'first_reached_s': f'{first}'}
+
+
+def test_fail_values_parse_in_time_order_and_add_up():
+    scenario = load('paper-g2')
+    out = parse_failures(['buoy:line1@900', 'line3@600', 'line2@600'], scenario, 2400.0)
+    assert [(i.at_s, i.added.label, i.condition.label) for i in out] == [
+        (600.0, 'line2 failed, line3 failed', 'line2 failed, line3 failed'),
+        (900.0, 'buoy on line1 lost', 'line2 failed, line3 failed, buoy on line1 lost')]
+    assert parse_failures([], scenario, 10.0) == ()
+
+
+@pytest.mark.parametrize('values, text', [
+    (['line9@600'], "'line9': not a line"), (['line3@2400'], 'must lie in [0, 2400)'),
+    (['line3@nan'], 'must lie in'), (['line3@soon'], 'not a number'),
+    (['line3'], 'expected LINE@SECONDS'), (['buoy:@5'], 'expected LINE@SECONDS'),
+    (['line3@1', 'line3@2'], 'given twice'),
+    ([f'line{k}@{k}' for k in range(1, 5)], 'at least one line must remain')])
+def test_bad_fail_values_are_refused(values, text):
+    with pytest.raises(ScenarioError) as err:
+        parse_failures(values, load('paper-g2'), 2400.0)
+    assert text in str(err.value)
+
+
+def test_bad_fail_exits_2_with_one_line_before_anything_starts(capsys, tmp_path):
+    out = tmp_path / 'run'
+    assert main(['demo', '--field', '--fail', 'line7@600', '--output', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and "--fail 'line7@600'" in err
+    assert main(['demo', '--fail', 'line3@600', '--output', str(out)]) == 2
+    assert '--fail needs --field' in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_summary_times_the_identification_and_counts_false_verdicts():
+    injected = [(600.0, LINE3), (1500.0, BOTH)]
+    statuses = [(t, _status('learning', 'unknown')) for t in (10.0, 20.0)]
+    statuses += [(300.0, _status('identified', 'line1 failed', 299.0))]  # false, before
+    statuses += [(400.0, _status('intact', 'intact'))]
+    statuses += [(610.0, _status('event', 'unknown'))]
+    statuses += [(t, _status('identified', 'line3 failed', 652.5)) for t in (653.0, 660.0)]
+    statuses += [(1510.0, _status('event', 'line3 failed'))]
+    statuses += [(1550.0, _status('identified', 'line3 failed', 1549.0))]  # stale: false
+    statuses += [(1600.0, _status('identified', BOTH.label))]  # no first_reached_s: the time
+    doc = integrity_summary(injected, statuses)
+    assert doc['injected'] == [{'condition': 'line3 failed', 'at_s': 600.0},
+                               {'condition': BOTH.label, 'at_s': 1500.0}]
+    assert doc['identified'] == [
+        {'condition': 'line3 failed', 'at_s': 652.5, 'after_s': pytest.approx(52.5)},
+        {'condition': BOTH.label, 'at_s': 1600.0, 'after_s': pytest.approx(100.0)}]
+    assert doc['false_identifications'] == 2 and doc['monitor_statuses'] == len(statuses)
+    assert 'line3 failed from 600 s: identified at 652 s (52 s later)' in integrity_text(doc)
+
+
+def test_summary_of_a_silent_monitor_identifies_nothing():
+    doc = integrity_summary([(600.0, LINE3)], [(t, _status('intact', 'intact'))
+                                               for t in (100.0, 700.0)])
+    assert doc['identified'] == [] and doc['false_identifications'] == 0
+    assert 'not identified' in integrity_text(doc)
