@@ -341,7 +341,8 @@ class FieldVessel:
         current = (cx + n.current * e[6], cy + n.current * e[7])
         readings = {}
         if tensions:
-            true = fairlead_tensions(self.system, x)
+            true = dict(zip((line.name for line in self.system.lines),
+                            self.system.fairlead_tensions(x)))
             for k, name in enumerate(self.line_names):
                 readings[name] = (true.get(name, 0.0)
                                   + n.tension * self._range[name] * float(e[8 + k]))

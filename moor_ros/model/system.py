@@ -339,6 +339,14 @@ class MooringSystem:
         solved = self._solved(x, x.tolist())
         return solved.solutions(self), solved.fair_array()
 
+    def fairlead_tensions(self, x: np.ndarray) -> list:
+        """Tension at each line's fairlead [N] at state x (in line order), solving only the
+        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`)."""
+        xl = np.asarray(x, dtype=float).tolist()
+        fair = self._fairleads(xl)
+        return [math.hypot(raw[1], raw[3]) for raw in (self._solve_one(int(k), xl, fair)
+                                                       for k in self._fair_segments)]
+
     def check_lines(self, x: np.ndarray) -> None:
         """Raise LineSolveError when state x has no line solution (the solution found is kept
         for the next evaluation at the same node positions)."""
