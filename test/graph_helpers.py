@@ -109,10 +109,13 @@ class Listener:
         return spin_until(self.executor, predicate, timeout)
 
     def set_double(self, name, value):
+        return self.set_value(name, ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                   double_value=value))
+
+    def set_value(self, name, value: ParameterValue):
+        """Set one simulator parameter; returns the SetParametersResult."""
         assert self.spin_until(self.params.service_is_ready, 30.0)
-        request = SetParameters.Request(parameters=[ParameterMsg(
-            name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                            double_value=value))])
+        request = SetParameters.Request(parameters=[ParameterMsg(name=name, value=value)])
         future = self.params.call_async(request)
         assert self.spin_until(future.done, 30.0)
         return future.result().results[0]

@@ -7,9 +7,7 @@ failure, a bad line name is refused, and the odometry shows the vessel leaving."
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 import numpy as np
 import pytest
-from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 import yaml
@@ -39,13 +37,8 @@ class FieldListener(Listener):
             sub(kind, topic, self.forbidden.append, topics.RELIABLE_10)
 
     def set_names(self, name, names):
-        assert self.spin_until(self.params.service_is_ready, 30.0)
-        request = SetParameters.Request(parameters=[ParameterMsg(
-            name=name, value=ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
-                                            string_array_value=names))])
-        future = self.params.call_async(request)
-        assert self.spin_until(future.done, 30.0)
-        return future.result().results[0]
+        return self.set_value(name, ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                                                   string_array_value=names))
 
 
 def _x_after(odom, t0):

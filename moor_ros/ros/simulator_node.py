@@ -33,7 +33,7 @@ from visualization_msgs.msg import MarkerArray
 from moor_ros.model.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
-from moor_ros.model.field import FieldVessel, next_condition, NO_NOISE, Restart, SensorNoise
+from moor_ros.model.field import FieldVessel, next_condition, Restart, SensorNoise
 from moor_ros.model.integrate import Simulation
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse
 from moor_ros.model.system import MooringSystem
