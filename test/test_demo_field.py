@@ -2,18 +2,30 @@
 # Licensed under the Apache License, Version 2.0
 """`moor demo --field`: parsing --fail and the integrity summary, on synthetic statuses."""
 
+import json
 import math
+from pathlib import Path
+import subprocess
+import sys
 
 import pytest
 
 from moor_ros.model.conditions import Condition
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.scenario import load
+from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.cli import main
 from moor_ros.tools.demo_field import integrity_summary, integrity_text, parse_failures
 
 LINE3 = Condition(failed_lines=('line3',))
 BOTH = Condition(failed_lines=('line3',), lost_buoys=('line1',))
+MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+
+pytestmark = pytest.mark.timeout(400)
+
+
+def _env():
+    return dict(loopback_environment(), PYTHONPATH=str(Path(__file__).parents[1]))
 
 
 def _status(state, condition, first=math.nan):
@@ -76,3 +88,19 @@ def test_summary_of_a_silent_monitor_identifies_nothing():
                                                for t in (100.0, 700.0)])
     assert doc['identified'] == [] and doc['false_identifications'] == 0
     assert 'not identified' in integrity_text(doc)
+
+
+def test_field_demo_injects_on_time_and_records_only_sensors(tmp_path):
+    proc = subprocess.run(MOOR + ['demo', '--field', '--fail', 'line3@10', '--duration', '300',
+                                  '--output', str(tmp_path / 'run'), '--json'],
+                          capture_output=True, text=True, timeout=300, env=_env())
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    doc = json.loads(proc.stdout)
+    assert doc['integrity']['injected'] == [{'condition': 'line3 failed', 'at_s': 10.0}]
+    assert doc['simulated_s'] == pytest.approx(300.0, abs=0.01)
+    topics = set(doc['messages'])
+    assert {'/moor/vessel/odom', '/moor/lines/tension', '/moor/current'} <= topics
+    assert not topics & {'/moor/state', '/moor/buoys', '/moor/markers'}
+    assert doc['messages']['/moor/scenario'] == 1
+    # at rest the noisy x stays below 40 + 4 m; without line3 the vessel is at 64 m by 300 s
+    assert doc['vessel']['x_range'][1] > 55.0

@@ -11,6 +11,7 @@ With ``field`` the simulator plays a real vessel (``sensors_only``, default nois
 given failures are injected at their simulated times (:mod:`moor_ros.tools.demo_field`).
 """
 
+import math
 import os
 from pathlib import Path
 import shutil
@@ -22,6 +23,7 @@ import time
 from moor_ros.tools.outputs import OutputError
 
 RECORDED = ['/moor/**', '/diagnostics', '/clock']
+PUBLISH_RATE = 10.0  # [Hz] samples per simulated second
 
 
 def prepare_output(output: str, force: bool) -> Path:
@@ -63,14 +65,26 @@ def _spin(executor, stop):
         executor.spin_once(timeout_sec=0.05)
 
 
-def _inject(simulator, injection):
-    """Set the simulator's damage parameters to the injection's condition; '' when accepted,
-    else the reason."""
+def _pause_at(pending, duration):
+    """The simulator's ``end_time``: it pauses at its first sample at or after the next
+    injection time (> 0), else it stops at the duration."""
+    times = [math.ceil(i.at_s * PUBLISH_RATE - 1e-9) / PUBLISH_RATE for i in pending]
+    return min([t for t in times if t > 0.0] + [float(duration)])
+
+
+def _damage(condition) -> list:
+    """The simulator's damage parameters for a condition."""
     from rclpy.parameter import Parameter
-    condition = injection.condition
-    result = simulator.set_parameters_atomically([
-        Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
-        Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])])
+    return [Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
+            Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])]
+
+
+def _inject(simulator, injection, end_time):
+    """Set the simulator's damage parameters to the injection's condition and its next
+    ``end_time``; '' when accepted, else the reason."""
+    from rclpy.parameter import Parameter
+    result = simulator.set_parameters_atomically(
+        _damage(injection.condition) + [Parameter('end_time', value=float(end_time))])
     return '' if result.successful else result.reason or 'refused'
 
 
@@ -97,11 +111,16 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     from moor_ros.tools.demo_field import integrity_summary, read_integrity_statuses
     from moor_ros.tools.report import read_run, summary
 
+    at_start = [i for i in failures if i.at_s == 0.0]  # damage acting from t = 0
+    pending = [i for i in failures if i.at_s > 0.0]
+    injected = [(0.0, i.condition) for i in at_start]
     params = [Parameter('scenario', value=scenario), Parameter('time_scale', value=time_scale),
-              Parameter('end_time', value=float(duration)),
+              Parameter('publish_rate', value=PUBLISH_RATE),
+              Parameter('end_time', value=_pause_at(pending, duration)),
               Parameter('perturbation', value=list(perturbation) or ['']),
               Parameter('sensors_only', value=bool(field))]
     params += [Parameter(k, value=float(v)) for k, v in overrides.items()]
+    params += _damage(at_start[-1].condition) if at_start else []
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     nodes = []
@@ -114,7 +133,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     start = time.monotonic()
     recording = None
     running = False
-    pending, injected, refused = list(failures), [], ''
+    refused = ''
     try:
         # The recorder spins in its own thread so that the simulator's work never starves its
         # subscriptions (a starved reliable reader stops receiving).
@@ -144,9 +163,9 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
                and stop['signal'] is None and time.monotonic() - start < wall_limit
                and not refused):
             executor.spin_once(timeout_sec=0.05)
-            while pending and simulator.sim_time >= pending[0].at_s:
+            while pending and simulator.sim_time >= pending[0].at_s - 1e-9:
                 injection = pending.pop(0)
-                refused = _inject(simulator, injection)
+                refused = _inject(simulator, injection, _pause_at(pending, duration))
                 if refused:
                     refused = f'{injection.added.label} at {injection.at_s:g} s refused: {refused}'
                     break
