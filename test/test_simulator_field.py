@@ -91,3 +91,18 @@ def test_sensors_only_publishes_sensors_and_keeps_the_nominal_scenario():
         for topic in FORBIDDEN:
             assert lis.node.get_publishers_info_by_topic(topic) == [], topic
         assert sim.poll() is None
+
+
+def test_full_state_mode_republishes_the_damaged_scenario():
+    sim = node_process('moor_ros.ros.simulator_node', '-p', 'scenario:=paper-g2',
+                       '-p', 'time_scale:=20.0', '-p', 'publish_rate:=2.0')
+    with closing(FieldListener()) as lis, processes(sim):
+        assert lis.spin_until(lambda: lis.scenarios and lis.odom, 90.0)
+        assert lis.node.get_publishers_info_by_topic(f'{NS}/{topics.STATE}') != []
+        result = lis.set_names('lost_buoys', ['line1'])
+        assert result.successful, result.reason
+        assert lis.spin_until(lambda: len(lis.scenarios) >= 2, 30.0)
+        lines = yaml.safe_load(lis.scenarios[-1])['lines']
+        assert [line['name'] for line in lines] == list(LINES)
+        assert lines[0]['buoys'] == [] and lines[1]['buoys']
+        assert sim.poll() is None
