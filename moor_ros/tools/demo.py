@@ -6,8 +6,12 @@ DDS stays on loopback (the package's Fast DDS profile) and on a random domain id
 user set ``FASTRTPS_DEFAULT_PROFILES_FILE`` / ``ROS_DOMAIN_ID``. The run is recorded into a
 rosbag2 directory; on Ctrl-C or SIGTERM the bag is finished properly before exiting. If the
 nodes cannot start, the new bag directory is removed again.
+
+With ``field`` the simulator plays a real vessel (``sensors_only``, default noise) and the
+given failures are injected at their simulated times (:mod:`moor_ros.tools.demo_field`).
 """
 
+import math
 import os
 from pathlib import Path
 import shutil
@@ -19,6 +23,7 @@ import time
 from moor_ros.tools.outputs import OutputError
 
 RECORDED = ['/moor/**', '/diagnostics', '/clock']
+PUBLISH_RATE = 10.0  # [Hz] samples per simulated second
 
 
 def prepare_output(output: str, force: bool) -> Path:
@@ -60,9 +65,38 @@ def _spin(executor, stop):
         executor.spin_once(timeout_sec=0.05)
 
 
+def _pause_at(pending, duration):
+    """The simulator's ``end_time``: it pauses at its first sample at or after the next
+    injection time (> 0), else it stops at the duration."""
+    times = [math.ceil(i.at_s * PUBLISH_RATE - 1e-9) / PUBLISH_RATE for i in pending]
+    return min([t for t in times if t > 0.0] + [float(duration)])
+
+
+def _damage(condition) -> list:
+    """The simulator's damage parameters for a condition."""
+    from rclpy.parameter import Parameter
+    return [Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
+            Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])]
+
+
+def _inject(simulator, injection, end_time):
+    """Set the simulator's damage parameters to the injection's condition and its next
+    ``end_time``; '' when accepted, else the reason."""
+    from rclpy.parameter import Parameter
+    result = simulator.set_parameters_atomically(
+        _damage(injection.condition) + [Parameter('end_time', value=float(end_time))])
+    return '' if result.successful else result.reason or 'refused'
+
+
 def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_scale: float,
-             force: bool, perturbation=(), progress=sys.stderr) -> dict:
-    """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary."""
+             force: bool, perturbation=(), progress=sys.stderr, field: bool = False,
+             failures=()) -> dict:
+    """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary.
+
+    With ``field`` the simulator runs ``sensors_only`` and the ``failures``
+    (:class:`moor_ros.tools.demo_field.Injection`) are injected when the simulated time passes
+    theirs; the summary gains ``integrity``.
+    """
     from moor_ros.ros.dds import apply_loopback_environment, random_domain_id
     apply_loopback_environment()
     os.environ.setdefault('ROS_DOMAIN_ID', str(random_domain_id()))
@@ -74,12 +108,19 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     from moor_ros.ros.monitor_node import MonitorNode
     from moor_ros.ros.recorder import RecorderNode
     from moor_ros.ros.simulator_node import SimulatorNode
+    from moor_ros.tools.demo_field import integrity_summary, read_integrity_statuses
     from moor_ros.tools.report import read_run, summary
 
+    at_start = [i for i in failures if i.at_s == 0.0]  # damage acting from t = 0
+    pending = [i for i in failures if i.at_s > 0.0]
+    injected = [(0.0, i.condition) for i in at_start]
     params = [Parameter('scenario', value=scenario), Parameter('time_scale', value=time_scale),
-              Parameter('end_time', value=float(duration)),
-              Parameter('perturbation', value=list(perturbation) or [''])]
+              Parameter('publish_rate', value=PUBLISH_RATE),
+              Parameter('end_time', value=_pause_at(pending, duration)),
+              Parameter('perturbation', value=list(perturbation) or ['']),
+              Parameter('sensors_only', value=bool(field))]
     params += [Parameter(k, value=float(v)) for k, v in overrides.items()]
+    params += _damage(at_start[-1].condition) if at_start else []
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     nodes = []
@@ -92,6 +133,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
     start = time.monotonic()
     recording = None
     running = False
+    refused = ''
     try:
         # The recorder spins in its own thread so that the simulator's work never starves its
         # subscriptions (a starved reliable reader stops receiving).
@@ -118,8 +160,16 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         shown = -1.0
         wall_limit = 120.0 + 20.0 * duration / time_scale
         while (simulator.sim_time < duration - 1e-9 and simulator.failure is None
-               and stop['signal'] is None and time.monotonic() - start < wall_limit):
+               and stop['signal'] is None and time.monotonic() - start < wall_limit
+               and not refused):
             executor.spin_once(timeout_sec=0.05)
+            while pending and simulator.sim_time >= pending[0].at_s - 1e-9:
+                injection = pending.pop(0)
+                refused = _inject(simulator, injection, _pause_at(pending, duration))
+                if refused:
+                    refused = f'{injection.added.label} at {injection.at_s:g} s refused: {refused}'
+                    break
+                injected.append((simulator.sim_time, injection.condition))
             if progress is not None and simulator.sim_time - shown >= duration / 20.0:
                 shown = simulator.sim_time
                 progress.write(f'\rmoor demo: {min(shown, duration):7.1f} / {duration:g} s '
@@ -131,7 +181,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         _wait_for_quiet(recorder)
         if progress is not None:
             progress.write('\n')
-        failure = simulator.failure
+        failure = simulator.failure or refused
         interrupted = stop['signal']
     finally:
         stop['done'] = True
@@ -147,6 +197,8 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         if not running:  # the nodes could not start: leave no empty bag behind
             shutil.rmtree(bag, ignore_errors=True)
     doc = summary(read_run(bag))
+    if field:
+        doc['integrity'] = integrity_summary(injected, read_integrity_statuses(bag))
     doc.update({'bag': str(bag), 'wall_s': time.monotonic() - start,
                 'scenario': scenario, 'requested_s': duration})
     if failure:
