@@ -77,8 +77,10 @@ def test_summary_times_the_identification_and_counts_false_verdicts():
     assert doc['injected'] == [{'condition': 'line3 failed', 'at_s': 600.0},
                                {'condition': BOTH.label, 'at_s': 1500.0}]
     assert doc['identified'] == [
-        {'condition': 'line3 failed', 'at_s': 652.5, 'after_s': pytest.approx(52.5)},
-        {'condition': BOTH.label, 'at_s': 1600.0, 'after_s': pytest.approx(100.0)}]
+        {'condition': 'line3 failed', 'at_s': 652.5, 'after_s': pytest.approx(52.5),
+         'declared_s': 653.0, 'declared_after_s': pytest.approx(53.0)},
+        {'condition': BOTH.label, 'at_s': 1600.0, 'after_s': pytest.approx(100.0),
+         'declared_s': 1600.0, 'declared_after_s': pytest.approx(100.0)}]
     assert doc['false_identifications'] == 2 and doc['monitor_statuses'] == len(statuses)
     assert 'line3 failed from 600 s: identified at 652 s (52 s later)' in integrity_text(doc)
 

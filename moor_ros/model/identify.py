@@ -90,7 +90,9 @@ class Verdict:
             unexplained).
         key: the condition's key (``intact``, ``line3_failed``, ...) or ``unknown``.
         residuals: ``{condition key: residual}`` (NaN before an event).
-        first_reached: sensor time the verdict was first reached [s] (NaN when none).
+        first_reached: sensor time from which the data singled the verdict out [s] (NaN when
+            none).
+        declared: sensor time the verdict was declared, ``confirm_time`` or more later [s].
         event_time: sensor time of the event [s] (NaN when none).
         shift: present shift from the baseline (x [m], y [m], yaw [rad]).
         tension_change: present relative fairlead tension change per line (NaN without data).
@@ -104,6 +106,7 @@ class Verdict:
     key: str
     residuals: dict
     first_reached: float
+    declared: float
     event_time: float
     shift: tuple
     tension_change: tuple
@@ -317,14 +320,14 @@ class Identifier:
                 ev.candidate, ev.candidate_since = best, t
             if t - ev.candidate_since >= s.confirm_time:
                 label = self.signatures.by_key(best).summary.label
-                self._verdict = (label, best, ev.candidate_since)
+                self._verdict = (label, best, ev.candidate_since, t)
                 return self._answer('identified', f'{label}: the only consistent condition '
                                                   f'(residual {ev.residuals[best]:.2f})',
                                     undetectable, shift, tension_change, candidates)
         else:
             ev.candidate, ev.candidate_since = None, math.nan
         if t - ev.time >= s.unexplained_after and not candidates:
-            self._verdict = ('unknown', 'unknown', t)
+            self._verdict = ('unknown', 'unknown', t, t)
             return self._answer('unexplained', f'a shift of {math.hypot(*shift[:2]):.1f} m no '
                                                f'condition explains', undetectable, shift,
                                 tension_change, candidates)
@@ -342,12 +345,12 @@ class Identifier:
         if self.signatures is not None:
             residuals = {item.summary.key: residuals.get(item.summary.key, math.nan)
                          for item in self.signatures.items}
-        label, key, first = (self._verdict if self._verdict is not None
-                             else ('unknown', 'unknown', math.nan))
+        label, key, first, declared = (self._verdict if self._verdict is not None
+                                       else ('unknown', 'unknown', math.nan, math.nan))
         if state == 'intact' and self._verdict is None:
             label, key = 'intact', 'intact'
         return Verdict(state=state, label=label, key=key, residuals=residuals,
-                       first_reached=first,
+                       first_reached=first, declared=declared,
                        event_time=self._event.time if self._event is not None else math.nan,
                        shift=tuple(float(v) for v in shift),
                        tension_change=tuple(float(v) for v in tension_change),

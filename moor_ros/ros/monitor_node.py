@@ -573,6 +573,7 @@ class MonitorNode(Node):
         else:
             values.update({
                 'first_reached_s': f'{verdict.first_reached:.3f}',
+                'declared_s': f'{verdict.declared:.3f}',
                 'event_s': f'{verdict.event_time:.3f}',
                 'shift_x_m': f'{verdict.shift[0]:.3f}', 'shift_y_m': f'{verdict.shift[1]:.3f}',
                 'shift_yaw_deg': f'{math.degrees(verdict.shift[2]):.4f}',

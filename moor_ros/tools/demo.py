@@ -148,7 +148,8 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         simulator = SimulatorNode(parameter_overrides=params, context=context)
         nodes.append(simulator)
         monitor = MonitorNode(parameter_overrides=[Parameter('update_rate', value=5.0),
-                                                   Parameter('distance_rate', value=1.0)],
+                                                   Parameter('distance_rate', value=1.0),
+                                                   Parameter('integrity_rate', value=5.0)],
                               context=context)
         nodes.append(monitor)
         _wait_until(lambda: all(p.get_subscription_count() > 0

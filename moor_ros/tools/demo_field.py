@@ -119,7 +119,11 @@ def integrity_summary(injected, statuses) -> dict:
                 false += 1
             elif condition.damaged and since not in seen:
                 seen.add(since)
-                identified.append({'condition': label, 'at_s': at_s, 'after_s': at_s - since})
+                declared = _number(values.get('declared_s'))
+                declared = declared if math.isfinite(declared) else float(t)
+                identified.append({'condition': label, 'at_s': at_s, 'after_s': at_s - since,
+                                   'declared_s': declared,
+                                   'declared_after_s': declared - since})
         previous = key
     return {'injected': [{'condition': c.label, 'at_s': float(at_s)} for at_s, c in injected],
             'identified': identified, 'false_identifications': false,
