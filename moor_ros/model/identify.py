@@ -41,6 +41,7 @@ import numpy as np
 from .signatures import Signatures
 
 STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
+REFRESH_IDENTIFIED = 60.0  # [s] residuals of an identified condition are refreshed this often
 
 
 @dataclass(frozen=True)
@@ -159,6 +160,7 @@ class _Event:
     candidate_since: float = math.nan
     quiet_since: float = math.nan
     residuals: dict = field(default_factory=dict)
+    residuals_time: float = -math.inf
 
 
 class Identifier:
@@ -297,7 +299,8 @@ class Identifier:
             self._start_event(t)
             shift, tension_change = self._present_shift()
         ev = self._event
-        ev.residuals = self._residuals()
+        if state != 'identified' or t - ev.residuals_time >= REFRESH_IDENTIFIED:
+            ev.residuals, ev.residuals_time = self._residuals(), t
         candidates = tuple(k for k, r in ev.residuals.items() if r <= s.accept)
         if state == 'identified':
             return self._answer(state, f'identified at {self._verdict[2]:.0f} s',
@@ -434,40 +437,37 @@ class Identifier:
 
     def _fit(self, item, times, shifts, changes, onsets) -> float:
         """Smallest over onset and time scale of the largest normalised misfit: on the onset
-        grid first, then on a grid ten times finer around the best onset."""
-        errors = self._misfits(item, times, shifts, changes, onsets)  # (scales, onsets)
-        best = onsets[int(np.argmin(errors.min(axis=0)))]
+        grid first, then on a grid ten times finer around the best onset (at its scale)."""
+        scales = self.settings.time_scales
+        errors = self._misfits(item, times, shifts, changes, onsets, scales)
+        k, j = np.unravel_index(int(np.argmin(errors)), errors.shape)
         step = self.settings.onset_step
-        fine = best + np.linspace(-step, step, 21)
-        return float(min(errors.min(), self._misfits(item, times, shifts, changes,
-                                                     fine).min()))
+        fine = onsets[j] + np.linspace(-step, step, 21)
+        return float(min(errors[k, j], self._misfits(item, times, shifts, changes, fine,
+                                                     (scales[k],)).min()))
 
-    def _misfits(self, item, times, shifts, changes, onsets) -> np.ndarray:
+    def _misfits(self, item, times, shifts, changes, onsets, scales) -> np.ndarray:
         """Largest normalised misfit over the history per (time scale, onset)."""
         s = self.settings
         lags = times[None, :] - onsets[:, None]  # (onsets, n)
-        taus = np.concatenate([scale * lags for scale in s.time_scales])  # (k, n)
-        flat = taus.ravel()
-        ftimes, fvalues = self._filtered[item.summary.key]
-        predicted = np.stack([np.interp(flat, ftimes, fvalues[:, c], left=0.0)
-                              for c in range(3)], axis=-1).reshape(taus.shape + (3,))
-        predicted = predicted * self._weights
-        size = np.linalg.norm(predicted, axis=-1)
+        taus = np.concatenate([scale * lags for scale in scales])  # (k, n)
+        known = np.flatnonzero(np.isfinite(changes).all(axis=0))
+        columns = np.concatenate(([0, 1, 2], 3 + known)).astype(int)
+        values = _uniform_interp(self._filtered[item.summary.key], taus, columns)
+        predicted = values[..., :3] * self._weights
+        size = np.sqrt(np.einsum('...c,...c->...', predicted, predicted))
         miss = shifts[None] - predicted
-        unit = predicted / np.maximum(size, 1e-12)[..., None]
-        along = np.einsum('...c,...c->...', miss, unit)
-        across = np.linalg.norm(miss - along[..., None] * unit, axis=-1)
+        along = np.einsum('...c,...c->...', miss, predicted) / np.maximum(size, 1e-12)
+        across = np.sqrt(np.maximum(np.einsum('...c,...c->...', miss, miss) - along ** 2,
+                                    0.0))
         error = np.maximum(np.abs(along) / (s.min_shift + s.model_allowance * size),
                            across / (s.min_shift + s.direction_allowance * size))
-        known = np.isfinite(changes).all(axis=0)
-        if known.any():
-            lines = np.flatnonzero(known)
-            ptens = np.stack([np.interp(flat, ftimes, fvalues[:, 3 + j], left=0.0)
-                              for j in lines], axis=-1).reshape(taus.shape + (len(lines),))
-            terr = np.abs(changes[None][..., lines] - ptens) / (
+        if known.size:
+            ptens = values[..., 3:]
+            terr = np.abs(changes[None][..., known] - ptens) / (
                 s.min_tension_change + s.model_allowance * np.abs(ptens))
             error = np.maximum(error, terr.max(axis=-1))
-        return error.max(axis=1).reshape(len(s.time_scales), len(onsets))
+        return error.max(axis=1).reshape(len(scales), len(onsets))
 
     def undetectable(self) -> dict:
         """``{key: reason}`` of the conditions whose signature the sensors cannot show."""
@@ -487,6 +487,18 @@ class Identifier:
                     f'{math.degrees(item.peak_shift[2]):.3f} deg (tolerance {s.min_shift:g} m)'
                     + (f', tension change {tension:.1%}' if load_cells else ', no load cells'))
         return out
+
+
+def _uniform_interp(signal, taus, columns) -> np.ndarray:
+    """Linear interpolation of a :func:`filtered_signal` (uniform grid, held at both ends) at
+    ``taus`` for the given columns: shape ``taus.shape + (len(columns),)``."""
+    grid, values = signal
+    step = grid[1] - grid[0]
+    u = np.clip((taus - grid[0]) / step, 0.0, len(grid) - 1.0)
+    i = np.minimum(u.astype(int), len(grid) - 2)
+    w = (u - i)[..., None]
+    v = values[:, columns]
+    return v[i] * (1.0 - w) + v[i + 1] * w
 
 
 def filtered_signal(times, values, time_constant: float, step: float = 1.0):
