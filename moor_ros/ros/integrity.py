@@ -101,9 +101,10 @@ class Integrity:
 
     # --- signatures ----------------------------------------------------------------------------
 
-    def request(self, scenario):
-        """Ask for signatures under ``scenario``'s current when there are none for it yet, or
-        they are far from it, and no event is being identified."""
+    def request(self, scenario, speed: float, direction: float):
+        """Ask for signatures of ``scenario`` under the current (speed [m/s], direction [rad])
+        when there are none for it yet, or they are far from it, and no event is being
+        identified."""
         with self._lock:
             if self.base is None or self._worker.busy:
                 return
@@ -111,11 +112,12 @@ class Integrity:
                                                                    'unexplained'):
                 return
             have = self._requested if self.signatures is None else self.signatures.current
-            if have is not None and not _far(have, (scenario.current_speed,
-                                                    scenario.current_direction)):
+            if have is not None and not _far(have, (speed, direction)):
                 return
-            self._requested = (scenario.current_speed, scenario.current_direction)
+            self._requested = (speed, direction)
             base = self.base
+        if (speed, direction) != (scenario.current_speed, scenario.current_direction):
+            scenario = signatures.with_current(scenario, speed, direction)
         self._worker.submit(base, (scenario.source, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
                                    self.safety_factors))
 

@@ -343,16 +343,17 @@ class MonitorNode(Node):
     # --- which input, which current, which condition --------------------------------------------
 
     def _input(self):
-        """(source, data, wall receive time) of the newest input: a full state, odometry with
-        buoys, or odometry alone (``sensors``); None when there is none."""
+        """(source, data, wall receive time) of the newest input: a full state or odometry
+        with buoys while they are fresh, else odometry alone (``sensors``); None when there is
+        none."""
         timeout = self.get_parameter('stale_timeout').value
-        now = time.monotonic()
-        if self._state is not None and now - self._state[2] <= timeout:
-            return self._state
         odometry = self.sensors.odometry
-        if odometry is not None and (self._state is None or odometry[0] > self._state[2]):
+        if self._state is not None and (time.monotonic() - self._state[2] <= timeout
+                                        or odometry is None):
+            return self._state
+        if odometry is not None:
             return ('sensors', odometry, odometry[0])
-        return self._state
+        return None
 
     def _measured_current_used(self, source=None) -> bool:
         choice = self.get_parameter('current_source').value
@@ -542,34 +543,42 @@ class MonitorNode(Node):
         if self.system is None:
             return
         live = self._input()
-        source = live[0] if live is not None else 'sensors'
-        scenario = self.system.scenario
-        if self._measured_current_used(source):
-            cx, cy = self.sensors.filtered_current()
-            scenario = with_current(scenario, math.hypot(cx, cy), math.atan2(cy, cx))
-        self.integrity.request(scenario)
         odometry = self.sensors.odometry
-        verdict = self.integrity.update(odometry[1]) if odometry is not None else None
-        label = verdict.label if verdict is not None else 'unknown'
-        if label != self._condition_label:
-            self._condition_label = label
-            self._pub['condition'].publish(String(data=label))
-            if verdict is not None and verdict.state == 'identified':
-                self.get_logger().warning(f'integrity: {label} ({verdict.message})')
+        t = odometry[1] if odometry is not None else None
+        if live is not None and live[0] != 'sensors':
+            self._publish_condition('unknown', None)
+            self._diagnose_integrity(None, None, t, f'identification runs on sensor input '
+                                                    f'only (the input is {live[0]})')
+            return
+        speed, direction = self.system.scenario.current_speed, \
+            self.system.scenario.current_direction
+        if self._measured_current_used('sensors'):
+            cx, cy = self.sensors.filtered_current()
+            speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
+        self.integrity.request(self.system.scenario, speed, direction)
+        verdict = self.integrity.update(t) if t is not None else None
+        self._publish_condition(verdict.label if verdict is not None else 'unknown', verdict)
         sig = self.integrity.signatures
-        residuals = verdict.residuals if verdict is not None else {}
         if sig is not None:
             self._pub['conditions'].publish(convert.integrity_conditions(
-                [item.summary for item in sig.items], residuals))
-        t = odometry[1] if odometry is not None else None
+                [item.summary for item in sig.items],
+                verdict.residuals if verdict is not None else {}))
         self._diagnose_integrity(verdict, sig, t)
         self.integrity_updates += 1
 
-    def _diagnose_integrity(self, verdict, sig, t):
+    def _publish_condition(self, label, verdict):
+        if label == self._condition_label:
+            return
+        self._condition_label = label
+        self._pub['condition'].publish(String(data=label))
+        if verdict is not None and verdict.state == 'identified':
+            self.get_logger().warning(f'integrity: {label} ({verdict.message})')
+
+    def _diagnose_integrity(self, verdict, sig, t, why='no odometry yet'):
         values = {'condition': verdict.label if verdict is not None else 'unknown',
                   'state': verdict.state if verdict is not None else 'learning'}
         if verdict is None:
-            level, message = 'STALE', 'no odometry yet'
+            level, message = 'STALE', why
         else:
             values.update({
                 'first_reached_s': f'{verdict.first_reached:.3f}',
