@@ -31,7 +31,8 @@ TOPICS = {
     '/moor/stability/margin': Float64, '/moor/stability/region': String,
     '/moor/stability/eigenvalues': Float64MultiArray,
     '/moor/stability/distances': Float64MultiArray, '/diagnostics': DiagnosticArray,
-    '/clock': Clock,
+    '/clock': Clock, '/moor/integrity/condition': String,
+    '/moor/integrity/conditions': Float64MultiArray, '/moor/lines/utilisation': Float64MultiArray,
 }
 LATCHED = ('/moor/scenario', '/moor/stability/region')
 MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
@@ -82,7 +83,10 @@ def test_demo_bag_has_every_topic_and_both_readers_agree(demo):
             store.deserialize_cdr(raw, conn.msgtype)  # decodes completely
             via_rosbags[conn.topic] = via_rosbags.get(conn.topic, 0) + 1
     counts, meta = _metadata_counts(bag)
-    assert via_mcap == via_rosbags == counts
+    # with a full state the identification does not run: its array stays empty (a channel
+    # without messages, which the readers do not list)
+    assert counts['/moor/integrity/conditions'] == 0
+    assert via_mcap == via_rosbags == {t: n for t, n in counts.items() if n}
     assert set(counts) == set(TOPICS)
     assert meta['version'] == 8 and meta['storage_identifier'] == 'mcap'
     assert sum(counts.values()) == meta['message_count']
@@ -90,7 +94,7 @@ def test_demo_bag_has_every_topic_and_both_readers_agree(demo):
     for topic in ('/clock', '/moor/state', '/moor/vessel/odom', '/moor/buoys'):
         assert counts[topic] == 6001
     assert counts['/moor/scenario'] == 1
-    assert doc['messages'] == counts
+    assert doc['messages'] == {t: n for t, n in counts.items() if n}
 
 
 def test_demo_summary_matches_the_model(demo):
