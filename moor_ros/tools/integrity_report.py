@@ -52,8 +52,10 @@ def number(text) -> float:
 
 
 def has_integrity(run) -> bool:
-    """The recording holds integrity data of the monitor."""
-    return bool(run.integrity_status or run.integrity_conditions or run.integrity_condition)
+    """The recording shows the monitor identifying: condition signatures, or a status past
+    ``learning`` (with a full-state input it only says the identification does not run)."""
+    return bool(run.integrity_conditions) or any(values.get('state') not in (None, 'learning')
+                                                 for _, values in run.integrity_status)
 
 
 def condition_timeline(run) -> list:
