@@ -19,12 +19,15 @@ import yaml
 from .errors import ScenarioError
 from .hull import HullCoefficients
 from .line import Buoy, Chain
+from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
 
 CANONICAL = ('water_depth', 'buoy_diameter', 'suspended_length', 'current_speed',
              'current_direction')
 """The override names shared by the CLI (``--set``), ROS parameters and scenario files."""
 
-LINE_DRAG_MODES = ('off', 'current', 'motion')
+LINE_DRAG_MODES = LINE_DRAG_NAMES
+"""The registered line-drag formulations (:data:`.line_drag.FORMULATIONS`)."""
+CURRENT_PROFILES = ('uniform', 'linear')
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,9 @@ class Scenario:
     buoy_drag: bool
     line_drag: str
     source: dict  # the (overridden) raw dictionary, for re-publishing
+    line_drag_options: tuple = ()  # (key, value) pairs of the line-drag formulation
+    buoy_drag_heave: bool = True  # False: buoy drag in surge and sway only
+    current_profile: str = 'uniform'  # or 'linear': U_c (1 + z/h), zero at the seabed
 
 
 def builtin_names():
@@ -323,12 +329,21 @@ def parse(raw: dict) -> Scenario:
     names = [line.name for line in lines]
     if len(set(names)) != len(names):
         raise ScenarioError(f'lines: names must be unique, got {names}')
+    profile = current.choice('profile', CURRENT_PROFILES, 'uniform')
     drag = top.section('drag', {})
+    buoy_drag = drag.raw('buoys', True)
+    if not (isinstance(buoy_drag, bool) or buoy_drag == 'horizontal'):
+        raise ScenarioError(f'drag.buoys = {buoy_drag!r}: must be true, false or horizontal '
+                            f'(surge and sway only)')
+    line_drag, options = parse_line_drag(drag.raw('lines', 'off'))
+    if profile != 'uniform' and line_drag in ('current', 'motion'):
+        raise ScenarioError(f'current.profile = {profile!r}: the {line_drag!r} line drag '
+                            f'assumes a uniform current (use published or off)')
     return Scenario(name=name, water_depth=depth, rho=rho, g=g, current_speed=speed,
                     current_direction=direction, vessel=vessel, lines=lines,
-                    buoy_drag=drag.flag('buoys', True),
-                    line_drag=drag.choice('lines', LINE_DRAG_MODES, 'off'),
-                    source=copy.deepcopy(raw))
+                    buoy_drag=buoy_drag is not False, line_drag=line_drag,
+                    source=copy.deepcopy(raw), line_drag_options=options,
+                    buoy_drag_heave=buoy_drag is True, current_profile=profile)
 
 
 def _parse_vessel(f: _Fields, rho: float) -> Vessel:

@@ -26,10 +26,10 @@ import math
 import numpy as np
 
 from .catenary import segment_raw, _make_solution
-from .drag import segments_drag_rows
 from .errors import LineSolveError
 from .hull import hull_forces, hull_jacobian_values
 from .line import Line, LineSolution
+from .line_drag import make_line_drag
 from .scenario import Scenario
 from .statics import place_anchor
 
@@ -193,7 +193,10 @@ class MooringSystem:
         self._buoy_k = [float(k) for k in self.buoy_drag]
         self._current = tuple(float(c) for c in self.current)
         self._external = [float(c) for c in self.external]
-        self._line_drag = self.scenario.line_drag
+        sc = self.scenario
+        self._drag = make_line_drag(sc.line_drag, sc.line_drag_options)
+        self._buoy_heave_drag = sc.buoy_drag_heave
+        self._linear_profile = sc.current_profile == 'linear'
         segments, line_segments, fair_segments, touching = [], [], [], {}
         for i, line in enumerate(self.lines):
             start = self.buoy_start[i]
@@ -265,6 +268,9 @@ class MooringSystem:
         for j in range(nb):  # buoy drag
             position += block(tuple(3 + 3 * j + q for q in range(3)),
                               tuple(6 + 6 * j + q for q in range(3)))
+        if self._linear_profile:  # buoy drag: the current changes with the buoy's height
+            for j in range(nb):
+                position += block(tuple(3 + 3 * j + q for q in range(3)), (6 + 6 * j + 5,))
         self._scatter_static = np.array(position, dtype=np.intp)
         self._scatter_drag = np.array(position + velocity, dtype=np.intp)
         self._scatter_size = dummy + 1
@@ -407,8 +413,7 @@ class MooringSystem:
                 incomplete, so do not use it for stability.
         """
         x = np.asarray(x, dtype=float)
-        mode = self._line_drag
-        drag = mode == 'current' or (mode == 'motion' and not static)
+        drag = self._drag.active(static)
         key = (x.tobytes(), drag)
         hit = self._eval_cache.get(key)
         if hit is not None and (hit[1] is not None or not jacobian):
@@ -455,12 +460,22 @@ class MooringSystem:
             v_b = fair_velocity[j_b]
         else:
             v_b = self._node_velocity(seg[6], xl, fair_velocity)
-        return (raw[0] == 'free', raw[1], raw[2], raw[3], raw[5], raw[6], length, weight, kn, kt,
-                v_a, v_b)
+        item = (raw[0] == 'free', raw[1], raw[2], raw[3], raw[5], raw[6], length, weight, kn,
+                kt, v_a, v_b)
+        if not self._drag.geometric:
+            return item
+        z_a = self._node(seg[5], xl, self._fairleads(xl))[2]
+        return item + (raw[8], raw[7], z_a, self.seabed_z, self._linear_profile)
+
+    def _profile(self, z):
+        """The current's share at height z [m]: 1, or U(z)/U_c of the linear profile."""
+        if not self._linear_profile:
+            return 1.0
+        return min(1.0, max(0.0, 1.0 + z / -self.seabed_z))
 
     def _line_drag_moves(self, xl):
         """False in ``motion`` mode when no node moves relative to the ground."""
-        if self._line_drag == 'current':
+        if not self._drag.moves_only:
             return True
         a = self.scenario.current_direction - xl[5]
         speed = self.scenario.current_speed
@@ -500,9 +515,9 @@ class MooringSystem:
         drag_rows = None
         if drag:
             fair_velocity, dfair_velocity = self._velocities(xl)
-            drag_rows = segments_drag_rows(
+            drag_rows = self._drag.rows(
                 [self._drag_input(k, raw[k], xl, fair_velocity) for k in range(len(raw))],
-                self.current, self._line_drag == 'motion', jacobian)
+                self.current, jacobian)
             for (_, _, _, _, _, end_a, end_b, _), row in zip(segments, drag_rows):
                 for (kind, j), o in ((end_a, 0), (end_b, 3)):
                     if kind == _BUOY:
@@ -530,7 +545,10 @@ class MooringSystem:
         for j in range(nb):
             b = 6 + 6 * j
             vx, vy, vz = xl[b], xl[b + 1], xl[b + 2]
-            rx, ry, rz = cx - vx, cy - vy, cz - vz
+            scale = self._profile(xl[b + 5])
+            rx, ry, rz = scale * cx - vx, scale * cy - vy, scale * cz - vz
+            if not self._buoy_heave_drag:
+                rz = 0.0
             speed = math.sqrt(rx * rx + ry * ry + rz * rz)
             k = self._buoy_k[j]
             ks = k * speed
@@ -538,7 +556,7 @@ class MooringSystem:
             acc = buoy[j]
             f += [(acc[0] + ks * rx) / m, (acc[1] + ks * ry) / m,
                   (acc[2] + ks * rz + self._lift[j]) / m, vx, vy, vz]
-            buoy_drag.append((k, speed, rx, ry, rz))
+            buoy_drag.append((k, speed, rx, ry, rz, 0.0 < scale < 1.0))
         f = np.array(f)
         if not jacobian:
             return f, None
@@ -550,7 +568,7 @@ class MooringSystem:
         if drag:
             if self._line_drag_moves(xl):
                 self._drag_shape_columns(xl, forces)
-            elif ANALYTIC_HEADING_AT_REST:
+            elif ANALYTIC_HEADING_AT_REST and self._drag.reciprocal:
                 self._drag_heading_column(xl, forces, drag_rows)
             else:
                 self._drag_shape_columns(xl, forces, [5])
@@ -632,19 +650,29 @@ class MooringSystem:
             emit((-s * force[0] + c * force[1], -c * force[0] - s * force[1],
                   (-fx * c + fy * s) * force[0] + (-fx * s - fy * c) * force[1]))
         emit(hull_jacobian_values(u, v, r, self.hull))
-        for k, speed, rx, ry, rz in buoy_drag:
+        vertical = 1.0 if self._buoy_heave_drag else 0.0
+        profile_columns = []
+        for k, speed, rx, ry, rz, sheared in buoy_drag:
             if speed == 0.0:
                 emit((0.0,) * 9)
+                profile_columns.append((0.0, 0.0, 0.0))
                 continue
             q = rx / speed, ry / speed, rz / speed
-            emit((-k * (speed + rx * q[0]), -k * (rx * q[1]), -k * (rx * q[2]),
-                  -k * (ry * q[0]), -k * (speed + ry * q[1]), -k * (ry * q[2]),
-                  -k * (rz * q[0]), -k * (rz * q[1]), -k * (speed + rz * q[2])))
+            block = (-k * (speed + rx * q[0]), -k * (rx * q[1]), -k * (rx * q[2]),
+                     -k * (ry * q[0]), -k * (speed + ry * q[1]), -k * (ry * q[2]),
+                     -k * (rz * q[0]), -k * (rz * q[1]), -k * vertical * (speed + rz * q[2]))
+            emit(block)
+            # d/dz of the drag through the current U_c (1 + z/h): -block . current / h
+            g = [c / -self.seabed_z for c in self._current] if sheared else (0.0, 0.0, 0.0)
+            profile_columns.append(tuple(-(block[3 * i] * g[0] + block[3 * i + 1] * g[1]
+                                           + block[3 * i + 2] * g[2]) for i in range(3)))
+        if self._linear_profile:
+            for column in profile_columns:
+                emit(column)
         if drag_rows is None:
             return out
         for seg, row, blocks in zip(self._segments, drag_rows, self._blocks):
-            d = (_symmetric(row[6:12]), _symmetric(row[12:18]), _symmetric(row[18:24]))
-            d = ((d[0], d[1]), (d[1], d[2]))
+            d = self._drag.velocity_blocks(row)
             line = maps[seg[0]]
             dv = dfair[seg[0]]
             for p, q, row_fair, col_fair in blocks:
@@ -677,7 +705,7 @@ class MooringSystem:
                     sol = self._solve_one(index, xp, fair)
                     inputs.append(self._drag_input(index, sol, xp, velocity))
                     where.append((col, sign, index, xp[5]))
-        rows = segments_drag_rows(inputs, self.current, self._line_drag == 'motion', False)
+        rows = self._drag.rows(inputs, self.current, False)
         sums = {}
         for (col, sign, index, psi), row in zip(where, rows):
             acc = sums.get((col, sign))
@@ -732,12 +760,6 @@ class MooringSystem:
             column[2] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy
                           + (-fx * c + fy * s) * px + (-fx * s - fy * c) * py)
         forces[:, 5] += column
-
-
-def _symmetric(e):
-    """3x3 rows from the entries (xx, yy, zz, xy, xz, yz) of a symmetric matrix."""
-    xx, yy, zz, xy, xz, yz = e
-    return ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
 
 
 def _transformed(m, row_fair, col_map, c, s, line):
