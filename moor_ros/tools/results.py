@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.equilibrium import Equilibrium
 from moor_ros.model.lines_report import line_report
 from moor_ros.model.stability import Stability
@@ -27,12 +28,24 @@ def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict
            'current': {'speed': sc.current_speed,
                        'direction_deg': math.degrees(sc.current_direction)},
            'line_drag': sc.line_drag, 'buoy_drag': sc.buoy_drag}
+    if sc.line_drag_options or not sc.buoy_drag_heave or sc.current_profile != 'uniform':
+        out.update(line_drag_options=dict(sc.line_drag_options),
+                   buoy_drag_heave=sc.buoy_drag_heave, current_profile=sc.current_profile)
     out.update(state_dict(system, eq.state))
     out['stability'] = stability_dict(eq.stability) if eq.stability is not None else None
+    if out['stability'] is not None:
+        out['stability']['dissipativity'] = dissipativity_dict(system, eq.state)
     out['mirror_equilibria'] = [
         {'vessel': state_dict(system, m.state)['vessel'],
          'stability': stability_dict(m.stability)} for m in mirrors]
     return out
+
+
+def dissipativity_dict(system: MooringSystem, state) -> dict:
+    """``stability.dissipativity``: the drag damping's symmetric part (see diagnostics)."""
+    d = dissipativity(system, state)
+    return {'minimum': d.minimum, 'maximum': d.maximum, 'relative': d.relative,
+            'dissipative': d.dissipative, 'skew': d.skew}
 
 
 def distance_dict(d) -> dict:
@@ -95,6 +108,12 @@ def equilibrium_text(doc: dict) -> str:
         lam = st['eigenvalues'][0]
         rows.append(f"stability: region {st['region']}, margin {st['margin']:.4e} 1/s "
                     f"(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)")
+        dis = st.get('dissipativity')
+        if dis is not None:
+            verdict = 'dissipative' if dis['dissipative'] else 'can inject energy'
+            rows.append(f"drag dissipativity: smallest eigenvalue of sym(C) "
+                        f"{dis['minimum']:.4g} kg/s ({dis['relative']:+.3g} of the largest): "
+                        f"{verdict}")
     rows.append(f"{'line':8} {'h1 [m]':>9} {'h2A [m]':>9} {'h2B [m]':>9} {'T_F [kN]':>10} "
                 f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10}")
     for line in doc['lines']:
