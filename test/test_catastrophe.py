@@ -2,12 +2,12 @@
 # Licensed under the Apache License, Version 2.0
 """Catastrophe sets: test functions, traced boundaries, morphogenesis, paper trends, CLI.
 
-Two planes are computed once, coarsely: the paper's G1 at 750 m (a static boundary), and a
-G2 variant at 800 m with the yaw damping N'_r cut to -0.02 and no line drag, which has a Hopf
-boundary. That variant lies outside the published coefficient ranges (see the sensitivity
-study); it is here to test the dynamic branch of the method, not as physics of the paper's
-system, whose G2 has no dynamic loss in our model at the paper's 2-knot current (it has one,
-a closed island, at 700 m in currents of 2 to 2.9 m/s: tested too).
+Two planes are computed once, coarsely: the paper's G1 at 750 m (a static boundary), and G2
+with the paper's drag formulation as its equations read (paper-g2-published) at 800 m, which
+has a Hopf boundary: the dynamic loss of the forward buoys at small D_B and short l_w2 (its
+physics is tested in test_published_drag.py). The physically consistent paper-g2 has no dynamic
+loss at the paper's 2-knot current (it has one, a closed island, at 700 m in currents of 2 to
+2.9 m/s: tested too).
 """
 
 import json
@@ -40,8 +40,8 @@ ENV = dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1]))
 
 
 def hopf_raw():
-    """G2 with little yaw damping and no line drag: has a dynamic boundary in the square."""
-    return edit(edit(scenario.load_raw('paper-g2'), 'hull.nr', -0.02), 'drag.lines', 'off')
+    """G2 with the paper's drag formulation: has a dynamic boundary in the square at 800 m."""
+    return scenario.load_raw('paper-g2-published')
 
 
 @pytest.fixture(scope='module')
@@ -171,8 +171,12 @@ def test_located_boundaries_separate_the_regions_within_a_centimetre(name, reque
 def test_hopf_boundary_is_a_complex_pair_on_the_imaginary_axis(hopf_set):
     assert [c.kind for c in hopf_set.curves] == ['dynamic']
     for p in hopf_set.seeds:
-        assert abs(p.eigenvalue.real) < 1e-7 and p.eigenvalue.imag > 1e-3
-    assert hopf_set.fractions['III'] > 0.2 and hopf_set.fractions['II'] == 0.0
+        # located to 2e-4 of the span, where Re(lambda) changes by ~1e-2 1/s over the square
+        assert abs(p.eigenvalue.real) < 2e-6 and p.eigenvalue.imag > 1e-3
+    assert 0.08 < hopf_set.fractions['III'] < 0.3 and hopf_set.fractions['II'] == 0.0
+    # region III lies at the corner of small buoys and short l_w2
+    regions = hopf_set.regions()
+    assert regions[0, 0] == 'III' and regions[-1, -1] == 'I'
 
 
 def test_fractions_from_crossings_agree_with_the_node_count(g1_set):
@@ -260,26 +264,29 @@ def test_across_the_static_boundary_the_vessel_settles_on_a_mirror_equilibrium(
         assert np.abs(system.rates(final)[3:5]).max() < 1e-3  # [m/s]
 
 
-@pytest.mark.parametrize('diameter, unstable', [(5.25, True), (6.75, False)])
-def test_across_the_dynamic_boundary_the_motion_does_not_settle(hopf_set, diameter, unstable):
-    system, eq, state = _start(hopf_set.spec, diameter, 650.0, {'vessel.y': 2.0})
+@pytest.mark.parametrize('diameter, unstable', [(5.0, True), (6.75, False)])
+def test_across_the_dynamic_boundary_the_forward_buoys_oscillation_grows(hopf_set, diameter,
+                                                                          unstable):
+    """Region III is the forward buoys' heave doublet: kicked 1 cm in heave, the forward buoy
+    oscillates with the pair's period and grows; on the stable side it decays."""
+    system, eq, state = _start(hopf_set.spec, diameter, 650.0, {'line1.buoy1.z': 0.01})
     assert eq.stability.dynamic_loss == unstable
-    period = 2.0 * np.pi / abs(eq.stability.critical.imag)
-    run = simulate(system, state, 15000.0, 20.0, rtol=1e-5)
-    assert run.success, run.message
     labels = system.labels()
-    window = int(2.0 * period / 20.0)
-    for label in ('vessel.y', 'vessel.psi', 'line1.buoy1.y'):
-        series = run.states[:, labels.index(label)]
-        first, last = np.ptp(series[:window]), np.ptp(series[-window:])
-        if unstable:
-            assert last > 3.0 * first  # growing oscillation
-        else:
-            assert last < 0.1 * first
-    if unstable:  # an oscillation with the Hopf pair's period, not a drift
-        y = run.states[:, labels.index('vessel.y')] - eq.state[4]
-        crossings = np.count_nonzero(np.diff(np.sign(y[-3 * window:])) != 0)
-        assert 10 <= crossings <= 14  # two per period over six periods
+    values, vectors = np.linalg.eig(eq.stability.jacobian)
+    forward = [k for k in range(len(values)) if values[k].imag > 0.05
+               and np.abs(vectors[labels.index('line1.buoy1.z'), k]) > 0.1]
+    lam = values[max(forward, key=lambda k: values[k].real)]
+    period = 2.0 * np.pi / lam.imag
+    run = simulate(system, state, 400.0, 0.5, rtol=1e-7, max_step=1.0)
+    assert run.success, run.message
+    window = int(round(period / 0.5))
+    series = run.states[:, labels.index('line1.buoy1.z')] - eq.state[labels.index('line1.buoy1.z')]
+    first, last = np.ptp(series[window:2 * window]), np.ptp(series[-window:])
+    expected = np.exp(lam.real * (run.times[-1] - 1.5 * period))  # envelope of the pair
+    assert last / first == pytest.approx(expected, rel=0.25)
+    assert (last > 2.0 * first) if unstable else (last < 0.6 * first)
+    crossings = np.count_nonzero(np.diff(np.sign(series[-6 * window:])) != 0)
+    assert 10 <= crossings <= 14  # two per period over six periods
 
 
 # --- command line ---------------------------------------------------------------------------

@@ -75,3 +75,17 @@ def test_live_current_change_moves_the_margin_and_a_refused_value_changes_nothin
         assert set(listener.regions[-4:]) == {fast.region}
         assert len(listener.scenarios) == n_scenarios  # the scenario was not re-published
         assert sim.poll() is None and mon.poll() is None
+
+
+def test_monitor_reports_region_iii_where_the_published_drag_has_it(listener):
+    """paper-g2-published at 800 m, D_B = 5 m, l_w2 = 600 m: the forward buoys' dynamic loss
+    (test/test_published_drag.py) is what the live monitor reports."""
+    corner = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}
+    expected = offline('paper-g2-published', **corner)
+    assert expected.region == 'III' and expected.margin < -5e-3
+    params = [arg for key, value in corner.items() for arg in ('-p', f'{key}:={value}')]
+    with start_nodes('paper-g2-published', *params) as (sim, mon):
+        assert listener.spin_until(lambda: len(listener.margins) >= 2, 90.0)
+        assert sim.poll() is None and mon.poll() is None
+        assert listener.regions[-1] == 'III'
+        assert listener.margins[-1] == pytest.approx(expected.margin, rel=1e-3)

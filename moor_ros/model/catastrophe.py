@@ -171,8 +171,14 @@ class PlanePoint:
     eigenvalues: np.ndarray = field(default=None, repr=False)
 
     def test(self, kind: str) -> float:
-        """The test function of a boundary kind ('static' or 'dynamic') [1/s]."""
-        return self.static_test if kind == 'static' else self.hopf_test
+        """The test function of a boundary kind ('static' or 'dynamic') [1/s].
+
+        The dynamic one is the dynamic margin (-max Re of the complex eigenvalues), not the
+        bialternate determinant: that one changes sign once per pair crossing, so it misses a
+        boundary where two pairs cross together (a buoy doublet: symmetric and antisymmetric
+        modes of the two forward buoys); the margin crosses zero at the first pair.
+        """
+        return self.static_test if kind == 'static' else self.dynamic_margin
 
 
 @dataclass(frozen=True, eq=False)

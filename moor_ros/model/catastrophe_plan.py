@@ -279,7 +279,7 @@ def _edge_kinds(a, b):
     kinds = []
     if a.static_test * b.static_test < 0.0:
         kinds.append('static')
-    if a.unstable_pairs != b.unstable_pairs and a.hopf_test * b.hopf_test < 0.0:
+    if a.dynamic_margin * b.dynamic_margin < 0.0:  # PlanePoint.test('dynamic')
         kinds.append('dynamic')
     return tuple(kinds)
 
