@@ -52,16 +52,18 @@ def _velocity_indices(system: MooringSystem):
     return np.array([0, 1, 2] + buoys, dtype=np.intp)
 
 
-def drag_damping(system: MooringSystem, state) -> np.ndarray:
+def drag_damping(system: MooringSystem, state, jacobian=None) -> np.ndarray:
     """C = -d(drag forces)/d(velocities) at a state, (3 + 3 n_B) square [kg/s].
 
     Rows and columns: vessel surge, sway, yaw (yaw scaled by L: force N/L, velocity r L), then
     each buoy's x, y, z. The drag is the difference of the system's Jacobian and that of the
-    same system without drag (hull and Coriolis terms cancel).
+    same system without drag (hull and Coriolis terms cancel); ``jacobian``, the system's J at
+    ``state`` if already known, saves one evaluation.
     """
     state = np.asarray(state, dtype=float)
     index = _velocity_indices(system)
-    full = system.jacobian(state)[np.ix_(index, index)]
+    full = (system.jacobian(state) if jacobian is None else np.asarray(jacobian))
+    full = full[np.ix_(index, index)]
     bare = _without_drag(system).jacobian(state)[np.ix_(index, index)]
     masses = np.concatenate(([system.mass_surge, system.mass_sway, system.inertia],
                              np.repeat(system.buoy_mass, 3)))
@@ -72,15 +74,17 @@ def drag_damping(system: MooringSystem, state) -> np.ndarray:
     return damping
 
 
-def dissipativity(system: MooringSystem, state, tolerance: float = 1e-9) -> Dissipativity:
+def dissipativity(system: MooringSystem, state, tolerance: float = 1e-9,
+                  jacobian=None) -> Dissipativity:
     """The drag dissipativity at a state (:class:`Dissipativity`); the monitor's entry point.
 
     Args:
         system: the moored system.
         state: a full state (usually an equilibrium).
         tolerance: relative rounding allowance of ``dissipative``.
+        jacobian: the system's J at ``state`` if already known (e.g. ``Stability.jacobian``).
     """
-    damping = drag_damping(system, state)
+    damping = drag_damping(system, state, jacobian)
     values = np.linalg.eigvalsh(0.5 * (damping + damping.T))
     low, high = float(values[0]), float(values[-1])
     scale = max(abs(low), abs(high))

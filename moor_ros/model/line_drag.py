@@ -31,7 +31,7 @@ The contract (:class:`LineDrag`):
 - ``geometric``: each input carries the segment's geometry as well (see ``SegmentInput``).
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import fields
 import math
 
 from .drag import segments_drag_rows
@@ -102,7 +102,7 @@ def _symmetric(e):
 
 
 def _published():
-    from .drag_published import PublishedDrag  # the module registers after this one loads
+    from .drag_published import PublishedDrag  # imported late: it builds on LineDrag
     return PublishedDrag
 
 

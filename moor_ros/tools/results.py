@@ -34,16 +34,17 @@ def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict
     out.update(state_dict(system, eq.state))
     out['stability'] = stability_dict(eq.stability) if eq.stability is not None else None
     if out['stability'] is not None:
-        out['stability']['dissipativity'] = dissipativity_dict(system, eq.state)
+        out['stability']['dissipativity'] = dissipativity_dict(system, eq.state,
+                                                               eq.stability.jacobian)
     out['mirror_equilibria'] = [
         {'vessel': state_dict(system, m.state)['vessel'],
          'stability': stability_dict(m.stability)} for m in mirrors]
     return out
 
 
-def dissipativity_dict(system: MooringSystem, state) -> dict:
+def dissipativity_dict(system: MooringSystem, state, jacobian=None) -> dict:
     """``stability.dissipativity``: the drag damping's symmetric part (see diagnostics)."""
-    d = dissipativity(system, state)
+    d = dissipativity(system, state, jacobian=jacobian)
     return {'minimum': d.minimum, 'maximum': d.maximum, 'relative': d.relative,
             'dissipative': d.dissipative, 'skew': d.skew}
 
