@@ -7,6 +7,7 @@ the design square where the paper's Figure 4 has dynamic loss of the forward buo
 """
 
 from dataclasses import replace
+import json
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from moor_ros.model.errors import ScenarioError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
+from moor_ros.tools import cli
 from test_dynamics import central_differences, perturbed
 
 CORNER = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}
@@ -124,3 +126,33 @@ def test_a_linear_profile_needs_a_formulation_that_has_one():
     raw['current']['profile'] = 'linear'
     with pytest.raises(ScenarioError, match='uniform current'):
         scenario.parse(raw)
+
+
+def test_the_published_scenarios_differ_from_the_papers_only_in_the_drag():
+    for g in ('g1', 'g2'):
+        paper, published = scenario.load(f'paper-{g}'), scenario.load(f'paper-{g}-published')
+        assert published.vessel == paper.vessel and published.lines == paper.lines
+        assert (published.water_depth, published.current_speed, published.current_direction) \
+            == (paper.water_depth, paper.current_speed, paper.current_direction)
+        assert (paper.line_drag, paper.buoy_drag_heave, paper.current_profile) == \
+            ('motion', True, 'uniform')
+        assert (published.line_drag, published.buoy_drag, published.buoy_drag_heave,
+                published.current_profile) == ('published', True, False, 'linear')
+        assert dict(published.line_drag_options) == {
+            'horizontal': True, 'sag_split': True, 'sag_kinematics': True,
+            'kinematics_gain': 1.0, 'static_load': False}
+
+
+@pytest.mark.parametrize('name, dissipative', [('paper-g2', True),
+                                               ('paper-g2-published', False)])
+def test_moor_equilibrium_reports_the_dissipativity(name, dissipative, capsys):
+    sets = [arg for key, value in CORNER.items() for arg in ('--set', f'{key}={value}')]
+    assert cli.main(['equilibrium', '--scenario', name, '--json'] + sets) == 0
+    doc = json.loads(capsys.readouterr().out)
+    d = doc['stability']['dissipativity']
+    assert d['dissipative'] is dissipative and (d['minimum'] > 0.0) is dissipative
+    assert d['relative'] == pytest.approx(d['minimum'] / d['maximum'])
+    assert cli.main(['equilibrium', '--scenario', name] + sets) == 0
+    line = [r for r in capsys.readouterr().out.splitlines() if r.startswith('drag dissip')]
+    assert len(line) == 1 and line[0].endswith('dissipative' if dissipative
+                                               else 'can inject energy')
