@@ -19,7 +19,7 @@ from moor_ros.model.errors import ScenarioError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
-from moor_ros.tools import cli
+from moor_ros.tools import cli, corner_study
 from test_dynamics import central_differences, perturbed
 
 CORNER = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}
@@ -156,3 +156,14 @@ def test_moor_equilibrium_reports_the_dissipativity(name, dissipative, capsys):
     line = [r for r in capsys.readouterr().out.splitlines() if r.startswith('drag dissip')]
     assert len(line) == 1 and line[0].endswith('dissipative' if dissipative
                                                else 'can inject energy')
+
+
+def test_corner_study_prints_the_candidates(capsys):
+    assert corner_study.main(['--depths', '800']) == 0
+    rows = capsys.readouterr().out.splitlines()
+    assert len(rows) == 1 + len(corner_study.CANDIDATES)
+    baseline = rows[1].split('|')
+    assert baseline[1].split(',')[0].split('/')[0].strip() == '-81.7'  # no forward sag
+    assert 'III (4), +0.0061' in baseline[2]
+    assert corner_study.main(['--at', '5']) == 2
+    assert capsys.readouterr().err.count('\n') == 1
