@@ -140,7 +140,7 @@ def test_the_published_scenarios_differ_from_the_papers_only_in_the_drag():
                 published.current_profile) == ('published', True, False, 'linear')
         assert dict(published.line_drag_options) == {
             'horizontal': True, 'sag_split': True, 'sag_kinematics': True,
-            'kinematics_gain': 1.0, 'static_load': False}
+            'touchdown_kinematics': True, 'kinematics_gain': 1.0, 'static_load': False}
 
 
 @pytest.mark.parametrize('name, dissipative', [('paper-g2', True),

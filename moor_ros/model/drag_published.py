@@ -17,8 +17,12 @@ Each part is an option, so that each can be measured on its own (all on by defau
   velocity is the time derivative of the catenary's lowest point, d/dt (p_a + x* e, z_a - h2A),
   from the analytic catenary partials (x* = a asinh(-V_a/H), h2A = (sqrt(H^2 + V_a^2) - H)/w).
   Buoy heave so enters the horizontal drag on the buoy without any vertical counterpart: the
-  damping is no longer reciprocal. ``kinematics_gain`` scales the geometric part of that
-  velocity (1 = as the geometry gives it; other values are an exploration knob, not physics).
+  damping is no longer reciprocal. With ``touchdown_kinematics`` (default) a segment resting on
+  the seabed moves the same way with its touchdown points (the lowest points of its suspended
+  parts; the anchor segment's moves toward the anchor as the buoy rises); without, only sag
+  points move with the geometry (MODEL §10's hypothesis in its narrow form).
+  ``kinematics_gain`` scales the geometric part of these velocities (1 = as the geometry gives
+  it; other values are an exploration knob, not physics).
 - ``static_load``: false (default) keeps only the drag change of the line's motion,
   F(U(z) - v) - F(U(z)), as the ``motion`` formulation (MODEL §3: the paper's lines carried
   little static current drag); true keeps the full relative velocity.
@@ -50,6 +54,7 @@ class PublishedDrag(LineDrag):
     horizontal: bool = True
     sag_split: bool = True
     sag_kinematics: bool = True
+    touchdown_kinematics: bool = True
     kinematics_gain: float = 1.0
     static_load: bool = False
 
@@ -58,7 +63,8 @@ class PublishedDrag(LineDrag):
     geometric = True
 
     def __post_init__(self):
-        for key in ('horizontal', 'sag_split', 'sag_kinematics', 'static_load'):
+        for key in ('horizontal', 'sag_split', 'sag_kinematics', 'touchdown_kinematics',
+                    'static_load'):
             if not isinstance(getattr(self, key), bool):
                 raise ScenarioError(f'drag.lines.{key} = {getattr(self, key)!r}: must be true '
                                     f'or false')
@@ -75,6 +81,7 @@ class PublishedDrag(LineDrag):
     def options(self) -> dict:
         return {'horizontal': self.horizontal, 'sag_split': self.sag_split,
                 'sag_kinematics': self.sag_kinematics,
+                'touchdown_kinematics': self.touchdown_kinematics,
                 'kinematics_gain': float(self.kinematics_gain), 'static_load': self.static_load}
 
     def velocity_blocks(self, row):
@@ -174,7 +181,7 @@ class PublishedDrag(LineDrag):
                     (sag, length, 0.0, z_sag, 'b', at_sag, _END_B)]
         pieces = []  # parts rising from the seabed to each end (h = 0: hanging vertically)
         rise_a, rise_b = -v_a / weight, v_b / weight
-        moving = h > 0.0
+        moving = h > 0.0 and self.touchdown_kinematics
         if rise_a > 0.0:
             touch = (low(True) if moving else None)
             pieces.append((0.0, rise_a, v_a, z_a, 'a' if split else 'lin', _END_A,

@@ -73,6 +73,9 @@ drag:
                            # buoy axes X_B, Y_B), S2B's on the vessel (eqs 9-11, F_BDx, F_BDy)
     sag_kinematics: true   # the chain moves with its geometry, the sag point's velocity from
                            # the catenary (eqs 21-23; MODEL 10, the hypothesis to test)
+    touchdown_kinematics: true  # the touchdown points of segments on the seabed move with
+                           # the geometry as well (the anchor segment AC: its drag "parallel and
+                           # perpendicular to the mooring line motion", MODEL 10)
     kinematics_gain: 1.0   # the geometry as it is: no free constant
     static_load: false     # only the drag change of the motion: the paper's lines carried
                            # little static current drag (MODEL 3), as paper-g1
