@@ -6,7 +6,7 @@ It follows ``/moor/scenario`` (or its own ``scenario`` parameter, for a real ves
 the newest ``/moor/state`` (or, lacking one, ``/moor/vessel/odom`` + ``/moor/buoys``) and, on a
 timer, finds the equilibrium near it, linearises there and publishes (DESIGN §5).
 
-At a lower rate (``distance_rate``), a worker thread computes how far the operating
+At a lower rate (``distance_rate``), a worker process computes how far the operating
 parameters (``distance_parameters``, default current speed and direction) can move before the
 region changes (:func:`moor_ros.model.distances.distances`, warm-started from its previous
 answer), publishes them on ``/moor/stability/distances`` and turns the ``/diagnostics`` status
@@ -43,6 +43,7 @@ import yaml
 
 from moor_ros.model.assess import assess_near, MIN_BUDGET, state_from_pose
 from moor_ros.model.conditions import damaged_scenario, line_utilisations
+from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.distances import check_parameters, present_value, serve
 from moor_ros.model.errors import ModelError
 from moor_ros.model.identify import IdentifySettings
@@ -478,6 +479,12 @@ class MonitorNode(Node):
                   'condition': condition.label if condition is not None else 'as the scenario',
                   'newton_iterations': result.equilibrium.iterations}
         values.update(self._current_values(system, source))
+        energy = dissipativity(system, eq, jacobian=st.jacobian)
+        values.update({'dissipativity': f'{energy.minimum:.6e}',
+                       'dissipative': energy.dissipative})
+        if not energy.dissipative and level == 'OK':
+            level, message = 'WARN', (f'{message}; the drag formulation can inject energy '
+                                      f'(dissipativity {energy.minimum:.3e} kg/s)')
         lines, level, message = self._utilisation(system, eq, condition, level, message, values)
         values['analysis_time_s'] = f'{time.monotonic() - started:.3f}'
         values.update(self._distance_values())
@@ -608,7 +615,7 @@ class MonitorNode(Node):
         self._pub['diagnostics'].publish(convert.diagnostics(
             'moor_monitor: integrity', name, level, message, values, when))
 
-    # --- distances to the stability boundary (worker thread) ----------------------------------
+    # --- distances to the stability boundary (worker process) ----------------------------------
 
     def _request_distances(self):
         """Timer: hand the newest equilibrium to the worker if it is idle."""

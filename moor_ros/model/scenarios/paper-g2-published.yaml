@@ -60,6 +60,7 @@ chains:
     diameter: 0.084        # [m] nominal (drag) diameter
     cd_normal: 2.6         # [-] normal drag coefficient on the nominal diameter
     cd_tangential: 1.4     # [-] tangential drag coefficient on the nominal diameter
+    breaking_strength: 5.159e6  # [N] MBS, the paper's average breaking strength (MODEL 11)
 
 drag:
   buoys: horizontal        # buoy drag in surge and sway only: the paper's buoy equations 18-19
