@@ -127,7 +127,7 @@ def test_g1_has_one_static_boundary_across_the_square(g1_set):
     assert g1_set.fractions['III'] == 0.0
     assert 0.4 < g1_set.fractions['II'] < 0.8
     assert g1_set.restarts == 0 and all(p.converged for row in g1_set.grid for p in row)
-    # region II lies at small buoys; the stable region grows with l_w2 (MODEL 7)
+    # region II lies at small buoys; the stable region grows with l_w2 (docs/model.md §7)
     pts = curve.points[np.argsort(curve.points[:, 1])]
     assert np.all(np.diff(pts[:, 0]) < 0.0)
     regions = g1_set.regions()
@@ -182,7 +182,7 @@ def test_fractions_from_crossings_agree_with_the_node_count(g1_set):
         assert grid_only.fractions[key] == pytest.approx(g1_set.fractions[key], abs=0.1)
 
 
-# --- the paper's findings (MODEL 7) ---------------------------------------------------------
+# --- the paper's findings (docs/model.md §7) -------------------------------------------------
 
 def _static_crossing(depth, length):
     spec = PlaneSpec('g1', scenario.load_raw('paper-g1'), depth, DIAMETER, LENGTH)

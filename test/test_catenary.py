@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Catenary segment: every regime of MODEL §2, continuity across them, analytic stiffness."""
+"""Catenary segment: the regimes of docs/model.md §2, their continuity, analytic stiffness."""
 
 import math
 
@@ -13,7 +13,7 @@ from moor_ros.model.errors import LineSolveError
 
 W = 1563.0  # [N/m] the paper's chain
 DEPTH = 750.0
-EA = 7.1e8  # [N] the chain's axial stiffness (MODEL §8)
+EA = 7.1e8  # [N] the chain's axial stiffness (docs/model.md §8)
 
 
 def reconstruct(sol, p_a, length, weight, ea=math.inf):

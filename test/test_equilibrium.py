@@ -11,7 +11,8 @@ from moor_ros.model import equilibrium, scenario, system
 from moor_ros.model.lines_report import line_report
 
 DEPTHS = (700.0, 750.0, 800.0)
-# MODEL §8 check values of the pretension rule: fairlead-anchor distance, lines 1-2 / 3-4 [m]
+# docs/model.md §8 check values of the pretension rule: fairlead-anchor distance [m], lines
+# 1-2 / 3-4
 ANCHOR_DISTANCES = {700.0: (1028.97, 765.04), 750.0: (1008.47, 747.57),
                     800.0: (986.62, 729.54)}
 
@@ -79,7 +80,7 @@ def test_symmetric_equilibrium_under_head_current(name):
 @pytest.mark.parametrize('depth', DEPTHS)
 def test_head_current_moves_the_vessel_tens_of_metres_forward(depth):
     _, eq = solved('paper-g1', water_depth=depth)
-    assert 20.0 < eq.state[3] < 150.0  # MODEL §8: forward by tens of metres (paper ~90 m)
+    assert 20.0 < eq.state[3] < 150.0  # docs/model.md §8: forward by tens of metres (paper ~90 m)
     _, still = solved('paper-g1', water_depth=depth, current_speed=0.0)
     assert still.state[3] > eq.state[3]  # the current pushes aft, against the line imbalance
 

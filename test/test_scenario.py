@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Scenario files: built-ins as MODEL §8, validation naming field and value, overrides."""
+"""Scenario files: built-ins as docs/model.md §8, validation naming field and value, overrides."""
 
 import math
 import subprocess

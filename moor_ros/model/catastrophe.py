@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Catastrophe sets: where the principal equilibrium changes region in a design plane (MODEL §7).
+"""Catastrophe sets: where the principal equilibrium changes region in a design plane.
+
+The sets of docs/model.md §7.
 
 A plane is two canonical parameters (default buoy diameter x suspended length) at one water
 depth. The principal equilibrium is followed continuously over a grid (Newton from the

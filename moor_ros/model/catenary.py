@@ -7,7 +7,7 @@ length ``L`` [m], a weight in water ``w`` [N/m] and an axial stiffness ``EA`` [N
 (``math.inf``: inextensible, the default of the paper). The seabed is flat, horizontal and
 frictionless at ``z = seabed_z``.
 
-Every regime of MODEL.md §2 is solved, continuously:
+Every regime of docs/model.md §2 is solved, continuously:
 
 - ``free``: the whole segment hangs; this covers a sag point inside the span, a monotone
   segment (no sag point) and anchor uplift (no grounded length, vertical load at the anchor);

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Failure conditions of a mooring and the one-line-damaged check (docs/model.md, damage).
+"""Failure conditions of a mooring and the one-line-damaged check (docs/model.md §11).
 
 A **failed line** is broken at the fairlead: from then on it exerts nothing on the vessel, and
 its chain and buoys leave the dynamics (the line is removed from the system). A **lost buoy**

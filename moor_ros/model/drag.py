@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Quadratic drag on buoys and on the suspended arcs of chain segments (MODEL §3)."""
+"""Quadratic drag on buoys and on the suspended arcs of chain segments (docs/model.md §3)."""
 
 import numpy as np
 

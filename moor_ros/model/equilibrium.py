@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Equilibria of the moored system: principal and mirror (MODEL §6).
+"""Equilibria of the moored system: principal and mirror (docs/model.md §6).
 
 At rest in the current the body velocities follow from the heading
 (u = -U_c cos(alpha - psi), v = -U_c sin(alpha - psi), r = 0, buoys still); the unknowns are

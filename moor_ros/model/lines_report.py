@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Per-line quantities of the paper: depths h1, h2A, h2B and the tensions (MODEL §2)."""
+"""Per-line quantities of the paper: depths h1, h2A, h2B and the tensions (docs/model.md §2)."""
 
 from dataclasses import dataclass
 import math

@@ -1,11 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Eigenvalues of the linearised system, margin and region (MODEL §6); bifurcation test functions.
+"""Eigenvalues of the linearised system, margin and region; bifurcation test functions.
 
-The two test functions of MODEL §7 locate where the region changes: :func:`static_test` (det J)
-vanishes where a real eigenvalue crosses zero, :func:`hopf_test` (the determinant of the
-bialternate product 2J (.) I, whose eigenvalues are all sums lambda_i + lambda_j, i < j) vanishes
-where a complex pair crosses the imaginary axis.
+Margin and region as in docs/model.md §6. The two test functions of docs/model.md §7 locate
+where the region changes: :func:`static_test` (det J) vanishes where a real eigenvalue crosses
+zero, :func:`hopf_test` (the determinant of the bialternate product 2J (.) I, whose eigenvalues
+are all sums lambda_i + lambda_j, i < j) vanishes where a complex pair crosses the imaginary axis.
 """
 
 from dataclasses import dataclass, field

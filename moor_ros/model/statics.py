@@ -95,7 +95,9 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
 
 def place_anchor(line: Line, fairlead_position, orientation: float, pretension: float,
                  seabed_z: float, rho: float, g: float):
-    """Anchor position [m] at which the line carries ``pretension`` at the fairlead (MODEL §8).
+    """Anchor position [m] at which the line carries ``pretension`` at the fairlead.
+
+    The pretension rule of docs/model.md §8.
 
     The anchor lies on the seabed along ``orientation`` (inertial, [rad]) from the fairlead, at
     the horizontal distance where the fairlead's horizontal tension equals ``pretension`` [N],

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """The moored system: state layout, right-hand side f(x) and its analytic Jacobian.
 
-State (MODEL §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relative body velocities
+State (docs/model.md §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relative body velocities
 [m/s, m/s, rad/s], inertial position [m] and heading [rad]) followed, per buoy, by
 ``[vx, vy, vz, x, y, z]`` (inertial velocity [m/s] and centre position [m]).
 
@@ -63,7 +63,7 @@ def _anchor_by_rule(name, fairlead, orientation, length, chain, buoys, distances
 
 
 def build_lines(scenario: Scenario) -> tuple:
-    """The scenario's lines with their anchors resolved (MODEL §8 pretension rule)."""
+    """The scenario's lines with their anchors resolved (docs/model.md §8 pretension rule)."""
     lines = []
     for spec in scenario.lines:
         if spec.anchor is not None:

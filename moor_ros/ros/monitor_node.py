@@ -4,7 +4,7 @@
 
 It follows ``/moor/scenario`` (or its own ``scenario`` parameter, for a real vessel), keeps only
 the newest ``/moor/state`` (or, lacking one, ``/moor/vessel/odom`` + ``/moor/buoys``) and, on a
-timer, finds the equilibrium near it, linearises there and publishes (DESIGN §5).
+timer, finds the equilibrium near it, linearises there and publishes (docs/interface.md §5).
 
 At a lower rate (``distance_rate``), a worker thread computes how far the operating
 parameters (``distance_parameters``, default current speed and direction) can move before the
@@ -13,7 +13,7 @@ answer), publishes them on ``/moor/stability/distances`` and turns the ``/diagno
 WARN when one falls below its ``distance_warn.<parameter>`` threshold. The worker never holds up
 the margin: the timer only hands it the newest equilibrium when it is idle.
 
-On a real vessel (DESIGN: field monitoring) only ``/moor/vessel/odom`` is required: the buoys
+On a real vessel (docs/interface.md §7) only ``/moor/vessel/odom`` is required: the buoys
 then come from the model (their static positions under the measured pose), ``/moor/current``
 (low-pass filtered) replaces the scenario's current when fresh, and ``/moor/lines/tension``
 stands for fairlead load cells. The integrity part (:mod:`moor_ros.ros.integrity`) identifies

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Simulator node: integrates the moored system and publishes its state (DESIGN §5).
+"""Simulator node: integrates the moored system and publishes its state (docs/interface.md §5).
 
 Live parameter changes are checked in full before they are accepted: the new scenario is
 built and the integrator is started from the present state (or the new equilibrium); a value

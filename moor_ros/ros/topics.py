@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Topic names, message types and QoS of the ROS interface (DESIGN.md §5), in one place.
+"""Topic names, message types and QoS of the ROS interface (docs/interface.md §5), in one place.
 
 Names are relative to the node namespace (``/moor`` by default), except ``/diagnostics`` and
 ``/clock``, so ``--ros-args -r __ns:=/other`` moves the whole interface.

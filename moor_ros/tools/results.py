@@ -22,7 +22,7 @@ def stability_dict(st: Stability) -> dict:
 
 
 def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict:
-    """The JSON document of ``moor equilibrium`` (DESIGN §4 plus what rebuilds the case)."""
+    """The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it)."""
     sc = system.scenario
     out = {'scenario': sc.name, 'converged': eq.converged, 'message': eq.message,
            'g': sc.g, 'water_depth': sc.water_depth, 'rho': sc.rho,

@@ -3,17 +3,18 @@
 """`moor catastrophe --sensitivity`: how the regions move within published coefficient ranges.
 
 The paper finds dynamic loss (Hopf, region III) for geometry G2 at 750 and 800 m; our model
-with the MODEL §8 coefficients does not (MODEL §7). This study varies, one at a time, every
-coefficient the linearised dynamics depends on to both ends of its published range, then all of
-them at once at their destabilising ends, and reports over a coarse grid of the design square:
-the smallest dynamic margin (-max Re of the complex eigenvalues) and where it is, the smallest
-static margin, and the shares of the regions (from crossings located along the grid rows).
+with the docs/model.md §8 coefficients does not (docs/model.md §7). This study varies, one at a
+time, every coefficient the linearised dynamics depends on to both ends of its published range,
+then all of them at once at their destabilising ends, and reports over a coarse grid of the
+design square: the smallest dynamic margin (-max Re of the complex eigenvalues) and where it is,
+the smallest static margin, and the shares of the regions (from crossings located along the
+grid rows).
 Last it searches how far a few knobs must go for a Hopf point at three nodes of the square
 (for the first scenario only, to bound the run time).
 
-The hull ranges are the spread of the sources MODEL §8 names, evaluated for this hull where they
-are regressions: Clarke et al. 1983 and Kijima et al. 1990 (linear derivatives from L, B, T,
-C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the drag crisis
+The hull ranges are the spread of the sources docs/model.md §8 names, evaluated for this hull
+where they are regressions: Clarke et al. 1983 and Kijima et al. 1990 (linear derivatives from
+L, B, T, C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the drag crisis
 (Re = U D / nu ~ 5e6 here) have C_D ~ 0.2 (Achenbach 1972), subcritical or fouled ~ 0.5; chain
 C_Dn / C_Dt 2.4 / 1.15 studless, 2.6 / 1.4 studlink (DNV-OS-E301).
 """
@@ -38,7 +39,7 @@ class Knob:
     Attributes:
         key: where it lives: ``hull.NAME``, ``buoy.drag_coefficient``, ``chain.NAME`` or
             ``drag.lines``.
-        symbol: how the paper / MODEL write it.
+        symbol: how the paper / docs/model.md write it.
         low: one end of the published range.
         high: the other end.
         sources: the published values behind the range.
@@ -68,7 +69,8 @@ KNOBS = (
     Knob('chain.studless', 'C_Dn, C_Dt (chain)', (2.4, 1.15), (2.6, 1.4),
          'DNV-OS-E301: studless 2.4 / 1.15, studlink 2.6 / 1.4'),
     Knob('drag.lines', 'line drag mode', 'current', 'off',
-         "MODEL 3: 'current' = full Morison drag; 'off' = no line drag (a limit, not physics)"),
+         "docs/model.md §3: 'current' = full Morison drag; 'off' = no line drag (a limit, not "
+         "physics)"),
 )
 
 
