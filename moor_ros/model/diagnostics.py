@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Two diagnostics of an equilibrium: drag dissipativity and mode participation (MODEL §10).
+"""Two diagnostics of an equilibrium: drag dissipativity and mode participation.
+
+See docs/model.md §10.
 
 Dissipativity: the drag (line and buoy) linearised about a state is a force -C q' on the
 generalised velocities q' = (u, v, r L, buoy velocities); the power it takes out of a small

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The paper's line-drag formulation as its equations read (MODEL §10): ``published``.
+"""The paper's line-drag formulation as its equations read (docs/model.md §10): ``published``.
 
 Each part is an option, so that each can be measured on its own (all on by default):
 
@@ -20,11 +20,12 @@ Each part is an option, so that each can be measured on its own (all on by defau
   damping is no longer reciprocal. With ``touchdown_kinematics`` (default) a segment resting on
   the seabed moves the same way with its touchdown points (the lowest points of its suspended
   parts; the anchor segment's moves toward the anchor as the buoy rises); without, only sag
-  points move with the geometry (MODEL §10's hypothesis in its narrow form).
+  points move with the geometry (docs/model.md §10's hypothesis in its narrow form).
   ``kinematics_gain`` scales the geometric part of these velocities (1 = as the geometry gives
   it; other values are an exploration knob, not physics).
 - ``static_load``: false (default) keeps only the drag change of the line's motion,
-  F(U(z) - v) - F(U(z)), as the ``motion`` formulation (MODEL §3: the paper's lines carried
+  F(U(z) - v) - F(U(z)), as the ``motion`` formulation (docs/model.md §3: the paper's lines
+  carried
   little static current drag); true keeps the full relative velocity.
 - The current profile (``current.profile: linear`` in the scenario, the paper's kinematics
   "assume a linear current profile") is applied at every quadrature node: U(z) = U_c (1 + z/h),
@@ -49,7 +50,8 @@ _END_B = np.eye(3, 6, 3)  # [0, I]: the velocity of end b
 
 @dataclass(frozen=True)
 class PublishedDrag(LineDrag):
-    """``published``: the paper's drag formulation, MODEL §10 (options: module docstring)."""
+    """``published``: the paper's drag formulation, docs/model.md §10 (options: see the module
+    docstring)."""
 
     horizontal: bool = True
     sag_split: bool = True

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Line-drag formulations: a small contract, registered by name (MODEL §3, §10).
+"""Line-drag formulations: a small contract, registered by name (docs/model.md §3, §10).
 
 A formulation turns the static shape of every chain segment and the velocities of its two ends
 into the drag lumped onto those ends, and the derivatives of that drag with respect to the end
@@ -11,11 +11,11 @@ names the formulation (``drag.lines``), as scipy's ``solve_ivp`` names its ``Ode
 Registered formulations (:data:`FORMULATIONS`):
 
 - ``off``: no line drag;
-- ``current``: Morison drag from the full water velocity relative to the line (MODEL §3);
-- ``motion``: only the change of that drag the line's motion makes (MODEL §3, the default of
-  the ``paper-*`` scenarios);
-- ``published``: the paper's formulation as its equations read (MODEL §10), with its parts as
-  options, see :mod:`moor_ros.model.drag_published`.
+- ``current``: Morison drag from the full water velocity relative to the line (docs/model.md §3);
+- ``motion``: only the change of that drag the line's motion makes (docs/model.md §3, the
+  default of the ``paper-*`` scenarios);
+- ``published``: the paper's formulation as its equations read (docs/model.md §10), with its
+  parts as options, see :mod:`moor_ros.model.drag_published`.
 
 The contract (:class:`LineDrag`):
 
@@ -77,7 +77,8 @@ class NoLineDrag(LineDrag):
 
 
 class CurrentDrag(LineDrag):
-    """``current``: Morison drag from the full relative velocity, linear lumping (MODEL §3)."""
+    """``current``: Morison drag from the full relative velocity, linear lumping
+    (docs/model.md §3)."""
 
     name = 'current'
 

@@ -1,9 +1,9 @@
 # paper-g1-published: the paper's system, geometry G1, with the drag formulation as the paper's
-# equations read (MODEL 10) instead of the reciprocal 3-D Morison drag of paper-g1.
+# equations read (docs/model.md §10) instead of the reciprocal 3-D Morison drag of paper-g1.
 #
 # The spread-moored tanker of Garza-Rios & Bernitsas, "Effect of size and position of supporting
 # buoys on the dynamics of spread mooring systems" (Univ. of Michigan, OMAE ~1999), geometry
-# G1 (narrow bow aperture). Every number below is from shared/MODEL.md section 8 unless its comment
+# G1 (narrow bow aperture). Every number below is from docs/model.md §8 unless its comment
 # says otherwise. SI units; inertial frame z up, z = 0 at the surface; body frame FLU.
 name: paper-g1-published
 description: >-
@@ -11,19 +11,19 @@ description: >-
   fairlead, geometry G1 (narrow bow aperture), 2-knot head current.
 
 water:
-  density: 1025.0          # [kg/m^3] rho (MODEL 8)
-  gravity: 9.81            # [m/s^2] g (MODEL 8)
-  depth: 750.0             # [m] default of the paper's depths 700 / 750 / 800 (MODEL 8)
+  density: 1025.0          # [kg/m^3] rho (docs/model.md §8)
+  gravity: 9.81            # [m/s^2] g (docs/model.md §8)
+  depth: 750.0             # [m] default of the paper's depths 700 / 750 / 800 (docs/model.md §8)
 
 current:
-  speed: 1.0289            # [m/s] 2 kn (MODEL 8)
-  direction: 180.0         # [deg] toward which the water flows: head current (MODEL 1, 8)
+  speed: 1.0289            # [m/s] 2 kn (docs/model.md §8)
+  direction: 180.0         # [deg] toward which the water flows: head current (docs/model.md §1, §8)
   profile: linear          # U_c (1 + z/h), zero at the seabed: the paper's kinematics, eqs 21-23,
-                           # "assume a linear current profile" (MODEL 10); at the buoys and
+                           # "assume a linear current profile" (docs/model.md §10); at the buoys and
                            # along the lines (the vessel sees U_c)
 
 vessel:
-  # Tanker: LOA 272.8 m, B 43.1 m, C_B 0.83, displacement 1.5374e5 t (MODEL 8, the paper).
+  # Tanker: LOA 272.8 m, B 43.1 m, C_B 0.83, displacement 1.5374e5 t (docs/model.md §8, the paper).
   mass: 1.5374e8           # [kg] m
   added_mass_surge: 9.110e6   # [kg] m_x
   added_mass_sway: 1.360e8    # [kg] m_y
@@ -34,7 +34,7 @@ vessel:
   beam: 43.1               # [m] B (drawing only)
   hull:
     # Not the paper's (its fifth-order coefficients are unavailable): consensus of Clarke 1983,
-    # Kijima 1990, Yoshimura 2012, KVLCC2 MMG and Esso 190k, as MODEL 8 lists them.
+    # Kijima 1990, Yoshimura 2012, KVLCC2 MMG and Esso 190k, as docs/model.md §8 lists them.
     x0: -0.030             # X'_0
     xvr: 0.02              # X'_vr
     yv: -0.350             # Y'_v
@@ -42,11 +42,11 @@ vessel:
     nv: -0.126             # N'_v, Munk moment included (MMG convention)
     nr: -0.052             # N'_r
     cross_flow_drag: 0.62  # C_D of the cross-flow drag along the hull
-  external_load:           # steady wind / mean wave drift, body frame: none (MODEL 4)
+  external_load:           # steady wind / mean wave drift, body frame: none (docs/model.md §4)
     surge: 0.0             # [N]
     sway: 0.0              # [N]
     yaw: 0.0               # [N m]
-  initial_pose:            # where the anchors are placed from (MODEL 8: origin, heading 0)
+  initial_pose:            # where the anchors are placed from (docs/model.md §8: origin, heading 0)
     x: 0.0                 # [m]
     y: 0.0                 # [m]
     heading: 0.0           # [deg]
@@ -54,91 +54,91 @@ vessel:
 chains:
   paper_chain:
     # 84 mm grade-3 stud-link chain, MBS 5159 kN, derived from the paper's own equilibrium
-    # data (MODEL 8).
+    # data (docs/model.md §8).
     weight: 1563.0         # [N/m] effective weight in water w (the paper's)
     axial_stiffness: .inf  # [N] inextensible as in the paper; 7.1e8 if elasticity is wanted
     diameter: 0.084        # [m] nominal (drag) diameter
     cd_normal: 2.6         # [-] normal drag coefficient on the nominal diameter
     cd_tangential: 1.4     # [-] tangential drag coefficient on the nominal diameter
-    breaking_strength: 5.159e6  # [N] MBS, the paper's average breaking strength (MODEL 11)
+    breaking_strength: 5.159e6  # [N] MBS, the paper's average breaking strength (docs/model.md §11)
 
 drag:
   buoys: horizontal        # buoy drag in surge and sway only: the paper's buoy equations 18-19
-                           # carry F_DBx, F_DBy, its heave equation 20 none (MODEL 10); sphere
-                           # C_D below (MODEL 8)
+                           # carry F_DBx, F_DBy, its heave equation 20 none (docs/model.md §10); sphere
+                           # C_D below (docs/model.md §8)
   lines:
-    formulation: published # the paper's line drag as its equations read (MODEL 10)
+    formulation: published # the paper's line drag as its equations read (docs/model.md §10)
     horizontal: true       # in the horizontal plane only: eqs 9-11 (vessel) and 18-19 (buoys)
-                           # take line drag in surge, sway (and yaw), eq 20 none (MODEL 10)
+                           # take line drag in surge, sway (and yaw), eq 20 none (docs/model.md §10)
     sag_split: true        # SC split at its sag point: S2A's drag acts on the buoy (eqs 18-19,
                            # buoy axes X_B, Y_B), S2B's on the vessel (eqs 9-11, F_BDx, F_BDy)
     sag_kinematics: true   # the chain moves with its geometry, the sag point's velocity from
-                           # the catenary (eqs 21-23; MODEL 10, the hypothesis to test)
+                           # the catenary (eqs 21-23; docs/model.md §10, the hypothesis to test)
     touchdown_kinematics: true  # the touchdown points of segments on the seabed move with
                            # the geometry as well (the anchor segment AC: its drag "parallel and
-                           # perpendicular to the mooring line motion", MODEL 10)
+                           # perpendicular to the mooring line motion", docs/model.md §10)
     kinematics_gain: 1.0   # the geometry as it is: no free constant
     static_load: false     # only the drag change of the motion: the paper's lines carried
-                           # little static current drag (MODEL 3), as paper-g1
+                           # little static current drag (docs/model.md §3), as paper-g1
 
 lines:
   - name: line1
-    fairlead: [125.0, -4.1023, 0.0]   # [m] body frame, at the waterline (MODEL 8)
-    orientation: 350.0         # [deg] beta from the vessel X axis, geometry G1 (MODEL 8)
-    length: 1500.0              # [m] l_wT (MODEL 8)
+    fairlead: [125.0, -4.1023, 0.0]   # [m] body frame, at the waterline (docs/model.md §8)
+    orientation: 350.0         # [deg] beta from the vessel X axis, geometry G1 (docs/model.md §8)
+    length: 1500.0              # [m] l_wT (docs/model.md §8)
     chain: paper_chain
     buoys:
-      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (MODEL 8)
-        diameter: 7.0                    # [m] D_B, the design value (MODEL 8)
+      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (docs/model.md §8)
+        diameter: 7.0                    # [m] D_B, the design value (docs/model.md §8)
         weight_per_diameter_squared: 12760.0  # [N/m^2] W_B = 12.76e3 D_B^2, 53 mm steel shell
-        drag_coefficient: 0.5            # [-] sphere C_D (MODEL 8)
+        drag_coefficient: 0.5            # [-] sphere C_D (docs/model.md §8)
     anchor:
-      # Placed by the pretension rule of MODEL 8: at each depth, vessel at the origin, no
+      # Placed by the pretension rule of docs/model.md §8: at each depth, vessel at the origin, no
       # current, no drag, the anchor goes where this line with D_B = 7 m and l_w2 = 700 m
       # carries this horizontal tension; it then stays fixed.
-      pretension: 260562.8       # [N] horizontal (MODEL 8)
+      pretension: 260562.8       # [N] horizontal (docs/model.md §8)
   - name: line2
-    fairlead: [125.0, 4.1023, 0.0]   # [m] body frame, at the waterline (MODEL 8)
-    orientation: 10.0         # [deg] beta from the vessel X axis, geometry G1 (MODEL 8)
-    length: 1500.0              # [m] l_wT (MODEL 8)
+    fairlead: [125.0, 4.1023, 0.0]   # [m] body frame, at the waterline (docs/model.md §8)
+    orientation: 10.0         # [deg] beta from the vessel X axis, geometry G1 (docs/model.md §8)
+    length: 1500.0              # [m] l_wT (docs/model.md §8)
     chain: paper_chain
     buoys:
-      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (MODEL 8)
-        diameter: 7.0                    # [m] D_B, the design value (MODEL 8)
+      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (docs/model.md §8)
+        diameter: 7.0                    # [m] D_B, the design value (docs/model.md §8)
         weight_per_diameter_squared: 12760.0  # [N/m^2] W_B = 12.76e3 D_B^2, 53 mm steel shell
-        drag_coefficient: 0.5            # [-] sphere C_D (MODEL 8)
+        drag_coefficient: 0.5            # [-] sphere C_D (docs/model.md §8)
     anchor:
-      # Placed by the pretension rule of MODEL 8: at each depth, vessel at the origin, no
+      # Placed by the pretension rule of docs/model.md §8: at each depth, vessel at the origin, no
       # current, no drag, the anchor goes where this line with D_B = 7 m and l_w2 = 700 m
       # carries this horizontal tension; it then stays fixed.
-      pretension: 260562.8       # [N] horizontal (MODEL 8)
+      pretension: 260562.8       # [N] horizontal (docs/model.md §8)
   - name: line3
-    fairlead: [-129.69, 0.0, 0.0]   # [m] body frame, at the waterline (MODEL 8)
-    orientation: 170.0         # [deg] beta from the vessel X axis, geometry G1 (MODEL 8)
-    length: 1500.0              # [m] l_wT (MODEL 8)
+    fairlead: [-129.69, 0.0, 0.0]   # [m] body frame, at the waterline (docs/model.md §8)
+    orientation: 170.0         # [deg] beta from the vessel X axis, geometry G1 (docs/model.md §8)
+    length: 1500.0              # [m] l_wT (docs/model.md §8)
     chain: paper_chain
     buoys:
-      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (MODEL 8)
-        diameter: 7.0                    # [m] D_B, the design value (MODEL 8)
+      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (docs/model.md §8)
+        diameter: 7.0                    # [m] D_B, the design value (docs/model.md §8)
         weight_per_diameter_squared: 12760.0  # [N/m^2] W_B = 12.76e3 D_B^2, 53 mm steel shell
-        drag_coefficient: 0.5            # [-] sphere C_D (MODEL 8)
+        drag_coefficient: 0.5            # [-] sphere C_D (docs/model.md §8)
     anchor:
-      # Placed by the pretension rule of MODEL 8: at each depth, vessel at the origin, no
+      # Placed by the pretension rule of docs/model.md §8: at each depth, vessel at the origin, no
       # current, no drag, the anchor goes where this line with D_B = 7 m and l_w2 = 700 m
       # carries this horizontal tension; it then stays fixed.
-      pretension: 104225.1       # [N] horizontal (MODEL 8)
+      pretension: 104225.1       # [N] horizontal (docs/model.md §8)
   - name: line4
-    fairlead: [-129.69, 0.0, 0.0]   # [m] body frame, at the waterline (MODEL 8)
-    orientation: 190.0         # [deg] beta from the vessel X axis, geometry G1 (MODEL 8)
-    length: 1500.0              # [m] l_wT (MODEL 8)
+    fairlead: [-129.69, 0.0, 0.0]   # [m] body frame, at the waterline (docs/model.md §8)
+    orientation: 190.0         # [deg] beta from the vessel X axis, geometry G1 (docs/model.md §8)
+    length: 1500.0              # [m] l_wT (docs/model.md §8)
     chain: paper_chain
     buoys:
-      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (MODEL 8)
-        diameter: 7.0                    # [m] D_B, the design value (MODEL 8)
+      - distance_from_fairlead: 700.0    # [m] l_w2, the design value (docs/model.md §8)
+        diameter: 7.0                    # [m] D_B, the design value (docs/model.md §8)
         weight_per_diameter_squared: 12760.0  # [N/m^2] W_B = 12.76e3 D_B^2, 53 mm steel shell
-        drag_coefficient: 0.5            # [-] sphere C_D (MODEL 8)
+        drag_coefficient: 0.5            # [-] sphere C_D (docs/model.md §8)
     anchor:
-      # Placed by the pretension rule of MODEL 8: at each depth, vessel at the origin, no
+      # Placed by the pretension rule of docs/model.md §8: at each depth, vessel at the origin, no
       # current, no drag, the anchor goes where this line with D_B = 7 m and l_w2 = 700 m
       # carries this horizontal tension; it then stays fixed.
-      pretension: 104225.1       # [N] horizontal (MODEL 8)
+      pretension: 104225.1       # [N] horizontal (docs/model.md §8)
