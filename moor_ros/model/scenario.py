@@ -100,7 +100,7 @@ def load_raw(name_or_path: str) -> dict:
     """
     if name_or_path in builtin_names():
         text = (resources.files('moor_ros.model') / 'scenarios' /
-                f'{name_or_path}.yaml').read_text()
+                f'{name_or_path}.yaml').read_text(encoding='utf-8')
         origin = f'built-in scenario {name_or_path}'
     else:
         path = Path(name_or_path)
