@@ -130,6 +130,7 @@ CASES = [
     (['equilibrium', '--scenario', 'hugeint.yaml'], 'water.depth = 1000'),
     (['equilibrium', '--scenario', 'longline.yaml'], 'length = 3e+12: must be <= 100000'),
     (['equilibrium', '--scenario', 'nested.yaml'], 'nested too deeply'),
+    (['equilibrium', '--scenario', '/dev/zero'], '/dev/zero: not a regular file'),
     (['equilibrium', '--distances', '--parameters', 'wind'], "parameter 'wind'"),
     # equilibrium: overrides
     (['equilibrium', '--set', 'buoy_diameter=0'], 'diameter = 0: must be > 0'),
@@ -167,6 +168,7 @@ CASES = [
     (['demo', '--duration', '-1', '--output', 'bag'], '--duration -1'),
     (['demo', '--time-scale', '0', '--output', 'bag'], '--time-scale 0'),
     (['demo', '--output', 'existing.csv'], 'existing.csv exists; pass --force'),
+    (['demo', '--output', '/proc/x'], 'cannot create bag directory /proc/x'),
     # report
     (['report', 'no_such_bag'], 'bag no_such_bag does not exist'),
     (['report', 'empty_bag'], 'holds neither metadata.yaml nor an .mcap file'),
@@ -175,6 +177,7 @@ CASES = [
     (['report', 'bad_metadata_bag'], 'is not a rosbag2 metadata file'),
     (['report', 'missing_file_bag'], 'bag file missing'),
     (['report', 'reported_bag'], 'margin_region.png exists; pass --force'),
+    (['report', 'good_bag', '--output', '/proc/r'], '/proc/r'),
     # bench: flags only
     (['bench', '--frobnicate'], 'unrecognized arguments: --frobnicate'),
     (['bench', 'extra'], 'unrecognized arguments: extra'),
@@ -198,6 +201,8 @@ CASES = [
     (CATASTROPHE + ['--set', 'current_speed=nan'], 'must be finite'),
     (CATASTROPHE + ['--set', 'current_speed=-1'], 'current.speed = -1: must be >= 0'),
     (CATASTROPHE + ['--set', 'wind=1'], "unknown override key 'wind'"),
+    (['catastrophe', '--out', '/proc/z', '--resolution', '2x2', '--workers', '1'],
+     'No such file or directory: /proc/z'),
     # no subcommand of that name
     (['teleport'], 'invalid choice'),
     # moor_replay: a missing or corrupt bag

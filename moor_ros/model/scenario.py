@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from importlib import resources
 import math
 from pathlib import Path
+import stat
 
 import yaml
 
@@ -108,7 +109,7 @@ def load_raw(name_or_path: str) -> dict:
             raise ScenarioError(f'unknown scenario {name_or_path!r} (built-ins: '
                                 f'{", ".join(builtin_names())}; or give a YAML file)')
         try:
-            text = path.read_text(encoding='utf-8')
+            text = _read_capped(path)
         except OSError as err:
             raise ScenarioError(f'cannot read scenario file {name_or_path}: '
                                 f'{err.strerror or err}') from None
@@ -131,6 +132,23 @@ def load_raw(name_or_path: str) -> dict:
         raise ScenarioError(f'{origin}: a scenario must be a YAML mapping, got '
                             f'{type(data).__name__}')
     return data
+
+
+MAX_SCENARIO_BYTES = 4 * 1024 * 1024
+"""A scenario file larger than this is refused (a real one is a few kB)."""
+
+
+def _read_capped(path: Path) -> str:
+    """The text of a regular file of at most :data:`MAX_SCENARIO_BYTES` (devices and FIFOs
+    are refused, never read)."""
+    mode = path.stat().st_mode
+    if not stat.S_ISREG(mode):
+        raise ScenarioError(f'cannot read scenario file {path}: not a regular file')
+    with open(path, 'rb') as handle:
+        data = handle.read(MAX_SCENARIO_BYTES + 1)
+    if len(data) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f'scenario file {path}: larger than {MAX_SCENARIO_BYTES} bytes')
+    return data.decode('utf-8')
 
 
 def load(name_or_path: str, overrides=None) -> Scenario:

@@ -13,6 +13,7 @@ import sys
 
 from moor_ros.model.conditions import SAFETY_FACTORS
 from moor_ros.model.errors import ModelError
+from moor_ros.ros.bag import BagError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
@@ -295,8 +296,12 @@ def main(argv=None) -> int:
             return 2
         name = f'moor {args.command}'
         return COMMANDS[args.command](args)
-    except (UsageError, ModelError, OutputError) as err:
+    except (UsageError, ModelError, OutputError, BagError) as err:
         print(f'{name}: error: {_one_line(err)}', file=sys.stderr)
+        return 2
+    except OSError as err:  # a path of the user's that cannot be read or written
+        where = f': {err.filename}' if err.filename else ''
+        print(f'{name}: error: {err.strerror or _one_line(err)}{where}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f'{name}: interrupted', file=sys.stderr)

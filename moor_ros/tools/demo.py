@@ -39,6 +39,11 @@ def prepare_output(output: str, force: bool) -> Path:
         shutil.rmtree(path)
     if not path.parent.exists():
         raise OutputError(f'cannot write {output}: folder {path.parent} does not exist')
+    try:  # a bag directory can be made there (checked before any node starts)
+        path.mkdir()
+        path.rmdir()
+    except OSError as err:
+        raise OutputError(f'cannot create bag directory {output}: {err.strerror}') from None
     return path
 
 
