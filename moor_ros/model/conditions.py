@@ -145,6 +145,16 @@ def line_utilisations(system: MooringSystem, state) -> dict:
     return out
 
 
+def most_loaded(utilisation: dict) -> tuple:
+    """(line, utilisation) of the most loaded line of ``{line: utilisation}``; (None, NaN) when
+    none is known."""
+    known = {k: v for k, v in utilisation.items() if not math.isnan(v)}
+    if not known:
+        return None, math.nan
+    name = max(known, key=known.get)
+    return name, known[name]
+
+
 def fairlead_tensions(system: MooringSystem, state) -> dict:
     """``{line: fairlead tension [N]}`` at a state."""
     sols, _ = system.solve_lines(state)
@@ -191,11 +201,7 @@ class ConditionResult:
     @property
     def max_utilisation(self) -> tuple:
         """(line, utilisation) of the most loaded line; (None, NaN) when unknown."""
-        known = {k: v for k, v in self.utilisation.items() if not math.isnan(v)}
-        if not known:
-            return None, math.nan
-        name = max(known, key=known.get)
-        return name, known[name]
+        return most_loaded(self.utilisation)
 
 
 def analyse_condition(scenario: Scenario, condition: Condition, intact: Equilibrium = None,

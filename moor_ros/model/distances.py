@@ -23,13 +23,13 @@ present value to the bracket is walked (in large steps) every time.
 
 from dataclasses import dataclass, field, replace
 import math
-import time
 
 import numpy as np
 
 from .catastrophe import MAX_JUMP, MAX_TURN
 from .equilibrium import newton
 from .errors import ModelError
+from .jobs import Cancelled, serve_jobs
 from .scenario import apply_overrides, CANONICAL, parse
 from .stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from .system import MooringSystem
@@ -58,7 +58,7 @@ class DistanceError(ModelError):
     """Invalid distance input; the message names the field and value."""
 
 
-class DistanceCancelled(DistanceError):
+class DistanceCancelled(DistanceError, Cancelled):
     """The caller's ``stop`` callable asked the computation to end."""
 
 
@@ -408,24 +408,12 @@ def serve(connection) -> None:
 
     A job is ``(raw scenario, equilibrium state, parameters, hints)``; the answer is
     ``('done', results, elapsed_s)``, ``('failed', reason, elapsed_s)`` or, when anything
-    arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``. ``None``
-    instead of a job, the parent closing the pipe, or Ctrl-C ends the loop.
+    arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``
+    (:func:`moor_ros.model.jobs.serve_jobs`).
     """
-    try:
-        while True:
-            job = connection.recv()
-            if job is None:
-                return
-            raw, state, names, hints = job
-            started = time.monotonic()
-            try:
-                system = MooringSystem(parse(raw))
-                answer = ('done', distances(system, state, names, hints=hints,
-                                            stop=connection.poll))
-            except DistanceCancelled:
-                answer = ('cancelled', None)
-            except (ModelError, ValueError, ArithmeticError) as err:
-                answer = ('failed', ' '.join(str(err).split()))
-            connection.send(answer + (time.monotonic() - started,))
-    except (EOFError, BrokenPipeError, KeyboardInterrupt):
-        return
+    serve_jobs(connection, _answer)
+
+
+def _answer(job, connection):
+    raw, state, names, hints = job
+    return distances(MooringSystem(parse(raw)), state, names, hints=hints, stop=connection.poll)

@@ -20,10 +20,11 @@ import time
 
 import numpy as np
 
-from .conditions import (analyse_conditions, fairlead_tensions, map_state, SAFETY_FACTORS,
-                         single_conditions)
+from .conditions import (analyse_conditions, fairlead_tensions, map_state, most_loaded,
+                         SAFETY_FACTORS, single_conditions)
 from .errors import LineSolveError, ModelError
 from .integrate import Simulation
+from .jobs import serve_jobs
 from .scenario import apply_overrides, parse, Scenario
 
 REGION_CODES = {'I': 1.0, 'II': 2.0, 'III': 3.0}
@@ -74,11 +75,7 @@ class ConditionSummary:
     @property
     def max_utilisation(self) -> tuple:
         """(line, utilisation) of the most loaded line; (None, NaN) when unknown."""
-        known = {k: v for k, v in self.utilisation.items() if not math.isnan(v)}
-        if not known:
-            return None, math.nan
-        name = max(known, key=known.get)
-        return name, known[name]
+        return most_loaded(self.utilisation)
 
 
 @dataclass(frozen=True)
@@ -258,20 +255,12 @@ def serve(connection) -> None:
     """Loop of a worker process: answer signature jobs received on a ``multiprocessing`` pipe.
 
     A job is ``(raw scenario, duration [s], interval [s], safety factors)``; the answer is
-    ``('done', Signatures, elapsed_s)`` or ``('failed', reason, elapsed_s)``. ``None`` instead
-    of a job, the parent closing the pipe, or Ctrl-C ends the loop.
+    ``('done', Signatures, elapsed_s)`` or ``('failed', reason, elapsed_s)``
+    (:func:`moor_ros.model.jobs.serve_jobs`).
     """
-    try:
-        while True:
-            job = connection.recv()
-            if job is None:
-                return
-            raw, duration, interval, factors = job
-            started = time.monotonic()
-            try:
-                answer = ('done', compute(parse(raw), duration, interval, factors))
-            except (ModelError, ValueError, ArithmeticError) as err:
-                answer = ('failed', ' '.join(str(err).split()))
-            connection.send(answer + (time.monotonic() - started,))
-    except (EOFError, BrokenPipeError, KeyboardInterrupt):
-        return
+    serve_jobs(connection, _answer)
+
+
+def _answer(job, connection):
+    raw, duration, interval, factors = job
+    return compute(parse(raw), duration, interval, factors)

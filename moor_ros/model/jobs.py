@@ -1,0 +1,36 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The loop of a model worker process: jobs in, answers out, over a ``multiprocessing`` pipe."""
+
+import time
+
+from .errors import ModelError
+
+
+class Cancelled(ModelError):
+    """A job gave up because something arrived on the pipe meanwhile."""
+
+
+def serve_jobs(connection, answer) -> None:
+    """Answer jobs received on ``connection`` with ``answer(job, connection)`` until ``None``
+    arrives, the parent closes the pipe, or Ctrl-C.
+
+    Each answer is sent as ``('done', result, elapsed_s)``, ``('failed', reason, elapsed_s)``
+    for a model error (one line), or ``('cancelled', None, elapsed_s)`` when ``answer`` raised
+    :class:`Cancelled` (it may poll the connection to notice a new message).
+    """
+    try:
+        while True:
+            job = connection.recv()
+            if job is None:
+                return
+            started = time.monotonic()
+            try:
+                reply = ('done', answer(job, connection))
+            except Cancelled:
+                reply = ('cancelled', None)
+            except (ModelError, ValueError, ArithmeticError) as err:
+                reply = ('failed', ' '.join(str(err).split()))
+            connection.send(reply + (time.monotonic() - started,))
+    except (EOFError, BrokenPipeError, KeyboardInterrupt):
+        return
