@@ -1,0 +1,150 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""The streaming identifier (:mod:`moor_ros.model.identify`) on synthetic sensor streams.
+
+The signatures are made up (two lines; line2 failing drifts the vessel 20 m in x and 5 m in y
+with a 200 s time constant and unloads line2), so these tests need no model solve: the
+low-pass filter, the intact tolerance under sensor noise, an event from a load cell alone, the
+identification of the one condition whose shift history fits, and the rejection of bad
+samples.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
+from moor_ros.model.signatures import ConditionSummary, Signature, Signatures
+
+LINES = ('line1', 'line2')
+INTACT_POSE = np.array([40.0, 0.0, 0.0])  # [m, m, rad]
+INTACT_TENSION = np.array([1.0e6, 1.2e6])  # [N]
+DRIFT = np.array([20.0, 5.0, 0.02])  # line2 failed: final shift [m, m, rad]
+DRIFT_TAU = 200.0  # [s]
+LINE1_CHANGE = 0.3  # line2 failed: line1's relative fairlead tension change [-]
+NOISE = (1.0, math.radians(0.2), 0.02)  # position [m], heading [rad], tension [relative]
+
+
+def _summary(key, label, failed=()):
+    return ConditionSummary(key=key, label=label, failed_lines=failed, lost_buoys=(),
+                            converged=True, reason='converged', state=np.zeros(3),
+                            vessel=tuple(INTACT_POSE), offset=0.0, heading_change=0.0,
+                            region='I', margin=1e-3, utilisation={}, allowed_utilisation=0.6)
+
+
+def _line2_response(lag):
+    """The made-up transient of line2 failing, ``lag`` [s] after the failure (0 before)."""
+    share = np.where(lag > 0.0, 1.0 - np.exp(-np.maximum(lag, 0.0) / DRIFT_TAU), 0.0)
+    pose = share[:, None] * DRIFT[None, :]
+    tension = np.stack([LINE1_CHANGE * share, -share], axis=-1)
+    return pose, tension
+
+
+def _signatures():
+    times = np.arange(0.0, 3600.0 + 1.0, 10.0)
+    pose, tension = _line2_response(times)
+    items = (Signature(_summary('intact', 'intact'), np.array([0.0, 3600.0]), np.zeros((2, 3)),
+                       np.zeros((2, 2)), 'intact: no change'),
+             Signature(_summary('line2_failed', 'line2 failed', ('line2',)), times, pose,
+                       tension, 'whole duration'))
+    return Signatures(scenario_name='synthetic', current=(1.0, math.pi), line_names=LINES,
+                      intact_tensions=INTACT_TENSION, items=items,
+                      current_sensitivity=np.zeros((3, 2)), elapsed=0.0)
+
+
+def _run(duration, pose_at, tension_at, seed=3, rate=1.0, update_every=10.0):
+    """Feed a noisy stream at ``rate`` [Hz]; returns [(t, Verdict)] every ``update_every`` s."""
+    rng = np.random.default_rng(seed)
+    ident = Identifier(LINES, IdentifySettings())
+    ident.set_signatures(_signatures())
+    verdicts = []
+    next_update = 0.0
+    for t in np.arange(0.0, duration, 1.0 / rate):
+        pose = pose_at(t) + rng.normal(0.0, 1.0, 3) * (NOISE[0], NOISE[0], NOISE[1])
+        tension = tension_at(t) * (1.0 + NOISE[2] * rng.normal(0.0, 1.0, 2))
+        ident.add_current(t, -1.0, 0.0)
+        assert ident.add_tensions(t, dict(zip(LINES, np.abs(tension)))) is None
+        assert ident.add_pose(t, *pose) is None
+        if t >= next_update:
+            verdicts.append((t, ident.update(t)))
+            next_update += update_every
+    return verdicts
+
+
+def test_low_pass_is_the_plain_mean_for_one_time_constant_then_exponential():
+    rng = np.random.default_rng(0)
+    f = LowPass(60.0)
+    samples = []
+    for t in np.arange(0.0, 59.95, 0.1):  # 10 Hz for (almost) one time constant
+        samples.append(rng.normal(5.0, 1.0, 2))
+        f.add(t, samples[-1])
+        assert f.value == pytest.approx(np.mean(samples, axis=0), abs=1e-9)
+    f.add(f.t, (1e6, 1e6))  # not after the last sample: ignored
+    assert f.value == pytest.approx(np.mean(samples, axis=0), abs=1e-9)
+    # afterwards a step decays with the time constant: 1 - exp(-3) of it after 3 tau
+    before = f.value.copy()
+    for t in np.arange(60.0, 240.0 + 1e-9, 0.1):
+        f.add(t, (15.0, 15.0))
+    reached = (f.value - before) / (15.0 - before)
+    assert reached == pytest.approx(np.full(2, 1.0 - math.exp(-3.0)), abs=2e-3)
+
+
+def test_intact_noisy_stream_gives_no_event():
+    verdicts = _run(3600.0, lambda t: INTACT_POSE, lambda t: INTACT_TENSION)
+    states = [v.state for _, v in verdicts]
+    assert states[0] == 'learning'
+    assert set(states) == {'learning', 'intact'}, set(states)
+    learned = [t for t, v in verdicts if v.state == 'intact']
+    assert learned[0] <= 3.0 * 60.0 + 10.0  # three filter time constants of data
+    last = verdicts[-1][1]
+    assert last.label == 'intact' and math.isnan(last.event_time)
+    assert np.hypot(*last.shift[:2]) < 0.5 and max(abs(c) for c in last.tension_change) < 0.02
+
+
+def test_step_in_one_load_cell_is_an_event_but_no_condition():
+    """line1 reads 10 % more from 1500 s, the pose stays: an event no condition explains."""
+    step = 1500.0
+    verdicts = _run(2400.0, lambda t: INTACT_POSE,
+                    lambda t: INTACT_TENSION * ((1.1, 1.0) if t >= step else (1.0, 1.0)))
+    assert all(v.state in ('learning', 'intact') for t, v in verdicts if t < step)
+    events = [(t, v) for t, v in verdicts if v.state == 'event']
+    assert events, [v.state for _, v in verdicts]
+    first, verdict = events[0]
+    assert step < verdict.event_time == first <= step + 120.0  # within two time constants
+    assert verdict.tension_change[0] > 0.05 and abs(verdict.tension_change[1]) < 0.03
+    assert all(v.state != 'identified' and v.label == 'unknown'
+               for t, v in verdicts if t >= first)
+
+
+def test_the_condition_whose_shift_history_fits_is_identified_once():
+    failure = 1500.0
+
+    def pose_at(t):
+        return INTACT_POSE + _line2_response(np.array([t - failure]))[0][0]
+
+    def tension_at(t):
+        return INTACT_TENSION * (1.0 + _line2_response(np.array([t - failure]))[1][0])
+
+    verdicts = _run(2400.0, pose_at, tension_at)
+    assert all(v.state in ('learning', 'intact') for t, v in verdicts if t < failure)
+    named = {v.label for t, v in verdicts if v.state == 'identified'}
+    assert named == {'line2 failed'}
+    t, verdict = next((t, v) for t, v in verdicts if v.state == 'identified')
+    assert failure < verdict.first_reached < failure + 300.0
+    assert verdict.key == 'line2_failed' and verdict.residuals['line2_failed'] <= 1.0
+    assert verdict.residuals['intact'] > 1.5
+    assert verdicts[-1][1].state == 'identified'  # a verdict is never revised
+
+
+def test_bad_samples_are_refused_with_a_reason():
+    ident = Identifier(LINES, IdentifySettings())
+    assert ident.add_pose(0.0, 40.0, 0.0, 0.0) is None
+    assert 'non-finite' in ident.add_pose(0.1, math.nan, 0.0, 0.0)
+    assert 'jumped' in ident.add_pose(0.2, 440.0, 0.0, 0.0)  # a single GNSS jump of 400 m
+    assert ident.add_pose(0.3, 40.2, 0.1, 0.0) is None
+    assert 'goes back' in ident.add_pose(0.25, 40.0, 0.0, 0.0)
+    assert 'not a finite non-negative' in ident.add_tensions(0.3, {'line1': -5.0,
+                                                                   'line2': 1e6})
+    assert 'not a finite non-negative' in ident.add_tensions(0.3, {'line1': math.nan})
+    assert ident.add_tensions(0.3, {'line9': 1e6}) == 'no tension of a known line'
