@@ -378,14 +378,17 @@ class MonitorNode(Node):
         if source in ('state', 'odometry'):
             return base  # a simulator's full state: its scenario is the truth
         speed, direction = base.scenario.current_speed, base.scenario.current_direction
-        if self._measured_current_used(source):
+        measured = self._measured_current_used(source)
+        if measured:
             cx, cy = self.sensors.filtered_current()
             speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
         condition = self.integrity.condition
         key, system = self._analysis
-        if key is not None and key[0] is base and key[1] == condition and math.hypot(
-                key[2] * math.cos(key[3]) - speed * math.cos(direction),
-                key[2] * math.sin(key[3]) - speed * math.sin(direction)) <= CURRENT_REBUILD:
+        # the analysis follows the measured current in small steps; the scenario's is used as is
+        if key is not None and key[0] is base and key[1] == condition and (
+                math.hypot(key[2] * math.cos(key[3]) - speed * math.cos(direction),
+                           key[2] * math.sin(key[3]) - speed * math.sin(direction))
+                <= CURRENT_REBUILD if measured else (key[2], key[3]) == (speed, direction)):
             return system
         scenario = base.scenario
         if (speed, direction) != (scenario.current_speed, scenario.current_direction):
