@@ -44,7 +44,7 @@ NO_NOISE = [f'noise.{k}:=0.0' for k in ('position', 'heading', 'current', 'tensi
 MODEL_ERROR = ('model_error.hull_scale:=1.15', 'model_error.chain_weight_scale:=0.85',
                'model_error.external_load_surge:=50000.0',
                'model_error.external_load_sway:=20000.0')
-FIELD_TIME_SCALE = 50.0
+FIELD_TIME_SCALE = 25.0  # the integrity update (1 Hz wall) every 25 s of sensor time
 IDENTIFY_WITHIN_S = 1800.0  # [s simulated] the issue's 30 minutes
 LINE3 = Condition(failed_lines=('line3',))
 SAFETY = (1.67, 1.25)  # the monitor's default safety factors (intact, damaged)
@@ -76,13 +76,14 @@ class FieldListener(Listener):
                                                    string_array_value=names))
 
     def statuses(self, name, after=0.0):
-        """[(wall, level, message, values)] of the /diagnostics statuses called ``name``."""
+        """[(wall, level, message, values, stamp [s])] of the statuses called ``name``."""
         out = []
         for when, msg in self.diagnostics:
             for st in msg.status:
                 if st.name == name and when > after:
                     out.append((when, st.level, st.message,
-                                {kv.key: kv.value for kv in st.values}))
+                                {kv.key: kv.value for kv in st.values},
+                                convert.seconds(msg.header.stamp)))
         return out
 
     def arrays_with(self, name, after=0.0):
@@ -113,6 +114,14 @@ def _offline(name, speed, direction_deg, condition=None):
         eq = analyse_condition(scenario, condition, safety_factors=SAFETY).equilibrium
     assert eq.converged, eq.message
     return eq.stability.region, eq.stability.margin, eq.state[3], eq.state[4]
+
+
+def _history(statuses, failed_at):
+    """What the integrity statuses said, for an assertion message."""
+    keep = ('state', 'event_s', 'residual.intact', 'residual.line3_failed', 'shift_x_m',
+            'shift_y_m', 'signatures_current_speed', 'rejected.tension')
+    return f'failed at {failed_at:.1f} s: ' + '; '.join(
+        f'{s[4]:.0f} s ' + ' '.join(f'{k}={s[3].get(k)}' for k in keep) for s in statuses)
 
 
 # --- 1. sensors only equals full state -----------------------------------------------------------
@@ -160,7 +169,7 @@ def test_sensors_only_monitor_equals_the_offline_equilibrium(listener):
         assert listener.spin_until(lambda: len(measured()) >= 4, 90.0), \
             [s[2] for s in listener.statuses(stability)][-3:]
         assert sim.poll() is None and mon.poll() is None
-    when, level, message, values = measured()[-1]
+    when, level, message, values, _ = measured()[-1]
     region, margin, x, y = _offline('paper-g1', float(values['current_speed_used']),
                                     float(values['current_direction_used_deg']))
     live = float(values['margin'])
@@ -207,7 +216,7 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
             lambda: state_is('identified', set_wall)
             or listener.sim_time() > failed_at + IDENTIFY_WITHIN_S, 150.0)
         verdict = state_is('identified', set_wall)
-        assert verdict, [s[2] for s in listener.statuses(integrity, set_wall)][-3:]
+        assert verdict, _history(listener.statuses(integrity, set_wall - 5.0), failed_at)
         identified_wall = verdict[0][0]
         assert listener.spin_until(lambda: len(damaged_analysis(identified_wall)) >= 3, 60.0)
         last_wall = damaged_analysis(identified_wall)[2][0]
@@ -221,15 +230,17 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
     assert set(labels) <= {'unknown', 'intact', LINE3.label}, labels
     assert all(label in ('unknown', 'intact') for w, label in listener.conditions
                if w < set_wall)
-    _, level, message, values = verdict[0]
+    _, level, message, values, _ = verdict[0]
     assert values['condition'] == LINE3.label and level == DiagnosticStatus.ERROR, message
-    reached = float(values['first_reached_s'])
+    reached = float(values['first_reached_s'])  # when the verdict first held
+    declared = verdict[0][4]  # sensor time of the first status saying identified
     delay = reached - failed_at
-    assert 0.0 < delay <= IDENTIFY_WITHIN_S, (failed_at, reached)
+    assert 0.0 < delay and reached <= declared <= failed_at + IDENTIFY_WITHIN_S, \
+        (failed_at, reached, declared)
     assert all(s[3]['state'] in ('learning', 'intact') for s in listener.statuses(integrity)
                if s[0] < set_wall)
     # 3. the damaged mooring's margin and region, as moor equilibrium --damaged gives them
-    when, level, message, values = damaged_analysis(identified_wall)[2]
+    when, level, message, values, _ = damaged_analysis(identified_wall)[2]
     region, margin, x, y = _offline('paper-g2', float(values['current_speed_used']),
                                     float(values['current_direction_used_deg']), LINE3)
     live = float(values['margin'])
@@ -243,7 +254,8 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
     times = [t for t in listener.margin_times if t <= last_wall]
     rate = (len(times) - 1) / (times[-1] - times[0])
     print(f'field run: line3 failed at {failed_at:.1f} s, identified at {reached:.1f} s '
-          f'({delay:.1f} s later); damaged margin live {live:.6e} {values["region"]}, offline '
+          f'({delay:.1f} s later, declared {declared - failed_at:.1f} s later); damaged '
+          f'margin live {live:.6e} {values["region"]}, offline '
           f'{margin:.6e} {region} at {values["current_speed_used"]} m/s '
           f'{values["current_direction_used_deg"]} deg; margin {rate:.2f} Hz of {UPDATE_HZ:g} '
           f'over {times[-1] - times[0]:.1f} s (baseline learned after '
@@ -355,7 +367,7 @@ def test_bad_sensor_data_is_refused_with_a_reason_and_never_identifies(listener)
 
     def last(name):
         found = listener.statuses(name)
-        return found[-1] if found else (0.0, None, '', {})
+        return found[-1] if found else (0.0, None, '', {}, 0.0)
 
     def rejected(what, count):
         return lambda: int(last(integrity)[3].get(f'rejected.{what}', 0)) >= count
