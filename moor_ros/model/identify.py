@@ -187,6 +187,7 @@ class Identifier:
         s = self.settings
         self._pose = LowPass(s.pose_time_constant)
         self._tension = LowPass(s.pose_time_constant)
+        self._pending_tension = None
         self._current = None
         self._first = None
         self._hist_t, self._hist_pose, self._hist_tension, self._hist_current = [], [], [], []
@@ -239,6 +240,9 @@ class Identifier:
         if self._first is None:
             self._first = t
         self._pose.add(t, sample)
+        if self._pending_tension is not None:
+            self._tension.add(t, self._pending_tension)
+            self._pending_tension = None
         if t >= self._next_history and t - self._first >= 3.0 * s.pose_time_constant:
             self._record(t)
         return None
@@ -248,7 +252,11 @@ class Identifier:
         self._current = np.array([cx, cy], dtype=float)
 
     def add_tensions(self, t: float, tensions: dict) -> str:
-        """Fairlead tensions [N] by line name (load cells); returns None, or why rejected."""
+        """Fairlead tensions [N] by line name (load cells); returns None, or why rejected.
+
+        They enter the filter with the next navigation sample's time (load cells carry no
+        stamp of their own, and their order against the navigation is not guaranteed).
+        """
         values = np.array([tensions.get(name, math.nan) for name in self.line_names],
                           dtype=float)
         bad = [n for n, v in zip(self.line_names, values) if not (math.isfinite(v) and v >= 0)
@@ -257,7 +265,9 @@ class Identifier:
             return f'tension of {", ".join(bad)} not a finite non-negative number'
         if np.isnan(values).all():
             return 'no tension of a known line'
-        self._tension.add(t, values)
+        if self._tension.value is not None:  # a line without a reading keeps its mean
+            values = np.where(np.isnan(values), self._tension.value, values)
+        self._pending_tension = values
         return None
 
     def _record(self, t):

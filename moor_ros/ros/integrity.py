@@ -125,6 +125,9 @@ class Integrity:
         with self._lock:
             if base is not self.base or self.identifier is None:
                 return  # the scenario was replaced meanwhile
+            if self.signatures is not None and self.verdict is not None and \
+                    self.verdict.state in ('event', 'identified', 'unexplained'):
+                return  # an event is judged on the signatures it started with
             self.signatures = result
             self.identifier.set_signatures(result)
         self._logger.info(f'integrity: signatures of {len(result.items)} conditions in '

@@ -507,7 +507,10 @@ class MonitorNode(Node):
         except ModelError:
             model = {}
         names = [spec.name for spec in self.system.scenario.lines]
-        strength = {spec.name: spec.chain.breaking_strength for spec in self.system.scenario.lines}
+        failed = set(condition.failed_lines) if damaged else set()
+        model.update({name: 0.0 for name in failed})  # a broken line carries nothing
+        strength = {spec.name: spec.chain.breaking_strength
+                    for spec in self.system.scenario.lines}
         measured = {}
         tensions = self.sensors.fresh_tensions(self.get_parameter('stale_timeout').value)
         for name, tension in (tensions or {}).items():
@@ -520,11 +523,12 @@ class MonitorNode(Node):
             known = [u for u in (model.get(name), measured.get(name))
                      if u is not None and math.isfinite(u)]
             peak = max(known) if known else math.nan
-            if known and peak > worst[1]:
+            if known and peak > worst[1] and name not in failed:
                 worst = (name, peak)
-            if not known:
-                line_level, text = ('OK', 'failed: carries nothing') if damaged and \
-                    name in condition.failed_lines else ('STALE', 'no breaking strength')
+            if name in failed:
+                line_level, text = 'OK', 'failed: carries nothing'
+            elif not known:
+                line_level, text = 'STALE', 'no breaking strength'
             elif peak > allowed:
                 line_level, text = 'ERROR', f'utilisation {peak:.3f} above allowed {allowed:.3f}'
             elif peak > share * allowed:
@@ -612,6 +616,9 @@ class MonitorNode(Node):
             values['signatures_time_s'] = f'{sig.elapsed:.2f}'
         elif self.integrity.failure:
             level, message = 'ERROR', f'no condition signatures: {self.integrity.failure}'
+        values['current_source'] = 'measured (filtered)' if self._measured_current_used(
+            'sensors') else 'scenario'
+        values['current_age_s'] = f'{self.sensors.current_age():.3f}'
         values.update(self.sensors.rejection_values())
         name = self.system.scenario.name
         when = t if t is not None else self.get_clock().now().nanoseconds * 1e-9

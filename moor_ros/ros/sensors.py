@@ -73,20 +73,29 @@ class SensorInputs:
         return tuple(float(v) for v in self.current_filter.value)
 
     def add_tensions(self, msg):
-        """Accept a tension message (load cells); returns (t, {line: N}) or None."""
+        """Accept a tension message (load cells); returns (t, {line: N}) or None.
+
+        An entry that is not a finite number is dropped (with the reason); a small negative
+        reading (within 5 % of the largest reading of the message: a slack or broken line's
+        load cell reads zero plus noise) counts as zero, a larger one is dropped.
+        """
         try:
             values = convert.fairlead_tensions(msg)
         except ValueError as err:
             self._reject('tension', str(err))
             return None
-        bad = sorted(k for k, v in values.items() if not (math.isfinite(v) and v >= 0.0))
+        finite = {k: v for k, v in values.items() if math.isfinite(v)}
+        floor = -0.05 * max([abs(v) for v in finite.values()] or [0.0])
+        accepted = {k: max(v, 0.0) for k, v in finite.items() if v >= floor}
+        bad = sorted(set(values) - set(accepted))
         if bad:
             self._reject('tension', f'tension of {", ".join(bad)} not a finite non-negative '
                                     f'number')
+        if not accepted:
             return None
         t = self.odometry[1] if self.odometry is not None else 0.0
-        self.tensions = (time.monotonic(), t, values)
-        return t, values
+        self.tensions = (time.monotonic(), t, accepted)
+        return t, accepted
 
     def current_age(self) -> float:
         """Wall seconds since the last accepted current sample (inf when none)."""
