@@ -148,3 +148,29 @@ def test_bad_samples_are_refused_with_a_reason():
                                                                    'line2': 1e6})
     assert 'not a finite non-negative' in ident.add_tensions(0.3, {'line1': math.nan})
     assert ident.add_tensions(0.3, {'line9': 1e6}) == 'no tension of a known line'
+
+
+def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
+    """On paper-g2, a failed aft line and the lost buoy of the same line move the vessel the
+    same way, by 91 m and 56 m: without load cells the buoy loss's transient is fitted by the
+    line failure within the tolerance (an exact model already leaves them apart by less than a
+    verdict needs), with load cells (the failed line reads zero) nothing is confusable."""
+    from moor_ros.model.scenario import load
+    from moor_ros.model.signatures import compute
+
+    scenario = load('paper-g2')
+    signatures = compute(scenario, duration=2700.0)
+    identifier = Identifier(signatures.line_names,
+                            IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length))
+    identifier.set_signatures(signatures)
+    with_cells, without = identifier.confusions(True), identifier.confusions(False)
+    assert with_cells == {}
+    settings = identifier.settings
+    for side in ('3', '4'):
+        near = without[f'buoy_line{side}_lost']
+        assert near[f'line{side}_failed'] <= settings.reject  # apart by less than reject
+        assert f'line{side}_failed' in without  # and the other way round within separation
+    # the mirror pair is told apart by more than an exact model needs
+    assert without['buoy_line3_lost'].get('buoy_line4_lost', math.inf) > settings.reject
+    # the forward lines' failures swing the vessel 1 km: unmistakable
+    assert 'line1_failed' not in without and 'line2_failed' not in without

@@ -38,7 +38,9 @@ import math
 
 import numpy as np
 
-from .signatures import Signatures
+from .jobs import serve_jobs
+from .scenario import parse
+from .signatures import compute, Signatures
 
 STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
 REFRESH_IDENTIFIED = 60.0  # [s] residuals of an identified condition are refreshed this often
@@ -99,6 +101,8 @@ class Verdict:
         tension_change: present relative fairlead tension change per line (NaN without data).
         candidates: keys of the conditions consistent with the data.
         undetectable: ``{key: reason}`` of conditions the sensors cannot reveal.
+        confusable: ``{key: {other key: residual}}``: conditions the model cannot tell apart
+            with the sensors present (:meth:`Identifier.confusions`).
         message: one sentence for people.
     """
 
@@ -113,6 +117,7 @@ class Verdict:
     tension_change: tuple
     candidates: tuple
     undetectable: dict
+    confusable: dict
     message: str
 
 
@@ -179,6 +184,7 @@ class Identifier:
         self.line_names = tuple(line_names)
         self.settings = settings
         self.signatures = None
+        self._confusions = {True: {}, False: {}}
         self._weights = np.array([1.0, 1.0, settings.heading_length])
         self.restart('started')
 
@@ -200,8 +206,13 @@ class Identifier:
         if not hasattr(self, '_verdict'):
             self._verdict = None  # (label, key, first_reached)
 
-    def set_signatures(self, signatures: Signatures):
-        """Use new signatures (kept while an event is being identified)."""
+    def set_signatures(self, signatures: Signatures, confusions=None):
+        """Use new signatures (kept while an event is being identified).
+
+        ``confusions``: :meth:`confusions` for both sensor sets, ``{True: ..., False: ...}``
+        (with and without load cells), if already computed (e.g. by a worker process);
+        computed here otherwise.
+        """
         if tuple(signatures.line_names) != self.line_names:
             raise ValueError(f'signatures for lines {signatures.line_names}, the identifier '
                              f'has {self.line_names}')
@@ -209,6 +220,45 @@ class Identifier:
         tau = self.settings.pose_time_constant
         self._filtered = {item.summary.key: filtered_signal(item.times, np.hstack(
             (item.pose, item.tension)), tau) for item in signatures.items}
+        self._confusions = confusions if confusions is not None else {
+            cells: self.confusions(cells) for cells in (True, False)}
+
+    def confusions(self, load_cells: bool) -> dict:
+        """Which conditions the model itself cannot tell apart with these sensors.
+
+        Each damaged condition's predicted transient is taken as the observation (30 minutes
+        after the failure, as the identifier would see it) and every other condition is fitted
+        to it. A residual up to ``reject`` means the two cannot be told apart even by an exact
+        model; up to ``separation`` (the ratio a verdict needs), a model error that fits the
+        true condition only to a residual of 1 leaves them apart by too little:
+        ``{condition key: {other key: residual}}`` for the residuals up to ``separation``
+        (the intact condition among the others: the failure may be undetectable).
+        """
+        s = self.settings
+        out = {}
+        for truth in self.signatures.items[1:]:
+            key = truth.summary.key
+            grid, values = self._filtered[key]
+            times = np.arange(-s.max_onset_lead, s.unexplained_after + 1e-9,
+                              s.history_interval)
+            data = _uniform_interp((grid, values), times, np.arange(values.shape[1]))
+            shifts = data[:, :3] * self._weights
+            changes = data[:, 3:] if load_cells else np.full((len(times), len(self.line_names)),
+                                                             math.nan)
+            big = (np.linalg.norm(shifts, axis=1) > s.min_shift) | (
+                np.abs(np.nan_to_num(changes)).max(axis=1) > s.min_tension_change)
+            event = times[np.argmax(big)] if big.any() else times[-1]
+            onsets = np.arange(event, event - s.max_onset_lead - 1e-9, -s.onset_step)
+            near = {}
+            for other in self.signatures.items:
+                if other is truth:
+                    continue
+                r = self._fit(other, times, shifts, changes, onsets)
+                if r <= s.separation * s.accept:
+                    near[other.summary.key] = r
+            if near:
+                out[key] = near
+        return out
 
     # --- samples -------------------------------------------------------------------------------
 
@@ -367,7 +417,9 @@ class Identifier:
                        event_time=self._event.time if self._event is not None else math.nan,
                        shift=tuple(float(v) for v in shift),
                        tension_change=tuple(float(v) for v in tension_change),
-                       candidates=candidates, undetectable=undetectable, message=message)
+                       candidates=candidates, undetectable=undetectable,
+                       confusable=self._confusions[self._tension.value is not None],
+                       message=message)
 
     def _baseline_index(self, t):
         """Index of the history sample the baseline is taken from (at ``t - baseline_lag``,
@@ -528,6 +580,24 @@ def filtered_signal(times, values, time_constant: float, step: float = 1.0):
 
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def serve(connection) -> None:
+    """Loop of the monitor's worker process: signatures and what they cannot tell apart.
+
+    A job is ``(raw scenario, duration [s], interval [s], safety factors, IdentifySettings)``;
+    the answer is ``('done', (Signatures, confusions), elapsed_s)`` (confusions as
+    :meth:`Identifier.set_signatures` takes them) or ``('failed', reason, elapsed_s)``.
+    """
+    serve_jobs(connection, _answer)
+
+
+def _answer(job, connection):
+    raw, duration, interval, factors, settings = job
+    signatures = compute(parse(raw), duration, interval, factors)
+    identifier = Identifier(signatures.line_names, settings)
+    identifier.set_signatures(signatures)
+    return signatures, identifier._confusions
 
 
 def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):

@@ -14,6 +14,7 @@ import threading
 
 from moor_ros.model import signatures
 from moor_ros.model.conditions import Condition, INTACT, SAFETY_FACTORS
+from moor_ros.model import identify
 from moor_ros.model.identify import Identifier, IdentifySettings
 from moor_ros.ros.worker import ModelWorker
 
@@ -44,7 +45,7 @@ class Integrity:
         self.verdict = None
         self.failure = None  # why the signatures could not be computed
         self._requested = None
-        self._worker = ModelWorker(signatures.serve, self._on_signatures, logger,
+        self._worker = ModelWorker(identify.serve, self._on_signatures, logger,
                                    'moor_monitor signatures', failed=self._on_failure)
 
     def close(self):
@@ -119,9 +120,10 @@ class Integrity:
         if (speed, direction) != (scenario.current_speed, scenario.current_direction):
             scenario = signatures.with_current(scenario, speed, direction)
         self._worker.submit(base, (scenario.source, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
-                                   self.safety_factors))
+                                   self.safety_factors, self.settings))
 
-    def _on_signatures(self, base, result, elapsed):
+    def _on_signatures(self, base, answer, elapsed):
+        result, confusions = answer
         with self._lock:
             if base is not self.base or self.identifier is None:
                 return  # the scenario was replaced meanwhile
@@ -129,7 +131,7 @@ class Integrity:
                     self.verdict.state in ('event', 'identified', 'unexplained'):
                 return  # an event is judged on the signatures it started with
             self.signatures = result
-            self.identifier.set_signatures(result)
+            self.identifier.set_signatures(result, confusions)
         self._logger.info(f'integrity: signatures of {len(result.items)} conditions in '
                           f'{elapsed:.1f} s')
 

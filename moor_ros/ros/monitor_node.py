@@ -604,6 +604,9 @@ class MonitorNode(Node):
             values.update({f'residual.{k}': f'{r:.4f}' for k, r in verdict.residuals.items()})
             values['undetectable'] = '; '.join(f'{k}: {why}' for k, why in
                                                verdict.undetectable.items()) or 'none'
+            values['confusable'] = '; '.join(
+                f'{k} ~ ' + ', '.join(f'{o} ({r:.2f})' for o, r in near.items())
+                for k, near in verdict.confusable.items()) or 'none'
             level = {'identified': 'ERROR', 'unexplained': 'WARN', 'event': 'WARN',
                      'learning': 'STALE'}.get(verdict.state, 'OK')
             message = verdict.message
