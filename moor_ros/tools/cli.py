@@ -16,6 +16,7 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
+from moor_ros.tools.field_eval import add_parser as add_field_eval_parser, cmd_field_eval
 from moor_ros.tools.outputs import OutputError
 
 DEFAULT_SCENARIO = 'paper-g2'
@@ -104,6 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument('--force', action='store_true', help='replace an earlier report')
     add_catastrophe_parser(sub)
     add_bench_parser(sub)
+    add_field_eval_parser(sub)
     return parser
 
 
@@ -281,7 +283,8 @@ def cmd_report(args) -> int:
 
 
 COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate, 'demo': cmd_demo,
-            'report': cmd_report, 'catastrophe': cmd_catastrophe, 'bench': cmd_bench}
+            'report': cmd_report, 'catastrophe': cmd_catastrophe, 'bench': cmd_bench,
+            'field-eval': cmd_field_eval}
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,397 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor field-eval`: the integrity identification on a simulated vessel, without ROS.
+
+Each run integrates a :class:`~moor_ros.model.field.FieldVessel` (noise, model error, failures
+injected at given times), samples its sensors at ``--rate`` and feeds them to the
+:class:`~moor_ros.model.identify.Identifier` exactly as the monitor does: the measured current
+through a :class:`~moor_ros.model.identify.LowPass` of ``current_time_constant`` (the filtered
+current is what the identifier gets), the signatures of the NOMINAL scenario under that filtered
+current (requested at the first update, recomputed when the current moves as far as the monitor
+allows, never during an event), ``heading_length`` half the hull length, a verdict every
+``UPDATE_INTERVAL`` seconds of sensor time. The outcome of a run (:func:`run_one`) is compared
+with what was injected.
+"""
+
+import dataclasses
+import math
+import time
+
+from moor_ros.model import signatures
+from moor_ros.model.conditions import INTACT, single_conditions
+from moor_ros.model.errors import ScenarioError
+from moor_ros.model.field import FieldVessel, ModelError as ModelMismatch, SensorNoise
+from moor_ros.model.identify import Identifier, identify_stream, IdentifySettings, LowPass
+from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
+                                    SIGNATURE_INTERVAL)
+from moor_ros.tools.demo_field import Injection
+
+CURRENT_TIME_CONSTANT = 300.0  # [s] the monitor's default current_time_constant
+UPDATE_INTERVAL = 10.0  # [s] sensor time between verdicts
+MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
+
+
+def parse_model_error(text: str) -> ModelMismatch:
+    """``none`` or ``hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0`` (any subset; hull and
+    weight are factors [-], surge/sway [N] and yaw [N m] a steady body-frame load).
+
+    Raises:
+        ScenarioError: a malformed item, an unknown key or a bad number (one-line reason).
+    """
+    if text.strip().lower() == 'none':
+        return ModelMismatch()
+    values = {'hull': 1.0, 'weight': 1.0, 'surge': 0.0, 'sway': 0.0, 'yaw': 0.0}
+    for item in text.split(','):
+        key, sep, value = item.partition('=')
+        key = key.strip()
+        if not sep or key not in MODEL_ERROR_KEYS:
+            raise ScenarioError(f'--model-error {text!r}: expected none or KEY=VALUE,... with '
+                                f'KEY one of {", ".join(MODEL_ERROR_KEYS)}')
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise ScenarioError(f'--model-error {text!r}: {value.strip()!r} is not a '
+                                f'number') from None
+    try:
+        return ModelMismatch(values['hull'], values['weight'],
+                             (values['surge'], values['sway'], values['yaw']))
+    except ValueError as err:
+        raise ScenarioError(f'--model-error {text!r}: {err}') from None
+
+
+def model_error_text(error: ModelMismatch) -> str:
+    """The ``--model-error`` spelling of a model error."""
+    if error.none:
+        return 'none'
+    surge, sway, yaw = error.external_load
+    return (f'hull={error.hull_scale:g},weight={error.chain_weight_scale:g},surge={surge:g},'
+            f'sway={sway:g},yaw={yaw:g}')
+
+
+def every_single_failure(scenario, at_s: float) -> tuple:
+    """One injection list per single line failure and single buoy loss, at ``at_s`` [s]."""
+    return tuple((Injection(at_s, c, c),) for c in single_conditions(scenario) if c.damaged)
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSettings:
+    """What every run of one evaluation shares.
+
+    Attributes:
+        duration: simulated time per run [s].
+        rate: sensor sampling rate [Hz].
+        model_error: how the real vessel differs from the model.
+        noise: the sensors' noise.
+        load_cells: fairlead tensions reach the identifier.
+        seed: noise seed.
+    """
+
+    duration: float
+    rate: float
+    model_error: ModelMismatch = ModelMismatch()
+    noise: SensorNoise = SensorNoise()
+    load_cells: bool = True
+    seed: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class RunResult:
+    """The outcome of one run (times are sensor times [s]).
+
+    Attributes:
+        injected: ``[(at_s, whole condition label from then on)]``; empty for an intact run.
+        true_condition: the mooring's condition at the end (label).
+        identified: the verdict's condition label, or None.
+        correct: the verdict names the true condition at its time (False when none).
+        first_reached: the verdict's first_reached (NaN when none).
+        declared: the update at which the state became ``identified`` (NaN when none).
+        delay: declared minus the time of the injection it identified (NaN when none).
+        false_identifications: verdicts naming a wrong condition.
+        event_time: the identifier's event time at the end (NaN when none).
+        final_state: the identifier's state at the end.
+        final_message: its message at the end.
+        residual_true: the true condition's residual at the end (NaN before an event).
+        runner_up: (key, residual) of the best other condition at the end.
+        best_two: the two smallest residuals at the end, ``[(key, residual)]``.
+        undetectable: keys the identifier calls undetectable.
+        signature_currents: ``[(t, speed [m/s], direction [deg])]`` of each computation.
+        simulated: simulated time reached [s].
+        failure: why the integration stopped early ('' when it did not).
+        wall: wall time of the run [s].
+    """
+
+    injected: tuple
+    true_condition: str
+    identified: str
+    correct: bool
+    first_reached: float
+    declared: float
+    delay: float
+    false_identifications: int
+    event_time: float
+    final_state: str
+    final_message: str
+    residual_true: float
+    runner_up: tuple
+    best_two: tuple
+    undetectable: tuple
+    signature_currents: tuple
+    simulated: float
+    failure: str
+    wall: float
+
+
+def _truth(injections, t):
+    at_s, condition = None, INTACT
+    for item in injections:
+        if item.at_s <= t:
+            at_s, condition = item.at_s, item.condition
+    return at_s, condition
+
+
+def _far(have, speed, direction) -> bool:
+    turn = abs((have[1] - direction + math.pi) % (2.0 * math.pi) - math.pi)
+    return abs(have[0] - speed) > RECOMPUTE_SPEED or turn > RECOMPUTE_TURN
+
+
+class _Signatures:
+    """Signatures of the nominal scenario per current, cached (they depend on nothing else)."""
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+        self._cache = {}
+
+    def get(self, speed, direction):
+        key = (round(speed, 12), round(direction, 12))
+        if key not in self._cache:
+            self._cache[key] = signatures.compute(
+                signatures.with_current(self.scenario, speed, direction), SIGNATURE_DURATION,
+                SIGNATURE_INTERVAL)
+        return self._cache[key]
+
+
+def _samples(vessel, injections, settings, current_filter):
+    """The field vessel's samples at ``settings.rate`` with the FILTERED current, failing
+    each injection at the first sample at or after its time."""
+    pending = list(injections)
+    n = int(math.floor(settings.duration * settings.rate + 1e-9))
+    for k in range(n + 1):
+        t = k / settings.rate
+        vessel.advance(t)
+        if vessel.failure is not None or vessel.t < t:
+            return
+        while pending and pending[0].at_s <= t:
+            vessel.fail(pending.pop(0).added)
+        sample = vessel.sample(tensions=settings.load_cells)
+        current_filter.add(sample.t, sample.current)
+        yield dataclasses.replace(sample, current=tuple(float(v)
+                                                        for v in current_filter.value))
+
+
+def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
+    """One run: the field vessel with ``injections`` (:class:`Injection` in time order),
+    identified from its sensors.
+
+    Raises:
+        ModelError: the real vessel has no equilibrium or a failure cannot be applied.
+    """
+    started = time.monotonic()
+    cache = cache or _Signatures(scenario)
+    vessel = FieldVessel(scenario.source, settings.model_error, settings.noise, settings.seed)
+    identifier = Identifier([spec.name for spec in scenario.lines], IdentifySettings(
+        heading_length=0.5 * scenario.vessel.hull.length))
+    current_filter = LowPass(CURRENT_TIME_CONSTANT)
+    have, computed, verdict, t = None, [], None, 0.0
+    declared, previous, false = math.nan, None, 0
+    identified, correct, delay = None, False, math.nan
+    for t, verdict in identify_stream(identifier, _samples(vessel, injections, settings,
+                                                           current_filter), UPDATE_INTERVAL):
+        if verdict.state == 'identified' and previous != 'identified':
+            declared = t
+            identified = verdict.label
+            since, condition = _truth(injections, verdict.first_reached)
+            correct = verdict.label == condition.label and condition.damaged
+            if correct:
+                delay = t - since
+            else:
+                false += 1
+        previous = verdict.state
+        if verdict.state in ('event', 'identified', 'unexplained'):
+            continue
+        cx, cy = current_filter.value
+        speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
+        if have is None or _far(have, speed, direction):
+            have = (speed, direction)
+            identifier.set_signatures(cache.get(speed, direction))
+            computed.append((t, speed, math.degrees(direction)))
+    _, truth = _truth(injections, vessel.t)
+    residuals = verdict.residuals if verdict is not None else {}
+    ranked = sorted(((k, r) for k, r in residuals.items() if math.isfinite(r)),
+                    key=lambda kv: kv[1])
+    others = [kv for kv in ranked if kv[0] != truth.key]
+    return RunResult(
+        injected=tuple((i.at_s, i.condition.label) for i in injections),
+        true_condition=truth.label, identified=identified, correct=correct,
+        first_reached=verdict.first_reached if verdict is not None else math.nan,
+        declared=declared, delay=delay, false_identifications=false,
+        event_time=verdict.event_time if verdict is not None else math.nan,
+        final_state=verdict.state if verdict is not None else 'learning',
+        final_message=verdict.message if verdict is not None else '',
+        residual_true=residuals.get(truth.key, math.nan),
+        runner_up=others[0] if others else (None, math.nan), best_two=tuple(ranked[:2]),
+        undetectable=tuple(sorted(verdict.undetectable)) if verdict is not None else (),
+        signature_currents=tuple(computed), simulated=vessel.t, failure=vessel.failure or '',
+        wall=time.monotonic() - started)
+
+
+def _num(value):
+    return None if value is None or (isinstance(value, float) and not math.isfinite(value)) \
+        else value
+
+
+def result_dict(result: RunResult) -> dict:
+    """A run as plain JSON types (NaN as null)."""
+    doc = dataclasses.asdict(result)
+    doc['injected'] = [{'at_s': at, 'condition': c} for at, c in result.injected]
+    doc['runner_up'] = {'key': result.runner_up[0], 'residual': _num(result.runner_up[1])}
+    doc['best_two'] = [{'key': k, 'residual': _num(r)} for k, r in result.best_two]
+    doc['signature_currents'] = [{'t_s': t, 'speed': s, 'direction_deg': d}
+                                 for t, s, d in result.signature_currents]
+    doc['undetectable'] = list(result.undetectable)
+    return {k: _num(v) if isinstance(v, float) else v for k, v in doc.items()}
+
+
+def _f(value, fmt='.0f'):
+    return '-' if value is None or not math.isfinite(value) else format(value, fmt)
+
+
+def run_line(result: RunResult) -> str:
+    """One line of the summary table."""
+    injected = ', '.join(f'{c}@{at:g}' for at, c in result.injected) or 'intact'
+    runner = f'{result.runner_up[0]} {_f(result.runner_up[1], ".2f")}' \
+        if result.runner_up[0] else '-'
+    return (f'{injected:<26} {result.identified or "-":<20} {"yes" if result.correct else "no":<3}'
+            f' {_f(result.first_reached):>6} {_f(result.declared):>6} {_f(result.delay):>5}'
+            f' {result.false_identifications:>5} {result.final_state:<11}'
+            f' {_f(result.residual_true, ".2f"):>6}  {runner:<24} {result.wall:6.1f}')
+
+
+TABLE_HEADER = (f'{"injected":<26} {"identified":<20} {"ok":<3} {"first":>6} {"decl.":>6} '
+                f'{"delay":>5} {"false":>5} {"state":<11} {"r_true":>6}  {"runner-up":<24} '
+                f'{"wall":>6}')
+
+
+def summary_text(results, settings: RunSettings, scenario_name: str) -> str:
+    """The summary table of finished runs, for people."""
+    lines = [f'moor field-eval: {scenario_name}, {settings.duration:g} s at {settings.rate:g} Hz,'
+             f' model error {model_error_text(settings.model_error)}, load cells '
+             f'{"on" if settings.load_cells else "off"}, seed {settings.seed}', TABLE_HEADER]
+    lines += [run_line(r) for r in results]
+    damaged = [r for r in results if r.injected]
+    lines.append(f'{sum(r.correct for r in damaged)}/{len(damaged)} failures identified '
+                 f'correctly, {sum(r.false_identifications for r in results)} false '
+                 f'identifications in {len(results)} runs; undetectable: '
+                 f'{", ".join(results[-1].undetectable) if results else "-"}')
+    return '\n'.join(lines)
+
+
+# --- command line ------------------------------------------------------------------------------
+
+def add_parser(sub):
+    """Add the ``field-eval`` subcommand to the `moor` subparsers."""
+    from moor_ros.tools.cli import _common
+    p = sub.add_parser(
+        'field-eval', help='offline evaluation of the failure identification (no ROS)',
+        description='Run the monitor\'s failure identification on the simulated sensor stream '
+                    'of a real vessel (noise, model error, injected failures), without the ROS '
+                    'graph, and report what it identified and when.')
+    _common(p)
+    p.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
+                   help='break LINE (buoy:LINE: detach its buoys) at that simulated time; '
+                        'repeatable (one run)')
+    p.add_argument('--all', action='store_true',
+                   help='one run per single line failure and per single buoy loss, at --at')
+    p.add_argument('--at', type=float, default=600.0, help='failure time of --all [s]')
+    p.add_argument('--intact', action='store_true', help='one run with no failure')
+    p.add_argument('--duration', type=float, default=2400.0, help='simulated time per run [s]')
+    p.add_argument('--rate', type=float, default=10.0,
+                   help='sensor samples per simulated second [Hz] (the simulator publishes '
+                        'at 10; 1 is about 5x faster)')
+    p.add_argument('--model-error', default='none', metavar='none|hull=H,weight=W,...',
+                   help='how the real vessel differs from the model: hull=factor, '
+                        'weight=chain weight factor, surge=N, sway=N, yaw=N m (default none)')
+    p.add_argument('--no-load-cells', action='store_true',
+                   help='the identifier gets no fairlead tensions')
+    p.add_argument('--seed', type=int, default=0, help='noise seed (default 0)')
+    p.add_argument('--output', metavar='FILE.jsonl',
+                   help='append one JSON line per run to FILE as each run finishes')
+
+
+def _plan(args, scenario):
+    from moor_ros.tools.demo_field import parse_failures
+    from moor_ros.tools.cli import UsageError
+    if sum((bool(args.fail), args.all, args.intact)) != 1:
+        raise UsageError('give exactly one of --fail, --all or --intact')
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f'--duration {args.duration}: must be a positive number of seconds')
+    if not (math.isfinite(args.rate) and 0.1 <= args.rate <= 100.0):
+        raise UsageError(f'--rate {args.rate}: must lie in [0.1, 100] Hz')
+    if args.intact:
+        return ((),)
+    if args.all:
+        if not (math.isfinite(args.at) and 0.0 <= args.at < args.duration):
+            raise UsageError(f'--at {args.at}: must lie in [0, {args.duration:g}) s (the '
+                             f'--duration)')
+        return every_single_failure(scenario, args.at)
+    return (parse_failures(args.fail, scenario, args.duration),)
+
+
+def cmd_field_eval(args) -> int:
+    """`moor field-eval`: returns the exit status (130 when interrupted)."""
+    import json
+    import sys
+
+    from moor_ros.model.scenario import load, parse_override
+    scenario = load(args.scenario, dict(parse_override(s) for s in args.set))
+    plans = _plan(args, scenario)
+    settings = RunSettings(duration=args.duration, rate=args.rate,
+                           model_error=parse_model_error(args.model_error),
+                           load_cells=not args.no_load_cells, seed=args.seed)
+    FieldVessel(scenario.source, settings.model_error, settings.noise, settings.seed)
+    cache, results, interrupted = _Signatures(scenario), [], False
+    try:
+        for k, injections in enumerate(plans, 1):
+            result = run_one(scenario, injections, settings, cache)
+            results.append(result)
+            print(f'moor field-eval: run {k}/{len(plans)} {scenario.name} '
+                  f'{", ".join(c for _, c in result.injected) or "intact"}: '
+                  f'{result.final_state} {result.identified or ""} delay {_f(result.delay)} s, '
+                  f'{result.simulated:.0f} s simulated in {result.wall:.1f} s wall',
+                  file=sys.stderr, flush=True)
+            if args.output:
+                with open(args.output, 'a', encoding='utf-8') as out:
+                    out.write(json.dumps({'scenario': scenario.name,
+                                          'overrides': list(args.set),
+                                          'settings': _settings_dict(settings),
+                                          'run': result_dict(result)}) + '\n')
+    except KeyboardInterrupt:
+        interrupted = True
+        print(f'moor field-eval: interrupted after {len(results)} of {len(plans)} runs',
+              file=sys.stderr)
+    if args.json:
+        print(json.dumps({'scenario': scenario.name, 'overrides': list(args.set),
+                          'settings': _settings_dict(settings),
+                          'runs': [result_dict(r) for r in results],
+                          'interrupted': interrupted}, indent=2))
+    else:
+        print(summary_text(results, settings, scenario.name))
+    failed = [r.failure for r in results if r.failure]
+    if failed:
+        print(f'moor field-eval: integration stopped early: {failed[0]}', file=sys.stderr)
+    return 130 if interrupted else (1 if failed else 0)
+
+
+def _settings_dict(settings: RunSettings) -> dict:
+    doc = dataclasses.asdict(settings)
+    doc['model_error'] = model_error_text(settings.model_error)
+    return doc
