@@ -14,6 +14,7 @@ with what was injected.
 """
 
 import dataclasses
+import json
 import math
 import time
 
@@ -154,20 +155,26 @@ def _far(have, speed, direction) -> bool:
     return abs(have[0] - speed) > RECOMPUTE_SPEED or turn > RECOMPUTE_TURN
 
 
+_CACHE = {}  # (scenario source, speed, direction): Signatures, for the whole process
+_CACHE_SIZE = 16
+
+
 class _Signatures:
     """Signatures of the nominal scenario per current, cached (they depend on nothing else)."""
 
     def __init__(self, scenario):
         self.scenario = scenario
-        self._cache = {}
+        self._source = json.dumps(scenario.source, sort_keys=True, default=str)
 
     def get(self, speed, direction):
-        key = (round(speed, 12), round(direction, 12))
-        if key not in self._cache:
-            self._cache[key] = signatures.compute(
+        key = (self._source, round(speed, 12), round(direction, 12))
+        if key not in _CACHE:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            _CACHE[key] = signatures.compute(
                 signatures.with_current(self.scenario, speed, direction), SIGNATURE_DURATION,
                 SIGNATURE_INTERVAL)
-        return self._cache[key]
+        return _CACHE[key]
 
 
 def _samples(vessel, injections, settings, current_filter):
@@ -288,10 +295,11 @@ def summary_text(results, settings: RunSettings, scenario_name: str) -> str:
              f'{"on" if settings.load_cells else "off"}, seed {settings.seed}', TABLE_HEADER]
     lines += [run_line(r) for r in results]
     damaged = [r for r in results if r.injected]
+    undetectable = results[-1].undetectable if results else ()
     lines.append(f'{sum(r.correct for r in damaged)}/{len(damaged)} failures identified '
                  f'correctly, {sum(r.false_identifications for r in results)} false '
                  f'identifications in {len(results)} runs; undetectable: '
-                 f'{", ".join(results[-1].undetectable) if results else "-"}')
+                 f'{", ".join(undetectable) or "-"}')
     return '\n'.join(lines)
 
 
@@ -315,8 +323,9 @@ def add_parser(sub):
     p.add_argument('--intact', action='store_true', help='one run with no failure')
     p.add_argument('--duration', type=float, default=2400.0, help='simulated time per run [s]')
     p.add_argument('--rate', type=float, default=10.0,
-                   help='sensor samples per simulated second [Hz] (the simulator publishes '
-                        'at 10; 1 is about 5x faster)')
+                   help='sensor samples per simulated second [Hz] (default 10, as the '
+                        'simulator publishes; 1 is faster but filters the current meter\'s '
+                        'noise less, which the current correction can turn into a false event)')
     p.add_argument('--model-error', default='none', metavar='none|hull=H,weight=W,...',
                    help='how the real vessel differs from the model: hull=factor, '
                         'weight=chain weight factor, surge=N, sway=N, yaw=N m (default none)')
@@ -348,7 +357,6 @@ def _plan(args, scenario):
 
 def cmd_field_eval(args) -> int:
     """`moor field-eval`: returns the exit status (130 when interrupted)."""
-    import json
     import sys
 
     from moor_ros.model.scenario import load, parse_override
