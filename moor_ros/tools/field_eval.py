@@ -108,6 +108,9 @@ class RunResult:
         declared: the update at which the state became ``identified`` (NaN when none).
         delay: declared minus the time of the injection it identified (NaN when none).
         false_identifications: verdicts naming a wrong condition.
+        events: times the state entered ``event`` (a shift or tension change beyond the
+            tolerance).
+        first_event: sensor time of the first of them (NaN when none).
         event_time: the identifier's event time at the end (NaN when none).
         final_state: the identifier's state at the end.
         final_message: its message at the end.
@@ -129,6 +132,8 @@ class RunResult:
     declared: float
     delay: float
     false_identifications: int
+    events: int
+    first_event: float
     event_time: float
     final_state: str
     final_message: str
@@ -209,7 +214,7 @@ def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = No
         heading_length=0.5 * scenario.vessel.hull.length))
     current_filter = LowPass(CURRENT_TIME_CONSTANT)
     have, computed, verdict, t = None, [], None, 0.0
-    declared, previous, false = math.nan, None, 0
+    declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
     identified, correct, delay = None, False, math.nan
     for t, verdict in identify_stream(identifier, _samples(vessel, injections, settings,
                                                            current_filter), UPDATE_INTERVAL):
@@ -222,6 +227,9 @@ def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = No
                 delay = t - since
             else:
                 false += 1
+        if verdict.state == 'event' and previous != 'event':
+            events += 1
+            first_event = t if events == 1 else first_event
         previous = verdict.state
         if verdict.state in ('event', 'identified', 'unexplained'):
             continue
@@ -240,7 +248,8 @@ def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = No
         injected=tuple((i.at_s, i.condition.label) for i in injections),
         true_condition=truth.label, identified=identified, correct=correct,
         first_reached=verdict.first_reached if verdict is not None else math.nan,
-        declared=declared, delay=delay, false_identifications=false,
+        declared=declared, delay=delay, false_identifications=false, events=events,
+        first_event=first_event,
         event_time=verdict.event_time if verdict is not None else math.nan,
         final_state=verdict.state if verdict is not None else 'learning',
         final_message=verdict.message if verdict is not None else '',
