@@ -22,7 +22,7 @@ from moor_ros.model import signatures
 from moor_ros.model.conditions import INTACT, single_conditions
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.field import FieldVessel, ModelError as ModelMismatch, SensorNoise
-from moor_ros.model.identify import Identifier, identify_stream, IdentifySettings, LowPass
+from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
 from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
                                     SIGNATURE_INTERVAL)
 from moor_ros.tools.demo_field import Injection
@@ -200,6 +200,29 @@ def _samples(vessel, injections, settings, current_filter):
                                                         for v in current_filter.value))
 
 
+def _verdicts(identifier, samples):
+    """As :func:`~moor_ros.model.identify.identify_stream`: feed the samples, ``(t, Verdict)``
+    every :data:`UPDATE_INTERVAL` of sensor time; except that once the state is
+    ``identified`` only the last sample's update is made (a verdict is never revised, and an
+    update then changes nothing but the residuals it reports, whose fits are most of a run's
+    time)."""
+    next_update, identified, last, reported = -math.inf, False, None, None
+    for sample in samples:
+        identifier.add_current(sample.t, *sample.current)
+        if sample.tensions:
+            identifier.add_tensions(sample.t, sample.tensions)
+        identifier.add_pose(sample.t, *sample.pose)
+        last = sample.t
+        if sample.t >= next_update:
+            next_update = sample.t + UPDATE_INTERVAL
+            if not identified:
+                verdict = identifier.update(sample.t)
+                identified, reported = verdict.state == 'identified', sample.t
+                yield sample.t, verdict
+    if identified and last != reported:
+        yield last, identifier.update(last)
+
+
 def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
     """One run: the field vessel with ``injections`` (:class:`Injection` in time order),
     identified from its sensors.
@@ -216,8 +239,8 @@ def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = No
     have, computed, verdict, t = None, [], None, 0.0
     declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
     identified, correct, delay = None, False, math.nan
-    for t, verdict in identify_stream(identifier, _samples(vessel, injections, settings,
-                                                           current_filter), UPDATE_INTERVAL):
+    for t, verdict in _verdicts(identifier, _samples(vessel, injections, settings,
+                                                     current_filter)):
         if verdict.state == 'identified' and previous != 'identified':
             declared = t
             identified = verdict.label
