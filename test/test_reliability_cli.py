@@ -198,6 +198,9 @@ CASES = [
     (CATASTROPHE + ['--set', 'current_speed=nan'], 'must be finite'),
     (CATASTROPHE + ['--set', 'current_speed=-1'], 'current.speed = -1: must be >= 0'),
     (CATASTROPHE + ['--set', 'wind=1'], "unknown override key 'wind'"),
+    # moor field-eval: a bad model error, an unknown line (nothing written to --output)
+    (['field-eval', '--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
+    (['field-eval', '--fail', 'line9@600', '--output', 'runs.jsonl'], 'line9'),
     # no subcommand of that name
     (['teleport'], 'invalid choice'),
     # moor_replay: a missing or corrupt bag
