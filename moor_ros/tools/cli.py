@@ -16,7 +16,7 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
-from moor_ros.tools.field_eval import add_parser as add_field_eval_parser, cmd_field_eval
+from moor_ros.tools.field_eval_cli import add_parser as add_field_eval_parser, cmd_field_eval
 from moor_ros.tools.outputs import OutputError
 
 DEFAULT_SCENARIO = 'paper-g2'
