@@ -203,6 +203,9 @@ CASES = [
     (CATASTROPHE + ['--set', 'wind=1'], "unknown override key 'wind'"),
     (['catastrophe', '--out', '/proc/z', '--resolution', '2x2', '--workers', '1'],
      'No such file or directory: /proc/z'),
+    # moor field-eval: a bad model error, an unknown line (nothing written to --output)
+    (['field-eval', '--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
+    (['field-eval', '--fail', 'line9@600', '--output', 'runs.jsonl'], 'line9'),
     # no subcommand of that name
     (['teleport'], 'invalid choice'),
     # moor_replay: a missing or corrupt bag

@@ -1,0 +1,335 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor field-eval`: the integrity identification on a simulated vessel, without ROS.
+
+Each run integrates a :class:`~moor_ros.model.field.FieldVessel` (noise, model error, failures
+injected at given times), samples its sensors at ``--rate`` and feeds them to the
+:class:`~moor_ros.model.identify.Identifier` exactly as the monitor does: the measured current
+through a :class:`~moor_ros.model.identify.LowPass` of ``current_time_constant`` (the filtered
+current is what the identifier gets), the signatures of the NOMINAL scenario under that filtered
+current (requested at the first update, recomputed when the current moves as far as the monitor
+allows, never during an event), ``heading_length`` half the hull length, a verdict every
+``UPDATE_INTERVAL`` seconds of sensor time. The outcome of a run (:func:`run_one`) is compared
+with what was injected.
+"""
+
+import dataclasses
+import json
+import math
+import time
+
+from moor_ros.model import signatures
+from moor_ros.model.conditions import INTACT, single_conditions
+from moor_ros.model.errors import ScenarioError
+from moor_ros.model.field import FieldVessel, ModelError as ModelMismatch, SensorNoise
+from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
+from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
+                                    SIGNATURE_INTERVAL)
+from moor_ros.tools.demo_field import Injection
+
+CURRENT_TIME_CONSTANT = 300.0  # [s] the monitor's default current_time_constant
+UPDATE_INTERVAL = 10.0  # [s] sensor time between verdicts
+MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
+
+
+def parse_model_error(text: str) -> ModelMismatch:
+    """``none`` or ``hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0`` (any subset; hull and
+    weight are factors [-], surge/sway [N] and yaw [N m] a steady body-frame load).
+
+    Raises:
+        ScenarioError: a malformed item, an unknown key or a bad number (one-line reason).
+    """
+    if text.strip().lower() == 'none':
+        return ModelMismatch()
+    values = {'hull': 1.0, 'weight': 1.0, 'surge': 0.0, 'sway': 0.0, 'yaw': 0.0}
+    for item in text.split(','):
+        key, sep, value = item.partition('=')
+        key = key.strip()
+        if not sep or key not in MODEL_ERROR_KEYS:
+            raise ScenarioError(f'--model-error {text!r}: expected none or KEY=VALUE,... with '
+                                f'KEY one of {", ".join(MODEL_ERROR_KEYS)}')
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise ScenarioError(f'--model-error {text!r}: {value.strip()!r} is not a '
+                                f'number') from None
+    try:
+        return ModelMismatch(values['hull'], values['weight'],
+                             (values['surge'], values['sway'], values['yaw']))
+    except ValueError as err:
+        raise ScenarioError(f'--model-error {text!r}: {err}') from None
+
+
+def model_error_text(error: ModelMismatch) -> str:
+    """The ``--model-error`` spelling of a model error."""
+    if error.none:
+        return 'none'
+    surge, sway, yaw = error.external_load
+    return (f'hull={error.hull_scale:g},weight={error.chain_weight_scale:g},surge={surge:g},'
+            f'sway={sway:g},yaw={yaw:g}')
+
+
+def every_single_failure(scenario, at_s: float) -> tuple:
+    """One injection list per single line failure and single buoy loss, at ``at_s`` [s]."""
+    return tuple((Injection(at_s, c, c),) for c in single_conditions(scenario) if c.damaged)
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSettings:
+    """What every run of one evaluation shares.
+
+    Attributes:
+        duration: simulated time per run [s].
+        rate: sensor sampling rate [Hz].
+        model_error: how the real vessel differs from the model.
+        noise: the sensors' noise.
+        load_cells: fairlead tensions reach the identifier.
+        seed: noise seed.
+    """
+
+    duration: float
+    rate: float
+    model_error: ModelMismatch = ModelMismatch()
+    noise: SensorNoise = SensorNoise()
+    load_cells: bool = True
+    seed: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class RunResult:
+    """The outcome of one run (times are sensor times [s]).
+
+    Attributes:
+        injected: ``[(at_s, whole condition label from then on)]``; empty for an intact run.
+        true_condition: the mooring's condition at the end (label).
+        identified: the verdict's condition label, or None.
+        correct: the verdict names the true condition at its time (False when none).
+        first_reached: the verdict's first_reached (NaN when none).
+        declared: the update at which the state became ``identified`` (NaN when none).
+        delay: declared minus the time of the injection it identified (NaN when none).
+        false_identifications: verdicts naming a wrong condition.
+        events: times the state entered ``event`` (a shift or tension change beyond the
+            tolerance).
+        first_event: sensor time of the first of them (NaN when none).
+        event_time: the identifier's event time at the end (NaN when none).
+        final_state: the identifier's state at the end.
+        final_message: its message at the end.
+        residual_true: the true condition's residual at the end (NaN before an event).
+        runner_up: (key, residual) of the best other condition at the end.
+        best_two: the two smallest residuals at the end, ``[(key, residual)]``.
+        undetectable: keys the identifier calls undetectable.
+        signature_currents: ``[(t, speed [m/s], direction [deg])]`` of each computation.
+        simulated: simulated time reached [s].
+        failure: why the integration stopped early ('' when it did not).
+        wall: wall time of the run [s].
+    """
+
+    injected: tuple
+    true_condition: str
+    identified: str
+    correct: bool
+    first_reached: float
+    declared: float
+    delay: float
+    false_identifications: int
+    events: int
+    first_event: float
+    event_time: float
+    final_state: str
+    final_message: str
+    residual_true: float
+    runner_up: tuple
+    best_two: tuple
+    undetectable: tuple
+    signature_currents: tuple
+    simulated: float
+    failure: str
+    wall: float
+
+
+def _truth(injections, t):
+    at_s, condition = None, INTACT
+    for item in injections:
+        if item.at_s <= t:
+            at_s, condition = item.at_s, item.condition
+    return at_s, condition
+
+
+def _far(have, speed, direction) -> bool:
+    turn = abs((have[1] - direction + math.pi) % (2.0 * math.pi) - math.pi)
+    return abs(have[0] - speed) > RECOMPUTE_SPEED or turn > RECOMPUTE_TURN
+
+
+_CACHE = {}  # (scenario source, speed, direction): Signatures, for the whole process
+_CACHE_SIZE = 16
+
+
+class _Signatures:
+    """Signatures of the nominal scenario per current, cached (they depend on nothing else)."""
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+        self._source = json.dumps(scenario.source, sort_keys=True, default=str)
+
+    def get(self, speed, direction):
+        key = (self._source, round(speed, 12), round(direction, 12))
+        if key not in _CACHE:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            _CACHE[key] = signatures.compute(
+                signatures.with_current(self.scenario, speed, direction), SIGNATURE_DURATION,
+                SIGNATURE_INTERVAL)
+        return _CACHE[key]
+
+
+def _samples(vessel, injections, settings, current_filter):
+    """The field vessel's samples at ``settings.rate`` with the FILTERED current, failing
+    each injection at the first sample at or after its time."""
+    pending = list(injections)
+    n = int(math.floor(settings.duration * settings.rate + 1e-9))
+    for k in range(n + 1):
+        t = k / settings.rate
+        vessel.advance(t)
+        if vessel.failure is not None or vessel.t < t:
+            return
+        while pending and pending[0].at_s <= t:
+            vessel.fail(pending.pop(0).added)
+        sample = vessel.sample(tensions=settings.load_cells)
+        current_filter.add(sample.t, sample.current)
+        yield dataclasses.replace(sample, current=tuple(float(v)
+                                                        for v in current_filter.value))
+
+
+def _verdicts(identifier, samples):
+    """As :func:`~moor_ros.model.identify.identify_stream`: feed the samples, ``(t, Verdict)``
+    every :data:`UPDATE_INTERVAL` of sensor time; except that once the state is
+    ``identified`` only the last sample's update is made (a verdict is never revised, and an
+    update then changes nothing but the residuals it reports, whose fits are most of a run's
+    time)."""
+    next_update, identified, last, reported = -math.inf, False, None, None
+    for sample in samples:
+        identifier.add_current(sample.t, *sample.current)
+        if sample.tensions:
+            identifier.add_tensions(sample.t, sample.tensions)
+        identifier.add_pose(sample.t, *sample.pose)
+        last = sample.t
+        if sample.t >= next_update:
+            next_update = sample.t + UPDATE_INTERVAL
+            if not identified:
+                verdict = identifier.update(sample.t)
+                identified, reported = verdict.state == 'identified', sample.t
+                yield sample.t, verdict
+    if identified and last != reported:
+        yield last, identifier.update(last)
+
+
+def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
+    """One run: the field vessel with ``injections`` (:class:`Injection` in time order),
+    identified from its sensors.
+
+    Raises:
+        ModelError: the real vessel has no equilibrium or a failure cannot be applied.
+    """
+    started = time.monotonic()
+    cache = cache or _Signatures(scenario)
+    vessel = FieldVessel(scenario.source, settings.model_error, settings.noise, settings.seed)
+    identifier = Identifier([spec.name for spec in scenario.lines], IdentifySettings(
+        heading_length=0.5 * scenario.vessel.hull.length))
+    current_filter = LowPass(CURRENT_TIME_CONSTANT)
+    have, computed, verdict, t = None, [], None, 0.0
+    declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
+    identified, correct, delay = None, False, math.nan
+    for t, verdict in _verdicts(identifier, _samples(vessel, injections, settings,
+                                                     current_filter)):
+        if verdict.state == 'identified' and previous != 'identified':
+            declared = t
+            identified = verdict.label
+            since, condition = _truth(injections, verdict.first_reached)
+            correct = verdict.label == condition.label and condition.damaged
+            if correct:
+                delay = t - since
+            else:
+                false += 1
+        if verdict.state == 'event' and previous != 'event':
+            events += 1
+            first_event = t if events == 1 else first_event
+        previous = verdict.state
+        if verdict.state in ('event', 'identified', 'unexplained'):
+            continue
+        cx, cy = current_filter.value
+        speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
+        if have is None or _far(have, speed, direction):
+            have = (speed, direction)
+            identifier.set_signatures(cache.get(speed, direction))
+            computed.append((t, speed, math.degrees(direction)))
+    _, truth = _truth(injections, vessel.t)
+    residuals = verdict.residuals if verdict is not None else {}
+    ranked = sorted(((k, r) for k, r in residuals.items() if math.isfinite(r)),
+                    key=lambda kv: kv[1])
+    others = [kv for kv in ranked if kv[0] != truth.key]
+    return RunResult(
+        injected=tuple((i.at_s, i.condition.label) for i in injections),
+        true_condition=truth.label, identified=identified, correct=correct,
+        first_reached=verdict.first_reached if verdict is not None else math.nan,
+        declared=declared, delay=delay, false_identifications=false, events=events,
+        first_event=first_event,
+        event_time=verdict.event_time if verdict is not None else math.nan,
+        final_state=verdict.state if verdict is not None else 'learning',
+        final_message=verdict.message if verdict is not None else '',
+        residual_true=residuals.get(truth.key, math.nan),
+        runner_up=others[0] if others else (None, math.nan), best_two=tuple(ranked[:2]),
+        undetectable=tuple(sorted(verdict.undetectable)) if verdict is not None else (),
+        signature_currents=tuple(computed), simulated=vessel.t, failure=vessel.failure or '',
+        wall=time.monotonic() - started)
+
+
+def _num(value):
+    return None if value is None or (isinstance(value, float) and not math.isfinite(value)) \
+        else value
+
+
+def result_dict(result: RunResult) -> dict:
+    """A run as plain JSON types (NaN as null)."""
+    doc = dataclasses.asdict(result)
+    doc['injected'] = [{'at_s': at, 'condition': c} for at, c in result.injected]
+    doc['runner_up'] = {'key': result.runner_up[0], 'residual': _num(result.runner_up[1])}
+    doc['best_two'] = [{'key': k, 'residual': _num(r)} for k, r in result.best_two]
+    doc['signature_currents'] = [{'t_s': t, 'speed': s, 'direction_deg': d}
+                                 for t, s, d in result.signature_currents]
+    doc['undetectable'] = list(result.undetectable)
+    return {k: _num(v) if isinstance(v, float) else v for k, v in doc.items()}
+
+
+def _f(value, fmt='.0f'):
+    return '-' if value is None or not math.isfinite(value) else format(value, fmt)
+
+
+def run_line(result: RunResult) -> str:
+    """One line of the summary table."""
+    injected = ', '.join(f'{c}@{at:g}' for at, c in result.injected) or 'intact'
+    runner = f'{result.runner_up[0]} {_f(result.runner_up[1], ".2f")}' \
+        if result.runner_up[0] else '-'
+    return (f'{injected:<26} {result.identified or "-":<20} {"yes" if result.correct else "no":<3}'
+            f' {_f(result.first_reached):>6} {_f(result.declared):>6} {_f(result.delay):>5}'
+            f' {result.false_identifications:>5} {result.final_state:<11}'
+            f' {_f(result.residual_true, ".2f"):>6}  {runner:<24} {result.wall:6.1f}')
+
+
+TABLE_HEADER = (f'{"injected":<26} {"identified":<20} {"ok":<3} {"first":>6} {"decl.":>6} '
+                f'{"delay":>5} {"false":>5} {"state":<11} {"r_true":>6}  {"runner-up":<24} '
+                f'{"wall":>6}')
+
+
+def summary_text(results, settings: RunSettings, scenario_name: str) -> str:
+    """The summary table of finished runs, for people."""
+    lines = [f'moor field-eval: {scenario_name}, {settings.duration:g} s at {settings.rate:g} Hz,'
+             f' model error {model_error_text(settings.model_error)}, load cells '
+             f'{"on" if settings.load_cells else "off"}, seed {settings.seed}', TABLE_HEADER]
+    lines += [run_line(r) for r in results]
+    damaged = [r for r in results if r.injected]
+    undetectable = results[-1].undetectable if results else ()
+    lines.append(f'{sum(r.correct for r in damaged)}/{len(damaged)} failures identified '
+                 f'correctly, {sum(r.false_identifications for r in results)} false '
+                 f'identifications in {len(results)} runs; undetectable: '
+                 f'{", ".join(undetectable) or "-"}')
+    return '\n'.join(lines)
