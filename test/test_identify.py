@@ -174,3 +174,24 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
     assert without['buoy_line3_lost'].get('buoy_line4_lost', math.inf) > settings.reject
     # the forward lines' failures swing the vessel 1 km: unmistakable
     assert 'line1_failed' not in without and 'line2_failed' not in without
+
+
+def test_low_pass_knows_its_own_uncertainty():
+    """White noise of 0.05 m/s at 10 Hz through a 300 s filter: the standard error of the
+    mean is 0.05 / sqrt(n) while it is the plain mean, then 0.05 / sqrt(2 tau / dt) (6000
+    samples); measured against the scatter of many filters' values within 15 %."""
+    rng = np.random.default_rng(3)
+    tau, dt, sigma = 300.0, 0.1, 0.05
+    filters = [LowPass(tau) for _ in range(200)]
+    for k in range(12000):  # 1200 s
+        noise = rng.normal(0.0, sigma, size=len(filters))
+        for f, n in zip(filters, noise):
+            f.add(k * dt, [n])
+        if k == 999:  # 100 s: the plain mean of 1000 samples
+            early = np.std([f.value[0] for f in filters])
+            assert filters[0].uncertainty == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
+            assert early == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
+    late = np.std([f.value[0] for f in filters])
+    expected = sigma / math.sqrt(2.0 * tau / dt)
+    assert late == pytest.approx(expected, rel=0.15)
+    assert np.mean([f.uncertainty for f in filters]) == pytest.approx(expected, rel=0.15)

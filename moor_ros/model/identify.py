@@ -65,7 +65,8 @@ class IdentifySettings:
     max_onset_lead: float = 900.0  # [s] the failure may precede the event by this much
     onset_step: float = 30.0  # [s] grid of the onset time
     time_scales: tuple = (0.8, 1.0, 1.25)  # [-] the model's transient may run slower/faster
-    current_deadband: float = 0.01  # [m/s] current changes below this are not corrected for
+    current_deadband: float = 0.01  # [m/s] current changes below this (or below five times
+    # the filtered current's own standard error) are not corrected for
     history_interval: float = 10.0  # [s] decimation of the filtered history
     history_length: float = 7200.0  # [s] history kept
     jump_gate: float = 30.0  # [m] a sample this far beyond where the vessel can be is rejected
@@ -122,10 +123,12 @@ class Verdict:
 
 
 class LowPass:
-    """Exponential mean of a vector sampled at irregular times.
+    """Exponential mean of a vector sampled at irregular times, with its own uncertainty.
 
     Until one time constant of data has arrived it is the plain mean of the samples so far, so
-    the first sample's noise does not linger.
+    the first sample's noise does not linger. :attr:`uncertainty` is the standard error of the
+    mean for white noise: the samples' spread over the root of the number of samples it
+    averages (n, then about 2 tau / dt).
 
     Args:
         time_constant: [s].
@@ -136,6 +139,9 @@ class LowPass:
         self.t = None
         self.first = None
         self.value = None
+        self._count = 0
+        self._spread = None  # mean square deviation of the samples, per component
+        self._weight = 1.0  # the last sample's weight in the mean
 
     def add(self, t: float, value):
         """Add a sample at time ``t`` [s]; a sample not after the last one is ignored."""
@@ -143,6 +149,7 @@ class LowPass:
         if self.value is None:
             self.t = self.first = t
             self.value = value.copy()
+            self._spread = np.zeros_like(value)
             self._count = 1
             return
         if t <= self.t:
@@ -150,8 +157,19 @@ class LowPass:
         self._count += 1
         a = max(1.0 - math.exp(-(t - self.t) / self.tau), 1.0 / self._count
                 if t - self.first < self.tau else 0.0)
-        self.value = self.value + a * (value - self.value)
+        deviation = value - self.value
+        self.value = self.value + a * deviation
+        self._spread = (1.0 - a) * (self._spread + a * deviation * deviation)
+        self._weight = a
         self.t = t
+
+    @property
+    def uncertainty(self) -> float:
+        """Standard error of the mean, largest component (0 before a second sample)."""
+        if self.value is None or self._count < 2:
+            return 0.0
+        samples = min(self._count, (2.0 - self._weight) / self._weight)
+        return float(math.sqrt(float(self._spread.max()) / samples))
 
 
 @dataclass
@@ -297,9 +315,10 @@ class Identifier:
             self._record(t)
         return None
 
-    def add_current(self, t: float, cx: float, cy: float):
-        """The current the analysis uses now (filtered, mooring frame [m/s])."""
-        self._current = np.array([cx, cy], dtype=float)
+    def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0):
+        """The current the analysis uses now (filtered, mooring frame [m/s]) and the standard
+        error of that filtered value [m/s] (:attr:`LowPass.uncertainty`)."""
+        self._current = np.array([cx, cy, uncertainty], dtype=float)
 
     def add_tensions(self, t: float, tensions: dict) -> str:
         """Fairlead tensions [N] by line name (load cells); returns None, or why rejected.
@@ -328,7 +347,7 @@ class Identifier:
         self._hist_tension.append(self._tension.value.copy() if self._tension.value is not None
                                   else np.full(len(self.line_names), math.nan))
         self._hist_current.append(self._current.copy() if self._current is not None
-                                  else np.full(2, math.nan))
+                                  else np.full(3, math.nan))
         while self._hist_t and self._hist_t[0] < t - s.history_length:
             for h in (self._hist_t, self._hist_pose, self._hist_tension, self._hist_current):
                 h.pop(0)
@@ -447,11 +466,13 @@ class Identifier:
     def _current_effect(self, current, baseline_current):
         if self.signatures is None or current is None or baseline_current is None:
             return np.zeros(3)
-        delta = np.asarray(current) - np.asarray(baseline_current)
+        delta = np.asarray(current[:2]) - np.asarray(baseline_current[:2])
         size = float(np.linalg.norm(delta))
-        if not math.isfinite(size) or size <= self.settings.current_deadband:
+        band = max(self.settings.current_deadband,
+                   5.0 * math.hypot(current[2], baseline_current[2]))  # noise is no change
+        if not math.isfinite(size) or size <= band:
             return np.zeros(3)
-        delta *= 1.0 - self.settings.current_deadband / size
+        delta *= 1.0 - band / size
         return self.signatures.current_sensitivity @ delta
 
     def _intact_residual(self, shift, tension_change) -> float:
@@ -605,7 +626,8 @@ def identify_stream(identifier: Identifier, samples, update_interval: float = 10
     ``current``, ``tensions``) and yield ``(t, Verdict)`` every ``update_interval`` seconds."""
     next_update = -math.inf
     for sample in samples:
-        identifier.add_current(sample.t, *sample.current)
+        identifier.add_current(sample.t, *sample.current[:2],
+                               *(sample.current[2:] or (0.0,)))
         if sample.tensions:
             identifier.add_tensions(sample.t, sample.tensions)
         identifier.add_pose(sample.t, *sample.pose)

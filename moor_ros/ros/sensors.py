@@ -58,7 +58,8 @@ class SensorInputs:
         return t, pose
 
     def add_current(self, msg):
-        """Accept a current message into the filter; returns the filtered (cx, cy) or None."""
+        """Accept a current message into the filter; returns the filtered (cx, cy) and its
+        standard error [m/s], or None."""
         try:
             t, value = convert.sensor_current(msg, self.frame)
         except ValueError as err:
@@ -70,7 +71,8 @@ class SensorInputs:
             return None
         self.current_filter.add(t, value)
         self.current = (time.monotonic(), t)
-        return tuple(float(v) for v in self.current_filter.value)
+        return tuple(float(v) for v in self.current_filter.value) + (
+            self.current_filter.uncertainty,)
 
     def add_tensions(self, msg):
         """Accept a tension message (load cells); returns (t, {line: N}) or None.

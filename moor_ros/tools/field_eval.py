@@ -196,8 +196,8 @@ def _samples(vessel, injections, settings, current_filter):
             vessel.fail(pending.pop(0).added)
         sample = vessel.sample(tensions=settings.load_cells)
         current_filter.add(sample.t, sample.current)
-        yield dataclasses.replace(sample, current=tuple(float(v)
-                                                        for v in current_filter.value))
+        yield dataclasses.replace(sample, current=tuple(float(v) for v in current_filter.value)
+                                  + (current_filter.uncertainty,))
 
 
 def _verdicts(identifier, samples):
@@ -208,7 +208,7 @@ def _verdicts(identifier, samples):
     time)."""
     next_update, identified, last, reported = -math.inf, False, None, None
     for sample in samples:
-        identifier.add_current(sample.t, *sample.current)
+        identifier.add_current(sample.t, *sample.current)  # filtered, with its uncertainty
         if sample.tensions:
             identifier.add_tensions(sample.t, sample.tensions)
         identifier.add_pose(sample.t, *sample.pose)
