@@ -520,14 +520,16 @@ class Identifier:
 
     def _fit(self, item, times, shifts, changes, onsets) -> float:
         """Smallest over onset and time scale of the largest normalised misfit: on the onset
-        grid first, then on a grid ten times finer around the best onset (at its scale)."""
+        grid first, then, per time scale, on a grid ten times finer around its best onset."""
         scales = self.settings.time_scales
         errors = self._misfits(item, times, shifts, changes, onsets, scales)
-        k, j = np.unravel_index(int(np.argmin(errors)), errors.shape)
         step = self.settings.onset_step
-        fine = onsets[j] + np.linspace(-step, step, 21)
-        return float(min(errors[k, j], self._misfits(item, times, shifts, changes, fine,
-                                                     (scales[k],)).min()))
+        best = float(errors.min())
+        for k, scale in enumerate(scales):
+            fine = onsets[int(np.argmin(errors[k]))] + np.linspace(-step, step, 21)
+            best = min(best, float(self._misfits(item, times, shifts, changes, fine,
+                                                 (scale,)).min()))
+        return best
 
     def _misfits(self, item, times, shifts, changes, onsets, scales) -> np.ndarray:
         """Largest normalised misfit over the history per (time scale, onset)."""
