@@ -38,11 +38,14 @@ setup(
         'ros-jazzy-rclpy',
         'ros-jazzy-common-interfaces',
         'ros-jazzy-rmw-fastrtps-cpp',
+        'dask>=2026.11.0,<2027',
+        'distributed>=2026.11.0,<2027',
     ],
     extras_require={
         'test': [
             'pytest',
             'pytest-timeout',
+            'psutil',
             'moorpy',
             'rosbags',
             'hypothesis',

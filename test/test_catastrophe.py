@@ -10,6 +10,7 @@ system, whose G2 has no dynamic loss in our model at the paper's 2-knot current 
 a closed island, at 700 m in currents of 2 to 2.9 m/s: tested too).
 """
 
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -19,6 +20,7 @@ import sys
 import time
 
 import numpy as np
+import psutil
 import pytest
 from scipy.optimize import linear_sum_assignment
 
@@ -290,7 +292,8 @@ def test_across_the_dynamic_boundary_the_motion_does_not_settle(hopf_set, diamet
     ['--depths', '700,abc'], ['--depths', '-5'], ['--depths', '700,700'],
     ['--resolution', '1x5'], ['--resolution', 'ax5'], ['--x', 'suspended_length:600:750'],
     ['--set', 'buoy_diameter=6'], ['--workers', '0'], ['--scenario', 'nope'],
-    ['--set', 'water_depth=700', '--depths', '750']])
+    ['--set', 'water_depth=700', '--depths', '750'], ['--scheduler', 'not an address'],
+    ['--scheduler', 'tcp://127.0.0.1:1', '--workers', '2']])
 def test_bad_input_exits_2_with_one_line(args, capsys, tmp_path):
     status = cli.main(['catastrophe', '--out', str(tmp_path / 'out')] + args)
     err = capsys.readouterr().err
@@ -343,22 +346,39 @@ def test_cli_writes_csv_json_and_figure(tmp_path):
 
 
 def test_ctrl_c_keeps_the_finished_sets(tmp_path):
+    """SIGINT to `moor catastrophe` during a four-set sweep on its local Dask cluster (the
+    quick paper-g2 sets first, then paper-g1's with their boundaries): the outstanding tasks
+    are cancelled, the finished sets kept, and the worker processes stop."""
     out = tmp_path / 'run'
-    proc = subprocess.Popen(MOOR + ['--scenario', 'paper-g2', '--depths', '700,750,800',
-                                    '--resolution', '6x6', '--out', str(out), '--no-plot'],
+    proc = subprocess.Popen(MOOR + ['--scenario', 'paper-g2,paper-g1', '--depths', '700,750',
+                                    '--resolution', '6x6', '--workers', '2', '--out', str(out),
+                                    '--no-plot'],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
-    first = out / 'paper-g2_700m_grid.csv'
-    deadline = time.monotonic() + 90.0
-    while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.1)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    children = []
+    try:
+        first = out / 'paper-g2_700m_grid.csv'
+        deadline = time.monotonic() + 90.0
+        while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        _, alive = psutil.wait_procs(children, timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(20)
+        for child in children:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                child.kill()
     assert proc.returncode == 130, err
-    assert 'interrupted' in err
+    assert 'interrupted' in err and 'Traceback' not in err
+    assert len(children) >= 2 and not alive  # the two workers (and their helpers) stopped
     doc = json.loads((out / 'catastrophe.json').read_text())
-    assert doc['interrupted'] is True and 1 <= len(doc['results']) < 3
+    assert doc['interrupted'] is True and 1 <= len(doc['results']) < 4
+    assert doc['workers'] == 2 and doc['scheduler'] == 'local'
     for r in doc['results']:
-        assert (out / f'paper-g2_{r["depth"]:g}m_grid.csv').exists()
+        assert (out / f'{r["scenario"]}_{r["depth"]:g}m_grid.csv').exists()
     rows = (out / 'fractions.csv').read_text().splitlines()
     assert len(rows) == 1 + len(doc['results'])
 

@@ -220,12 +220,18 @@ class PlaneSolver:
 
     Args:
         spec: the plane.
+
+    Attributes:
+        evaluations: equilibria solved and classified so far.
+        restarts: continuation steps that fell back to the default start so far.
+        at: the scaled point (s, t) last asked for (None before the first), for error messages.
     """
 
     def __init__(self, spec: PlaneSpec):
         self.spec = spec
         self.evaluations = 0
         self.restarts = 0
+        self.at = None
 
     # --- one point ----------------------------------------------------------------------------
 
@@ -239,6 +245,7 @@ class PlaneSolver:
                 ``state`` (a :class:`PlanePoint` or :class:`BoundaryPoint`); None (or an
                 unconverged point) searches from the default start.
         """
+        self.at = (s, t)
         system = self.spec.system(s, t)
         eq = None
         if start is not None and getattr(start, 'converged', True):

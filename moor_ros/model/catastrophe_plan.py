@@ -6,9 +6,11 @@ A set is computed in phases: grid column 0 from the default start, every grid ro
 from its column-0 point, the crossings on the grid edges where a test function changes sign,
 then each boundary curve traced both ways from the first crossing not yet on a curve. The
 phases are small picklable :class:`Task` objects released by :class:`SetPlanner` as their
-inputs arrive, so a caller may run them in parallel (`moor catastrophe` does) or in order
-(:func:`compute_set`). The share of the plane in each region comes from the boundary crossings
-along every grid row (:func:`fractions`).
+inputs arrive, so a caller may run them in parallel (`moor catastrophe` does, on Dask: see
+:mod:`moor_ros.tools.sweep`) or in order (:func:`compute_set`). The assembled set does not depend
+on the order in which the results arrive: every task is a pure function of its inputs, the seeds
+are sorted, and a speculative trace counts only where it is used. The share of the plane in each
+region comes from the boundary crossings along every grid row (:func:`fractions`).
 """
 
 from dataclasses import dataclass
@@ -52,6 +54,10 @@ class CatastropheSet:
         return np.array([[p.region for p in row] for row in self.grid])
 
 
+class TaskError(CatastropheError):
+    """A task raised: the message names the set, the task and the grid point it was at."""
+
+
 @dataclass(frozen=True, eq=False)
 class Task:
     """One unit of work of a set, runnable anywhere by :func:`run_task`.
@@ -72,10 +78,45 @@ class Task:
     payload: tuple
 
 
+def describe(task: Task) -> str:
+    """Which set and which part of its grid a task covers, e.g. ``paper-g1 750 m, grid row 3
+    (suspended_length = 650 m)``."""
+    spec = task.spec
+    where = spec.label if spec.depth is None else f'{spec.label} {spec.depth:g} m'
+    if task.kind == 'row':
+        y = spec.y.value(spec.y.grid()[task.payload[0]])
+        return f'{where}, grid row {task.payload[0]} ({spec.y.name} = {y:g} {spec.y.unit})'
+    if task.kind == 'trace':
+        seed = task.payload[0]
+        return (f'{where}, {seed.kind} boundary trace from {_at(spec, seed.s, seed.t)} '
+                f'({"forward" if task.payload[1] == 1 else "backward"})')
+    names = {'column': 'grid column 0', 'edges': 'crossings on grid edges'}
+    return f'{where}, {names.get(task.kind, task.kind)}'
+
+
+def _at(spec: PlaneSpec, s: float, t: float) -> str:
+    x, y = spec.values(s, t)
+    return f'{spec.x.name} = {x:.6g} {spec.x.unit}, {spec.y.name} = {y:.6g} {spec.y.unit}'
+
+
 def run_task(task: Task):
-    """Run a task; returns ``(task, result, evaluations, restarts, seconds)``."""
-    started = time.perf_counter()
+    """Run a task; returns ``(task, result, evaluations, restarts, seconds)``.
+
+    Raises:
+        TaskError: anything the task raised, in one line naming the task and the grid point.
+    """
     solver = PlaneSolver(task.spec)
+    try:
+        return _run(task, solver)
+    except Exception as err:  # noqa: B902 - reported, with where it happened, to the client
+        at = '' if solver.at is None else f' at {_at(task.spec, *solver.at)}'
+        text = ' '.join(str(err).split())
+        raise TaskError(f'{describe(task)}: failed{at}: {type(err).__name__}: {text}') \
+            from None
+
+
+def _run(task: Task, solver: PlaneSolver):
+    started = time.perf_counter()
     ts = task.spec.y.grid()
     if task.kind == 'column':
         points, start = [], None
@@ -179,15 +220,21 @@ class SetPlanner:
     def _task(self, kind, payload):
         return Task(self.set_index, self.spec, kind, payload)
 
+    def stale(self, task: Task) -> bool:
+        """Whether a task handed out earlier is no longer needed (a backward trace of a curve
+        that closed without it); its result would be ignored."""
+        return task.kind == 'trace' and (self.tracing is None
+                                         or task.payload[3] != len(self.curves))
+
     def accept(self, task: Task, result, evaluations: int, restarts: int, seconds: float):
         """Take the result of a task handed out by :meth:`pending` or :meth:`speculative`."""
         self.in_flight -= 1
-        if task.kind == 'trace' and (self.tracing is None
-                                     or task.payload[3] != len(self.curves)):
-            return  # the backward trace of a curve that closed without it
-        self.evaluations += evaluations
-        self.restarts += restarts
-        self.compute_s += seconds
+        if self.stale(task):
+            return
+        if task.kind == 'trace':
+            self._accept_trace(task, result, (evaluations, restarts, seconds))
+            return
+        self._count(evaluations, restarts, seconds)
         if task.kind == 'column':
             for j, point in enumerate(result):
                 self.grid[j][0] = point
@@ -205,26 +252,38 @@ class SetPlanner:
             self.edges_left -= 1
             self.seeds.extend(result)
             if self.edges_left == 0:
-                self.seeds.sort(key=lambda p: (KINDS.index(p.kind), p.t, p.s))
+                self.seeds.sort(key=lambda p: (KINDS.index(p.kind), p.t, p.s, p.edge))
                 self.uncovered = list(self.seeds)
                 self.phase = 'trace'
                 if self.boundaries == 'crossings':
                     self.uncovered = []
                 self._next_curve()
-        elif task.kind == 'trace':
-            self.tracing[1 if task.payload[1] == 1 else 2] = result
-            if task.payload[1] == 1 and result[1] == 'closed':
-                self.tracing[2], self.tracing[3] = result, None  # no backward trace needed
-            elif task.payload[1] == 1 and self.tracing[3] is not None:
-                self.queue.append(self.tracing[3])  # open: now the backward trace is needed
-                self.tracing[3] = None
-            if self.tracing[1] is not None and self.tracing[2] is not None:
-                seed = self.tracing[0]
-                curve = _join(self.spec, seed, self.tracing[1], self.tracing[2])
-                self.curves.append(curve)
-                self.uncovered = [p for p in self.uncovered
-                                  if p is not seed and not _covers(curve, p, self.spec)]
-                self._next_curve()
+
+    def _count(self, evaluations, restarts, seconds):
+        self.evaluations += evaluations
+        self.restarts += restarts
+        self.compute_s += seconds
+
+    def _accept_trace(self, task, result, counts):
+        """A trace's result; a backward trace counts only if the curve needs it (so the counts
+        do not depend on whether it was started speculatively)."""
+        forward = task.payload[1] == 1
+        self.tracing[1 if forward else 2] = (result, counts)
+        if forward and result[1] == 'closed':
+            self.tracing[2], self.tracing[3] = (result, (0, 0, 0.0)), None  # one trace is all
+        elif forward and self.tracing[3] is not None:
+            self.queue.append(self.tracing[3])  # open: now the backward trace is needed
+            self.tracing[3] = None
+        if self.tracing[1] is None or self.tracing[2] is None:
+            return
+        seed, (ahead, ahead_counts), (behind, behind_counts) = self.tracing[:3]
+        self._count(*ahead_counts)
+        self._count(*behind_counts)
+        curve = _join(self.spec, seed, ahead, behind)
+        self.curves.append(curve)
+        self.uncovered = [p for p in self.uncovered
+                          if p is not seed and not _covers(curve, p, self.spec)]
+        self._next_curve()
 
     def _next_curve(self):
         if not self.uncovered:

@@ -3,30 +3,28 @@
 """`moor catastrophe`: catastrophe sets over two design parameters, like the paper's Figure 4.
 
 The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
-(imported when the command runs, so `moor --help` stays fast), their tasks spread over a pool
-of worker processes. Each set's CSV files are written as soon as it is finished, so an
-interrupted run (Ctrl-C) keeps every finished set; the summary (fractions, JSON, figure) covers
-the finished sets.
+(imported when the command runs, so `moor --help` stays fast), their tasks run on a Dask
+cluster (:mod:`moor_ros.tools.sweep`: a local one, or ``--scheduler``). Everything is checked
+before the cluster starts. Each set's CSV files are written here, as soon as it is finished, so
+an interrupted run (Ctrl-C) keeps every finished set; the summary (fractions, JSON, figure)
+covers the finished sets.
 """
 
 import json
 import math
-import multiprocessing
-import os
 from pathlib import Path
-import queue
-import signal
 import sys
 import time
 
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
+from moor_ros.tools.sweep import (choose_cluster, cluster_size, run_planners, SCHEDULER_VARIABLE,
+                                  sweep_client)
 
 DEFAULT_X = 'buoy_diameter:5:7'
 DEFAULT_Y = 'suspended_length:600:750'
 DEFAULT_RESOLUTION = '21x16'
-BLAS_THREADS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 
 
 class CatastropheUsageError(ModelError):
@@ -58,7 +56,11 @@ def add_parser(sub):
                         f'(default {DEFAULT_RESOLUTION}; the sensitivity study uses 5x4)')
     p.add_argument('--out', default='moor_catastrophe', metavar='DIR',
                    help='output folder (created if missing; default moor_catastrophe)')
-    p.add_argument('--workers', type=int, default=2, help='worker processes (default 2)')
+    p.add_argument('--workers', type=int, default=None,
+                   help='worker processes of the local Dask cluster (default: one per CPU)')
+    p.add_argument('--scheduler', default=None, metavar='ADDRESS',
+                   help=f'run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (default: '
+                        f'${SCHEDULER_VARIABLE} if set, else a local cluster on 127.0.0.1)')
     p.add_argument('--force', action='store_true', help='overwrite existing output files')
     p.add_argument('--no-plot', action='store_true', help='skip the PNG')
     p.add_argument('--sensitivity', action='store_true',
@@ -181,10 +183,6 @@ def set_key(spec) -> str:
 
 # --- running --------------------------------------------------------------------------------
 
-def _ignore_interrupts():
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 class Progress:
     """A one-line progress bar on a terminal (nothing when the stream is not a terminal)."""
 
@@ -215,15 +213,22 @@ class Progress:
             self.stream.flush()
 
 
-def run_sets(specs, workers: int, on_done, progress: Progress = None,
-             boundaries: str = 'curves'):
-    """Compute every set; ``on_done(index, CatastropheSet)`` is called as each one finishes.
+def run_sets(specs, client, on_done, progress: Progress = None, boundaries: str = 'curves'):
+    """Compute every set on a Dask cluster; ``on_done(index, CatastropheSet)`` is called here as
+    each one finishes.
+
+    Args:
+        specs: the planes.
+        client: a :class:`distributed.Client` (see :func:`moor_ros.tools.sweep.sweep_client`).
+        on_done: called with (index, set) as each set finishes.
+        progress: the progress bar, or None.
+        boundaries: as :class:`~moor_ros.model.catastrophe_plan.SetPlanner`'s.
 
     Returns:
         ``(results, interrupted)``: the finished sets by index (None where unfinished) and
-        whether Ctrl-C stopped the run.
+        whether Ctrl-C stopped the run (its outstanding tasks are cancelled).
     """
-    from moor_ros.model.catastrophe_plan import run_task, SetPlanner
+    from moor_ros.model.catastrophe_plan import SetPlanner
     planners = [SetPlanner(spec, k, boundaries) for k, spec in enumerate(specs)]
     results = [None] * len(specs)
 
@@ -231,8 +236,9 @@ def run_sets(specs, workers: int, on_done, progress: Progress = None,
         planner = planners[outcome[0].set_index]
         planner.accept(*outcome)
         if planner.done and results[planner.set_index] is None:
-            results[planner.set_index] = planner.result()
-            on_done(planner.set_index, results[planner.set_index])
+            result = planner.result()
+            on_done(planner.set_index, result)  # a set counts as finished once it is written
+            results[planner.set_index] = result
 
     def report(force=False):
         if progress is not None:
@@ -240,74 +246,13 @@ def run_sets(specs, workers: int, on_done, progress: Progress = None,
                             sum(r is not None for r in results),
                             sum(p.evaluations for p in planners), force)
 
-    backlog = []
     try:
-        if workers <= 1:
-            while not all(p.done for p in planners):
-                for planner in planners:
-                    for task in planner.pending():
-                        accept(run_task(task))
-                        report()
-        else:
-            _pool_loop(planners, workers, accept, report, backlog)
+        run_planners(client, planners, accept, report)
     except KeyboardInterrupt:
         return results, True
     finally:
         report(force=True)
     return results, False
-
-
-def worker_pool(workers: int):
-    """A pool of fresh (spawned) worker processes that ignore Ctrl-C and use one BLAS thread.
-
-    The matrices are small, so BLAS threads only compete with the other workers; Ctrl-C is left
-    to the parent, which terminates the pool.
-    """
-    saved = {key: os.environ.get(key) for key in BLAS_THREADS}
-    for key in BLAS_THREADS:
-        os.environ.setdefault(key, '1')
-    try:
-        return multiprocessing.get_context('spawn').Pool(workers, _ignore_interrupts)
-    finally:
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
-
-
-def _pool_loop(planners, workers, accept, report, backlog):
-    from moor_ros.model.catastrophe_plan import run_task
-    outcomes = queue.Queue()
-    pool = worker_pool(workers)
-    in_flight = 0
-    try:
-        while not all(p.done for p in planners):
-            for planner in planners:
-                backlog.extend(planner.pending())
-            backlog.sort(key=lambda task: task.set_index)
-            if not backlog and in_flight < workers:  # an idle worker: take a gamble
-                for planner in planners:
-                    backlog.extend(planner.speculative())
-                    if backlog:
-                        break
-            while backlog and in_flight < workers + 1:
-                pool.apply_async(run_task, (backlog.pop(0),), callback=outcomes.put,
-                                 error_callback=outcomes.put)
-                in_flight += 1
-            try:
-                outcome = outcomes.get(timeout=0.2)
-            except queue.Empty:
-                report()
-                continue
-            in_flight -= 1
-            if isinstance(outcome, BaseException):
-                raise outcome
-            accept(outcome)
-            report()
-    finally:
-        pool.terminate()  # all results are in (or the run is abandoned): stop any gamble
-        pool.join()
 
 
 # --- outputs --------------------------------------------------------------------------------
@@ -427,24 +372,26 @@ def summary_text(doc: dict) -> str:
 
 def cmd_catastrophe(args) -> int:
     """Run `moor catastrophe`; returns the exit status."""
-    if not 1 <= args.workers <= 64:
-        raise CatastropheUsageError(f'--workers {args.workers}: must lie in 1..64')
+    workers, scheduler = choose_cluster(args.workers, args.scheduler)
     if args.sensitivity:
         from moor_ros.tools.sensitivity import cmd_sensitivity
-        return cmd_sensitivity(args)
+        return cmd_sensitivity(args, workers, scheduler)
     specs = build_specs(args)
     out = Path(args.out)
     plot = not args.no_plot
     prepare_output(out, [f for spec in specs for f in set_files(out, spec)]
                    + list(summary_files(out, plot)), args.force)
     started = time.monotonic()
-    progress = Progress(sys.stderr, len(specs))
-    results, interrupted = run_sets(specs, args.workers,
-                                    lambda k, r: write_set(out, r, args.force), progress)
-    progress.close()
+    with sweep_client(workers, scheduler) as client:
+        cluster = cluster_size(client)
+        progress = Progress(sys.stderr, len(specs))
+        results, interrupted = run_sets(specs, client,
+                                        lambda k, r: write_set(out, r, args.force), progress)
+        progress.close()
     doc = {'x': axis_dict(specs[0].x), 'y': axis_dict(specs[0].y),
            'results': [set_dict(r) for r in results if r is not None],
-           'interrupted': interrupted, 'workers': args.workers,
+           'interrupted': interrupted, 'workers': cluster['workers'],
+           'scheduler': 'local' if scheduler is None else scheduler,
            'wall_s': round(time.monotonic() - started, 1)}
     write_summary(out, specs, results, doc, plot, args.force)
     if args.json:
@@ -452,7 +399,7 @@ def cmd_catastrophe(args) -> int:
     else:
         print(summary_text(doc))
         print(f'{len(doc["results"])} of {len(specs)} sets in {doc["wall_s"]:.1f} s wall '
-              f'({args.workers} workers); files in {out}')
+              f'({doc["workers"]} workers); files in {out}')
     if interrupted:
         print(f'moor catastrophe: interrupted; {len(doc["results"])} of {len(specs)} sets '
               f'finished and written to {out}', file=sys.stderr)

@@ -193,12 +193,14 @@ def hopf_threshold(job) -> dict:
                 **found)
 
 
-def cmd_sensitivity(args) -> int:
-    """Run the study; returns the exit status."""
+def cmd_sensitivity(args, workers, scheduler) -> int:
+    """Run the study on a Dask cluster (a local one of ``workers`` processes, or the one at
+    ``scheduler``: see :func:`moor_ros.tools.sweep.choose_cluster`); returns the exit status."""
     from moor_ros.model.catastrophe import PlaneSpec
     from moor_ros.tools.catastrophe_cli import (CatastropheUsageError, parse_axis, parse_depths,
                                                 parse_resolution, prepare_output, Progress,
                                                 run_sets, scenario_names, _write_text)
+    from moor_ros.tools.sweep import sweep_client
     nx, ny = parse_resolution(args.resolution or '5x4')
     x, y = parse_axis(args.x, '--x', nx), parse_axis(args.y, '--y', ny)
     depths = parse_depths(args.depths) or (700.0, 750.0, 800.0)
@@ -215,10 +217,12 @@ def cmd_sensitivity(args) -> int:
     started = time.monotonic()
     rows = []
 
-    def run(batch):
-        specs = [PlaneSpec(label, raw, depth, x, y) for label, _, raw, depth in batch]
+    def specs_of(batch):  # each checked here, before anything is submitted
+        return [PlaneSpec(label, raw, depth, x, y) for label, _, raw, depth in batch]
+
+    def run(client, batch, specs):
         progress = Progress(sys.stderr, len(specs))
-        results, interrupted = run_sets(specs, args.workers, lambda k, r: None, progress,
+        results, interrupted = run_sets(specs, client, lambda k, r: None, progress,
                                         'crossings')
         progress.close()
         for (label, variant, _, depth), result in zip(batch, results):
@@ -229,17 +233,20 @@ def cmd_sensitivity(args) -> int:
 
     batch = [(name, v[0], bases[name] if v[1] is None else edit(bases[name], v[1], v[2]), h)
              for name in names for v in variants(bases[name]) for h in depths]
-    interrupted = run(batch)
-    if not interrupted:
-        worst = _worst_ends(rows, names, bases)
-        interrupted = run([(name, 'all at destabilising ends', raw, h)
-                           for name, raw in worst.items() for h in depths])
+    specs = specs_of(batch)
     thresholds = []
-    if not interrupted:
-        try:
-            thresholds = _thresholds(names[0], bases[names[0]], x, y, depths, args.workers)
-        except KeyboardInterrupt:
-            interrupted = True
+    with sweep_client(workers, scheduler) as client:
+        interrupted = run(client, batch, specs)
+        if not interrupted:
+            worst = _worst_ends(rows, names, bases)
+            batch = [(name, 'all at destabilising ends', raw, h)
+                     for name, raw in worst.items() for h in depths]
+            interrupted = run(client, batch, specs_of(batch))
+        if not interrupted:
+            try:
+                thresholds = _thresholds(client, names[0], bases[names[0]], x, y, depths)
+            except KeyboardInterrupt:
+                interrupted = True
     doc = {'x': {'name': x.name, 'min': x.minimum, 'max': x.maximum, 'count': x.count},
            'y': {'name': y.name, 'min': y.minimum, 'max': y.maximum, 'count': y.count},
            'knobs': [{'key': k.key, 'symbol': k.symbol, 'low': k.low, 'high': k.high,
@@ -280,26 +287,18 @@ def _worst_ends(rows, names, bases) -> dict:
     return out
 
 
-def _thresholds(name, raw, x, y, depths, workers) -> list:
-    """How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth."""
+def _thresholds(client, name, raw, x, y, depths) -> list:
+    """How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
+    per depth and search)."""
     from moor_ros.model.catastrophe import PlaneSpec
-    from moor_ros.tools.catastrophe_cli import worker_pool
+    from moor_ros.tools.sweep import map_ordered
     start = {'nr_scale': 1.0, 'nr_scale_no_line_drag': 1.0,
              'current_speed': parse(raw).current_speed}
     jobs = [(PlaneSpec(name, raw, depth, x, y), key, label, start[key], stop)
             for depth in depths for key, label, stop in SEARCHES]
-    if workers <= 1:
-        return [hopf_threshold(job) for job in jobs]
-    pool = worker_pool(workers)
-    try:
-        out = pool.map(hopf_threshold, jobs)
-        pool.close()
-        return out
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
+    return map_ordered(client, hopf_threshold, jobs,
+                       [f'{name} {depth:g} m, Hopf search over {key}'
+                        for depth in depths for key, _, _ in SEARCHES])
 
 
 def sensitivity_text(doc: dict) -> str:
