@@ -56,6 +56,16 @@ def test_quick_json_has_every_key_with_sane_values(quick):
     assert 'quick' in sim['note']
     cat = doc['catastrophe']
     assert _positive(cat['figure4_s']) and cat['sets'] == 6 and 'quick' in cat['note']
+    assert 0.0 < cat['start_s'] < cat['figure4_s']
+    sweep = doc['sweep']
+    assert sweep['identical'] is True and sweep['sets'] == 2 and 'quick' in sweep['note']
+    assert sweep['evaluations'] > 0 and _positive(sweep['in_process_per_s'])
+    assert [w['workers'] for w in sweep['workers']] == [1, 2]
+    for entry in sweep['workers']:
+        assert _positive(entry['start_s']) and _positive(entry['evaluations_per_s'])
+        assert entry['evaluations_per_s'] == pytest.approx(sweep['evaluations'] /
+                                                           entry['sweep_s'], rel=1e-9)
+    assert math.isfinite(sweep['overhead_s']) and sweep['blas_threads'] == 1
     rec = doc['recorder']
     assert rec['lost'] == 0 and rec['published'] == rec['recorded'] > 0
     assert _positive(rec['msgs_per_s']) and 'quick' in rec['note']

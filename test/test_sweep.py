@@ -230,12 +230,16 @@ class _KillOnce:
         self.killed = None
 
     def update(self, fraction, sets_done, evaluations, force=False):
-        if self.killed is not None or sets_done < 1:
+        if self.killed is not None or sets_done < 1 or fraction >= 1.0:
             return
-        busy = [address for address, keys in self.client.processing().items() if keys]
-        if busy:
-            self.killed = self.pids[busy[0]]
-            os.kill(self.killed, signal.SIGKILL)
+        deadline = time.monotonic() + 5.0  # a task just submitted may not be assigned yet
+        while time.monotonic() < deadline:
+            busy = [address for address, keys in self.client.processing().items() if keys]
+            if busy:
+                self.killed = self.pids[busy[0]]
+                os.kill(self.killed, signal.SIGKILL)
+                return
+            time.sleep(0.02)
 
 
 def test_a_worker_killed_mid_sweep_changes_nothing(specs, reference, external):

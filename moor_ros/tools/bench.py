@@ -28,7 +28,12 @@ and says so next to each number it changed.
     ``figure4_s``: wall seconds for the six sets of Figure 4 -- ``paper-g1`` and ``paper-g2``
     at 700, 750 and 800 m over the default axes and resolution, on 2 worker processes (the
     work of ``moor catastrophe --scenario paper-g1,paper-g2 --depths 700,750,800``, without
-    writing files).
+    writing files), on a local Dask cluster of 2 worker processes whose start-up is included
+    (``start_s`` says how much of it that was).
+``sweep``
+    sweep throughput (equilibria + eigen-analyses per second) on 1 and 2 local Dask workers and
+    the overhead of the Dask path against a plain in-process loop on the same small grid
+    (:mod:`moor_ros.tools.bench_sweep`).
 ``recorder``
     ``msgs_per_s`` and ``lost``: ``moor_recorder`` (a process of its own) records a topic fed
     by :mod:`moor_ros.tools.bench_publisher` (another process) over loopback DDS;
@@ -98,8 +103,8 @@ TARGETS = {
     'msgs_per_s': 20000.0,
 }
 
-KEYS = ('monitor_update', 'simulation', 'catastrophe', 'recorder', 'scaling', 'memory',
-        'machine')
+KEYS = ('monitor_update', 'simulation', 'catastrophe', 'sweep', 'recorder', 'scaling',
+        'memory', 'machine')
 
 
 class BenchUsageError(Exception):
@@ -312,6 +317,7 @@ def bench_catastrophe(quick: bool, progress) -> dict:
     """The ``catastrophe`` entry."""
     from moor_ros.tools.catastrophe_cli import (build_specs, DEFAULT_RESOLUTION, DEFAULT_X,
                                                 DEFAULT_Y, run_sets)
+    from moor_ros.tools.sweep import sweep_client
     resolution = QUICK_RESOLUTION if quick else DEFAULT_RESOLUTION
     args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y,
                               depths=','.join(f'{d:g}' for d in FIGURE4_DEPTHS), set=[],
@@ -325,11 +331,13 @@ def bench_catastrophe(quick: bool, progress) -> dict:
         progress(f'catastrophe: set {k + 1}/{len(specs)} done after '
                  f'{time.perf_counter() - begin:.1f} s')
 
-    results, interrupted = run_sets(specs, CATASTROPHE_WORKERS, done)
-    wall = time.perf_counter() - begin
+    with sweep_client(CATASTROPHE_WORKERS) as client:
+        started = time.perf_counter() - begin
+        results, interrupted = run_sets(specs, client, done)
+        wall = time.perf_counter() - begin
     if interrupted:
         raise KeyboardInterrupt
-    out = {'figure4_s': wall, 'sets': sum(r is not None for r in results),
+    out = {'figure4_s': wall, 'start_s': started, 'sets': sum(r is not None for r in results),
            'scenarios': list(FIGURE4_SCENARIOS), 'depths': list(FIGURE4_DEPTHS),
            'resolution': resolution, 'workers': CATASTROPHE_WORKERS, 'runs': 1,
            'target_s': TARGETS['figure4_s']}
@@ -518,7 +526,7 @@ BLAS_THREADS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 # busy 2-core machine a second BLAS thread stalls every call of the 100x100 and 200x200
 # systems of the scaling study (seen: 16 lines 11 ms -> 340 ms, 32 lines 31 ms -> 1.1 s).
 # numpy is already loaded here, and its thread count is fixed when it loads.
-_CHILD_STEPS = ('monitor_update', 'simulation', 'scaling')
+_CHILD_STEPS = ('monitor_update', 'simulation', 'sweep', 'scaling')
 
 
 def _step_in_child(key: str, quick: bool, progress):
@@ -548,7 +556,7 @@ def run_bench(quick: bool, progress) -> dict:
     from moor_ros.tools.bench_recorder import bench_recorder
     doc = {'machine': dict(machine(), mode='quick' if quick else 'full')}
     steps = (('monitor_update', bench_monitor), ('simulation', bench_simulation),
-             ('catastrophe', bench_catastrophe), ('recorder', bench_recorder),
+             ('catastrophe', bench_catastrophe), ('sweep', None), ('recorder', bench_recorder),
              ('scaling', bench_scaling), ('memory', bench_memory))
     for key, step in steps:
         if key in _CHILD_STEPS:
@@ -597,6 +605,7 @@ def bench_text(doc: dict) -> str:
         rows.append((f'Figure 4, {cat["sets"]} sets at {cat["resolution"]} [s]',
                      _fmt(cat['figure4_s'], '.1f'), '-', '-',
                      f'<= {cat["target_s"]:g} s ({cat["workers"]} workers)'))
+    rows += _sweep_rows(doc['sweep'])
     rec = doc['recorder']
     if 'error' in rec:
         rows.append(('recorder', 'error', '-', '-', rec['error']))
@@ -624,7 +633,8 @@ def bench_text(doc: dict) -> str:
                      f'{_fmt(s["ms"], ".2f"):>8} {_fmt(s["ms_per_segment"], ".3f"):>10}'
                      + (f'  {s["error"]}' if 'error' in s else ''))
     lines.append('target: cost no worse than linear in the segments up to 32 lines')
-    notes = [d['note'] for d in (sim, cat, rec) if isinstance(d, dict) and d.get('note')]
+    notes = [d['note'] for d in (sim, cat, doc['sweep'], rec)
+             if isinstance(d, dict) and d.get('note')]
     if 'measured' in rec:
         notes.append(f'recorder: {rec["measured"]}')
     if mon.get('blas_threads') == 1:
@@ -635,6 +645,21 @@ def bench_text(doc: dict) -> str:
     if notes:
         lines += [''] + [f'note: {n}' for n in notes]
     return '\n'.join(lines)
+
+
+def _sweep_rows(sweep) -> list:
+    if 'error' in sweep:
+        return [('sweep', 'error', '-', '-', sweep['error'])]
+    rates = ', '.join(f'{r["evaluations_per_s"]:.0f} ({r["workers"]} w)'
+                      for r in sweep['workers'])
+    starts = ', '.join(f'{r["start_s"]:.1f} s ({r["workers"]} w)' for r in sweep['workers'])
+    same = 'identical results' if sweep['identical'] else 'RESULTS DIFFER'
+    return [(f'sweep, {sweep["sets"]} sets at {sweep["resolution"]} [equilibria + '
+             f'eigen-analyses / s]', rates, '-', '-',
+             f'in process {sweep["in_process_per_s"]:.0f}; {same}'),
+            ('Dask path vs in-process loop, 1 worker [s]',
+             f'{sweep["overhead_s"]:+.2f} ({sweep["overhead_pct"]:+.0f} %)', '-', '-',
+             f'cluster start-up {starts}')]
 
 
 def cmd_bench(args) -> int:
@@ -655,8 +680,9 @@ def _child_main(argv=None) -> int:
     parser.add_argument('--quick', action='store_true')
     parser.add_argument('--elapsed', type=float, default=0.0)
     args = parser.parse_args(argv)
+    from moor_ros.tools.bench_sweep import bench_sweep
     step = {'monitor_update': bench_monitor, 'simulation': bench_simulation,
-            'scaling': bench_scaling}[args.step]
+            'sweep': bench_sweep, 'scaling': bench_scaling}[args.step]
     try:
         result = step(args.quick, _Progress(elapsed=args.elapsed))
     except KeyboardInterrupt:

@@ -1,0 +1,112 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor bench`'s ``sweep`` entry: catastrophe-sweep throughput on Dask and the Dask path's cost.
+
+The sets are Figure 4's six (``paper-g1`` and ``paper-g2`` at 700, 750 and 800 m over the
+default axes) on an 11 x 8 grid (``--quick``: the two scenarios at 750 m on 5 x 4). They are
+computed three ways, each timed on the wall clock, the median of 3 runs (``--quick``: 1) after a
+warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) in the same place:
+
+``in_process_s``
+    :func:`~moor_ros.model.catastrophe_plan.compute_set`, set after set, in this process: the
+    plain loop, no Dask.
+``workers``
+    for 1 and 2 local workers: ``start_s`` (starting the :class:`distributed.LocalCluster` and
+    its worker processes), ``sweep_s`` (the sets by
+    :func:`moor_ros.tools.catastrophe_cli.run_sets`, the path of `moor catastrophe`) and
+    ``evaluations_per_s``: equilibria solved and classified (one eigen-analysis each) per
+    second of ``sweep_s``.
+``overhead``
+    ``overhead_s`` = ``sweep_s`` on one worker - ``in_process_s``, and ``overhead_pct`` its share
+    of ``in_process_s``: what submitting, pickling and collecting the tasks costs, start-up
+    excluded (it is ``start_s``).
+
+``identical`` says whether the three runs gave the same sets (regions, margins, boundary points,
+counts; the tests check every bit). Runs in a child process with one BLAS thread, like the
+workers (see :mod:`moor_ros.tools.bench`).
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+SCENARIOS = ('paper-g1', 'paper-g2')
+DEPTHS = (700.0, 750.0, 800.0)
+RESOLUTION = '11x8'
+QUICK_DEPTHS = (750.0,)
+QUICK_RESOLUTION = '5x4'
+WORKER_COUNTS = (1, 2)
+RUNS = 3
+QUICK_RUNS = 1
+
+
+def sweep_specs(scenarios, depths, resolution: str) -> list:
+    """The planes over the default axes."""
+    from moor_ros.tools.catastrophe_cli import build_specs, DEFAULT_X, DEFAULT_Y
+    args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y, set=[],
+                              scenario=list(scenarios), depths=','.join(f'{d:g}' for d in depths))
+    return build_specs(args)
+
+
+def _median_time(run, count: int) -> tuple:
+    """(median wall seconds, last result) of ``count`` calls of ``run``."""
+    times = []
+    for _ in range(count):
+        begin = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - begin)
+    return statistics.median(times), result
+
+
+def _same(a, b) -> bool:
+    if (a.evaluations, a.restarts, a.fractions) != (b.evaluations, b.restarts, b.fractions):
+        return False
+    if len(a.curves) != len(b.curves) or not np.array_equal(a.regions(), b.regions()):
+        return False
+    margins = [[[p.margin for p in row] for row in r.grid] for r in (a, b)]
+    return (np.array_equal(*margins, equal_nan=True)
+            and all(np.array_equal(c.points, d.points) for c, d in zip(a.curves, b.curves)))
+
+
+def bench_sweep(quick: bool, progress) -> dict:
+    """The ``sweep`` entry (see the module docstring)."""
+    from moor_ros.model.catastrophe_plan import compute_set
+    from moor_ros.tools.catastrophe_cli import run_sets
+    from moor_ros.tools.sweep import sweep_client
+    resolution, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)
+    specs = sweep_specs(SCENARIOS, QUICK_DEPTHS if quick else DEPTHS, resolution)
+    warm_up = sweep_specs(SCENARIOS[1:], QUICK_DEPTHS, '3x3')
+    progress(f'sweep: {len(specs)} sets at {resolution} in process')
+    [compute_set(spec) for spec in warm_up]
+    in_process, reference = _median_time(lambda: [compute_set(spec) for spec in specs], runs)
+    evaluations = sum(r.evaluations for r in reference)
+    identical = True
+    entries = []
+
+    def sweep(client, planes):
+        results, interrupted = run_sets(planes, client, lambda k, r: None)
+        if interrupted:
+            raise KeyboardInterrupt
+        return results
+
+    for count in WORKER_COUNTS:
+        progress(f'sweep: the same sets on a local cluster of {count} worker(s)')
+        begin = time.perf_counter()
+        with sweep_client(count) as client:
+            start = time.perf_counter() - begin
+            sweep(client, warm_up)
+            wall, results = _median_time(lambda: sweep(client, specs), runs)
+        identical = identical and all(_same(a, b) for a, b in zip(results, reference))
+        entries.append({'workers': count, 'start_s': start, 'sweep_s': wall,
+                        'evaluations_per_s': evaluations / wall})
+    overhead = entries[0]['sweep_s'] - in_process
+    out = {'sets': len(specs), 'resolution': resolution, 'evaluations': evaluations,
+           'in_process_s': in_process, 'in_process_per_s': evaluations / in_process,
+           'workers': entries, 'runs': runs, 'overhead_s': overhead,
+           'overhead_pct': 100.0 * overhead / in_process, 'identical': identical}
+    if quick:
+        out['note'] = (f'quick: sweep over {len(specs)} sets at {resolution} instead of '
+                       f'{len(SCENARIOS) * len(DEPTHS)} at {RESOLUTION}')
+    return out
