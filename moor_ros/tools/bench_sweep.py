@@ -4,8 +4,9 @@
 
 The sets are Figure 4's six (``paper-g1`` and ``paper-g2`` at 700, 750 and 800 m over the
 default axes) on an 11 x 8 grid (``--quick``: the two scenarios at 750 m on 5 x 4). They are
-computed three ways, each timed on the wall clock, the median of 3 runs (``--quick``: 1) after a
-warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) in the same place:
+computed three ways, each timed on the wall clock, the median of 3 runs (``--quick``: 1), the
+three ways taking turns (so that a change in the machine's load hits them alike), after a
+warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) each:
 
 ``in_process_s``
     :func:`~moor_ros.model.catastrophe_plan.compute_set`, set after set, in this process: the
@@ -27,6 +28,7 @@ workers (see :mod:`moor_ros.tools.bench`).
 """
 
 import argparse
+import contextlib
 import statistics
 import time
 
@@ -50,16 +52,6 @@ def sweep_specs(scenarios, depths, resolution: str) -> list:
     return build_specs(args)
 
 
-def _median_time(run, count: int) -> tuple:
-    """(median wall seconds, last result) of ``count`` calls of ``run``."""
-    times = []
-    for _ in range(count):
-        begin = time.perf_counter()
-        result = run()
-        times.append(time.perf_counter() - begin)
-    return statistics.median(times), result
-
-
 def _same(a, b) -> bool:
     if (a.evaluations, a.restarts, a.fractions) != (b.evaluations, b.restarts, b.fractions):
         return False
@@ -78,34 +70,47 @@ def bench_sweep(quick: bool, progress) -> dict:
     resolution, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)
     specs = sweep_specs(SCENARIOS, QUICK_DEPTHS if quick else DEPTHS, resolution)
     warm_up = sweep_specs(SCENARIOS[1:], QUICK_DEPTHS, '3x3')
-    progress(f'sweep: {len(specs)} sets at {resolution} in process')
-    [compute_set(spec) for spec in warm_up]
-    in_process, reference = _median_time(lambda: [compute_set(spec) for spec in specs], runs)
+
+    def in_process(planes):
+        return [compute_set(spec) for spec in planes]
+
+    def on(client):
+        def sweep(planes):
+            results, interrupted = run_sets(planes, client, lambda k, r: None)
+            if interrupted:
+                raise KeyboardInterrupt
+            return results
+        return sweep
+
+    with contextlib.ExitStack() as stack:
+        ways, starts = [in_process], []
+        for count in WORKER_COUNTS:
+            begin = time.perf_counter()
+            ways.append(on(stack.enter_context(sweep_client(count))))
+            starts.append(time.perf_counter() - begin)
+        progress(f'sweep: {len(specs)} sets at {resolution}, {runs} run(s) each in process and '
+                 f'on local clusters of {", ".join(map(str, WORKER_COUNTS))} workers')
+        times = [[] for _ in ways]
+        for way in ways:
+            way(warm_up)
+        for _ in range(runs):  # interleaved, so a change in the machine's load hits all alike
+            results = []
+            for k, way in enumerate(ways):
+                begin = time.perf_counter()
+                results.append(way(specs))
+                times[k].append(time.perf_counter() - begin)
+    reference = results[0]
+    identical = all(_same(a, b) for other in results[1:] for a, b in zip(other, reference))
     evaluations = sum(r.evaluations for r in reference)
-    identical = True
-    entries = []
-
-    def sweep(client, planes):
-        results, interrupted = run_sets(planes, client, lambda k, r: None)
-        if interrupted:
-            raise KeyboardInterrupt
-        return results
-
-    for count in WORKER_COUNTS:
-        progress(f'sweep: the same sets on a local cluster of {count} worker(s)')
-        begin = time.perf_counter()
-        with sweep_client(count) as client:
-            start = time.perf_counter() - begin
-            sweep(client, warm_up)
-            wall, results = _median_time(lambda: sweep(client, specs), runs)
-        identical = identical and all(_same(a, b) for a, b in zip(results, reference))
-        entries.append({'workers': count, 'start_s': start, 'sweep_s': wall,
-                        'evaluations_per_s': evaluations / wall})
-    overhead = entries[0]['sweep_s'] - in_process
+    walls = [statistics.median(t) for t in times]
+    entries = [{'workers': count, 'start_s': start, 'sweep_s': wall,
+                'evaluations_per_s': evaluations / wall}
+               for count, start, wall in zip(WORKER_COUNTS, starts, walls[1:])]
+    overhead = walls[1] - walls[0]
     out = {'sets': len(specs), 'resolution': resolution, 'evaluations': evaluations,
-           'in_process_s': in_process, 'in_process_per_s': evaluations / in_process,
+           'in_process_s': walls[0], 'in_process_per_s': evaluations / walls[0],
            'workers': entries, 'runs': runs, 'overhead_s': overhead,
-           'overhead_pct': 100.0 * overhead / in_process, 'identical': identical}
+           'overhead_pct': 100.0 * overhead / walls[0], 'identical': identical}
     if quick:
         out['note'] = (f'quick: sweep over {len(specs)} sets at {resolution} instead of '
                        f'{len(SCENARIOS) * len(DEPTHS)} at {RESOLUTION}')
