@@ -212,11 +212,13 @@ def external(tmp_path_factory):
 
 
 def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(specs, reference,
-                                                                             external):
+                                                                             external, local):
     client, procs = external
     results = _sweep(client, specs)
     for got, want in zip(results, reference):
         assert digest(got) == digest(want)
+    # the local cluster still works beside it (each sweep waits on its own client)
+    assert digest(_sweep(local, specs[:1])[0]) == digest(reference[0])
     _assert_loopback_only(client, [p.pid for p in procs] + list(client.run(os.getpid).values()))
 
 

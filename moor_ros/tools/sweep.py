@@ -166,7 +166,8 @@ def run_planners(client, planners, accept, report=None):
     from distributed import as_completed
     from moor_ros.model.catastrophe_plan import run_task
     running = {}  # future key -> (future, task)
-    arrivals = as_completed(with_results=True, raise_errors=False)
+    # on this client's loop, not the default client's: another client may be the default
+    arrivals = as_completed(loop=client.loop, with_results=True, raise_errors=False)
     threads = _Threads(client)
 
     def submit(task, priority):
