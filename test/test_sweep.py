@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 
+import dask
 import psutil
 import pytest
 
@@ -111,6 +112,8 @@ def test_the_default_local_cluster_gives_the_in_process_sets_bit_for_bit(specs, 
         assert digest(got) == digest(want)
     assert list(local.nthreads().values()) == [1, 1]  # one thread per worker process
     assert set(local.run(os.getenv, 'OPENBLAS_NUM_THREADS').values()) == {'1'}
+    assert set(local.run(dask.config.get, 'distributed.worker.profile.enabled').values()) == {
+        False}
     _assert_loopback_only(local, [os.getpid()] + list(local.run(os.getpid).values()))
 
 
@@ -257,7 +260,7 @@ def test_a_worker_killed_mid_sweep_changes_nothing(specs, reference, external):
 
 
 def test_cluster_options_are_checked_before_anything_starts():
-    assert choose_cluster(None, None, {}) == (machine_workers(), None)
+    assert choose_cluster(None, None, {}) == (min(machine_workers(), 64), None)
     assert choose_cluster(3, None, {}) == (3, None)
     assert choose_cluster(None, 'tcp://10.0.0.5:8786', {}) == (None, 'tcp://10.0.0.5:8786')
     assert choose_cluster(None, None, {SCHEDULER_VARIABLE: '10.0.0.5:8786'}) == (

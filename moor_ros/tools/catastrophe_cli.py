@@ -19,8 +19,7 @@ import time
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
-from moor_ros.tools.sweep import (choose_cluster, cluster_size, run_planners, SCHEDULER_VARIABLE,
-                                  sweep_client)
+from moor_ros.tools.sweep import choose_cluster, run_planners, SCHEDULER_VARIABLE, sweep_client
 
 DEFAULT_X = 'buoy_diameter:5:7'
 DEFAULT_Y = 'suspended_length:600:750'
@@ -383,14 +382,14 @@ def cmd_catastrophe(args) -> int:
                    + list(summary_files(out, plot)), args.force)
     started = time.monotonic()
     with sweep_client(workers, scheduler) as client:
-        cluster = cluster_size(client)
+        running = len(client.nthreads())  # worker processes (a cluster's own count)
         progress = Progress(sys.stderr, len(specs))
         results, interrupted = run_sets(specs, client,
                                         lambda k, r: write_set(out, r, args.force), progress)
         progress.close()
     doc = {'x': axis_dict(specs[0].x), 'y': axis_dict(specs[0].y),
            'results': [set_dict(r) for r in results if r is not None],
-           'interrupted': interrupted, 'workers': cluster['workers'],
+           'interrupted': interrupted, 'workers': running,
            'scheduler': 'local' if scheduler is None else scheduler,
            'wall_s': round(time.monotonic() - started, 1)}
     write_summary(out, specs, results, doc, plot, args.force)

@@ -7,7 +7,8 @@ crossings along a row of grid edges, a boundary trace: :mod:`moor_ros.model.cata
 assembles the results as they arrive and writes every output file. The tasks run on the
 workers of a Dask cluster: by default a :class:`distributed.LocalCluster` of worker processes
 started here for the run (bound to 127.0.0.1, no dashboard, one thread and one BLAS thread per
-process); with ``--scheduler ADDRESS`` or ``DASK_SCHEDULER_ADDRESS``, an existing cluster.
+process, no statistical profiler); with ``--scheduler ADDRESS`` or ``DASK_SCHEDULER_ADDRESS``, an
+existing cluster.
 
 What parallelism cannot change: every task is a pure function of its inputs, and the planner's
 merge does not depend on the order of arrival, so a set is the same, bit for bit, in process, on
@@ -45,7 +46,8 @@ class SweepError(ModelError):
 
 
 def machine_workers() -> int:
-    """Worker processes of a default local cluster: the CPUs this process may run on."""
+    """The CPUs this process may run on (a default local cluster has as many workers, at most
+    :data:`MAX_WORKERS`)."""
     if hasattr(os, 'sched_getaffinity'):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
@@ -75,7 +77,7 @@ def choose_cluster(workers, scheduler, environ=None) -> tuple:
             raise SweepError(f'--workers sizes the local cluster: drop it with {option} '
                              f'(the cluster at {scheduler} has its own workers)')
         return None, scheduler if '://' in scheduler else f'tcp://{scheduler}'
-    workers = machine_workers() if workers is None else workers
+    workers = min(machine_workers(), MAX_WORKERS) if workers is None else workers
     if not 1 <= workers <= MAX_WORKERS:
         raise SweepError(f'--workers {workers}: must lie in 1..{MAX_WORKERS}')
     return workers, None
@@ -103,24 +105,23 @@ def sweep_client(workers: int = None, scheduler: str = None):
     import dask
     from distributed import Client, LocalCluster
     environ = dict(dask.config.get('distributed.nanny.pre-spawn-environ', {}), **ONE_BLAS_THREAD)
-    cluster = None
-    with dask.config.set({'distributed.nanny.pre-spawn-environ': environ}):
-        if scheduler is None:
-            # no dashboard; the scheduler's health/metrics HTTP endpoint (which Dask starts
-            # anyway, on port 8787 unless told) on a free loopback port
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   host=LOCAL_HOST, dashboard_address=None,
-                                   scheduler_kwargs={'dashboard_address': f'{LOCAL_HOST}:0'},
-                                   silence_logs=logging.ERROR, preload=[__name__])
-            client = Client(cluster)
-        else:
-            client = _connect(Client, scheduler)
-    try:
+    with contextlib.ExitStack() as stack:  # leaving it closes the client, then the cluster
+        # no statistical profiler in the workers: sampling the task's Python stack 100 times a
+        # second slowed these pure-Python tasks by about 10 %
+        with dask.config.set({'distributed.nanny.pre-spawn-environ': environ,
+                              'distributed.worker.profile.enabled': False}):
+            if scheduler is None:
+                # no dashboard; the scheduler's health/metrics HTTP endpoint (which Dask starts
+                # anyway, on port 8787 unless told) on a free loopback port
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True, host=LOCAL_HOST,
+                    dashboard_address=None,
+                    scheduler_kwargs={'dashboard_address': f'{LOCAL_HOST}:0'},
+                    silence_logs=logging.ERROR, preload=[__name__]))
+                client = stack.enter_context(Client(cluster))
+            else:
+                client = stack.enter_context(_connect(Client, scheduler))
         yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _connect(client_class, scheduler):
@@ -135,13 +136,6 @@ def _connect(client_class, scheduler):
         raise SweepError(f'scheduler {scheduler}: no worker joined within '
                          f'{WORKER_WAIT_S:g} s') from None
     return client
-
-
-def cluster_size(client) -> dict:
-    """``{'workers': processes, 'threads': threads, 'scheduler': address}`` of the cluster."""
-    threads = client.nthreads()
-    return {'workers': len(threads), 'threads': sum(threads.values()),
-            'scheduler': client.scheduler.address}
 
 
 def run_planners(client, planners, accept, report=None):
