@@ -24,7 +24,7 @@ from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
 
 HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
-QUICK_TIMEOUT_S = 240.0  # quick mode takes about 30 s on 2 idle cores
+QUICK_TIMEOUT_S = 240.0  # quick mode takes about 40 s on 2 idle cores
 
 
 def _positive(value):
