@@ -55,7 +55,7 @@ and says so next to each number it changed.
     CPU count, Python, numpy, scipy and MoorPy versions, load average at the start, UTC date,
     ``mode`` (``full`` or ``quick``).
 
-The monitor, simulation and scaling steps run in a child process with one BLAS thread
+The monitor, simulation, sweep and scaling steps run in a child process with one BLAS thread
 (``OPENBLAS_NUM_THREADS=1``, as the catastrophe workers): the matrices are small, and on a
 busy 2-core machine a second BLAS thread made the 100x100 and 200x200 systems' updates 30x
 slower, at random. ``blas_threads`` in their entries says so.
