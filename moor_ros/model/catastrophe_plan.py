@@ -6,9 +6,12 @@ A set is computed in phases: grid column 0 from the default start, every grid ro
 from its column-0 point, the crossings on the grid edges where a test function changes sign,
 then each boundary curve traced both ways from the first crossing not yet on a curve. The
 phases are small picklable :class:`Task` objects released by :class:`SetPlanner` as their
-inputs arrive, so a caller may run them in parallel (`moor catastrophe` does) or in order
-(:func:`compute_set`). The share of the plane in each region comes from the boundary crossings
-along every grid row (:func:`fractions`).
+inputs arrive, so a caller may run them in parallel (`moor catastrophe` does, on Dask: see
+:mod:`moor_ros.tools.sweep`) or in order (:func:`compute_set`). The assembled set does not depend
+on the order in which the results arrive: every task is a pure function of its inputs, the seeds
+are sorted, and a speculative trace counts only where it is used. The share of the plane in each
+region comes from the boundary crossings along every grid row
+(:func:`.catastrophe_fractions.fractions`).
 """
 
 from dataclasses import dataclass
@@ -19,6 +22,7 @@ import numpy as np
 
 from .catastrophe import (BoundaryCurve, BoundaryPoint, CatastropheError, KINDS, PlaneSolver,
                           PlaneSpec, segment_distance)
+from .catastrophe_fractions import fractions
 
 BOUNDARY_MODES = ('curves', 'crossings', 'none')
 
@@ -52,6 +56,10 @@ class CatastropheSet:
         return np.array([[p.region for p in row] for row in self.grid])
 
 
+class TaskError(CatastropheError):
+    """A task raised: the message names the set, the task and the grid point it was at."""
+
+
 @dataclass(frozen=True, eq=False)
 class Task:
     """One unit of work of a set, runnable anywhere by :func:`run_task`.
@@ -72,10 +80,45 @@ class Task:
     payload: tuple
 
 
+def describe(task: Task) -> str:
+    """Which set and which part of its grid a task covers, e.g. ``paper-g1 750 m, grid row 3
+    (suspended_length = 650 m)``."""
+    spec = task.spec
+    where = spec.label if spec.depth is None else f'{spec.label} {spec.depth:g} m'
+    if task.kind == 'row':
+        y = spec.y.value(spec.y.grid()[task.payload[0]])
+        return f'{where}, grid row {task.payload[0]} ({spec.y.name} = {y:g} {spec.y.unit})'
+    if task.kind == 'trace':
+        seed = task.payload[0]
+        return (f'{where}, {seed.kind} boundary trace from {_at(spec, seed.s, seed.t)} '
+                f'({"forward" if task.payload[1] == 1 else "backward"})')
+    names = {'column': 'grid column 0', 'edges': 'crossings on grid edges'}
+    return f'{where}, {names.get(task.kind, task.kind)}'
+
+
+def _at(spec: PlaneSpec, s: float, t: float) -> str:
+    x, y = spec.values(s, t)
+    return f'{spec.x.name} = {x:.6g} {spec.x.unit}, {spec.y.name} = {y:.6g} {spec.y.unit}'
+
+
 def run_task(task: Task):
-    """Run a task; returns ``(task, result, evaluations, restarts, seconds)``."""
-    started = time.perf_counter()
+    """Run a task; returns ``(task, result, evaluations, restarts, seconds)``.
+
+    Raises:
+        TaskError: anything the task raised, in one line naming the task and the grid point.
+    """
     solver = PlaneSolver(task.spec)
+    try:
+        return _run(task, solver)
+    except Exception as err:  # noqa: B902 - reported, with where it happened, to the client
+        at = '' if solver.at is None else f' at {_at(task.spec, *solver.at)}'
+        text = ' '.join(str(err).split())
+        raise TaskError(f'{describe(task)}: failed{at}: {type(err).__name__}: {text}') \
+            from None
+
+
+def _run(task: Task, solver: PlaneSolver):
+    started = time.perf_counter()
     ts = task.spec.y.grid()
     if task.kind == 'column':
         points, start = [], None
@@ -179,15 +222,21 @@ class SetPlanner:
     def _task(self, kind, payload):
         return Task(self.set_index, self.spec, kind, payload)
 
+    def stale(self, task: Task) -> bool:
+        """Whether a task handed out earlier is no longer needed (a backward trace of a curve
+        that closed without it); its result would be ignored."""
+        return task.kind == 'trace' and (self.tracing is None
+                                         or task.payload[3] != len(self.curves))
+
     def accept(self, task: Task, result, evaluations: int, restarts: int, seconds: float):
         """Take the result of a task handed out by :meth:`pending` or :meth:`speculative`."""
         self.in_flight -= 1
-        if task.kind == 'trace' and (self.tracing is None
-                                     or task.payload[3] != len(self.curves)):
-            return  # the backward trace of a curve that closed without it
-        self.evaluations += evaluations
-        self.restarts += restarts
-        self.compute_s += seconds
+        if self.stale(task):
+            return
+        if task.kind == 'trace':
+            self._accept_trace(task, result, (evaluations, restarts, seconds))
+            return
+        self._count(evaluations, restarts, seconds)
         if task.kind == 'column':
             for j, point in enumerate(result):
                 self.grid[j][0] = point
@@ -205,26 +254,38 @@ class SetPlanner:
             self.edges_left -= 1
             self.seeds.extend(result)
             if self.edges_left == 0:
-                self.seeds.sort(key=lambda p: (KINDS.index(p.kind), p.t, p.s))
+                self.seeds.sort(key=lambda p: (KINDS.index(p.kind), p.t, p.s, p.edge))
                 self.uncovered = list(self.seeds)
                 self.phase = 'trace'
                 if self.boundaries == 'crossings':
                     self.uncovered = []
                 self._next_curve()
-        elif task.kind == 'trace':
-            self.tracing[1 if task.payload[1] == 1 else 2] = result
-            if task.payload[1] == 1 and result[1] == 'closed':
-                self.tracing[2], self.tracing[3] = result, None  # no backward trace needed
-            elif task.payload[1] == 1 and self.tracing[3] is not None:
-                self.queue.append(self.tracing[3])  # open: now the backward trace is needed
-                self.tracing[3] = None
-            if self.tracing[1] is not None and self.tracing[2] is not None:
-                seed = self.tracing[0]
-                curve = _join(self.spec, seed, self.tracing[1], self.tracing[2])
-                self.curves.append(curve)
-                self.uncovered = [p for p in self.uncovered
-                                  if p is not seed and not _covers(curve, p, self.spec)]
-                self._next_curve()
+
+    def _count(self, evaluations, restarts, seconds):
+        self.evaluations += evaluations
+        self.restarts += restarts
+        self.compute_s += seconds
+
+    def _accept_trace(self, task, result, counts):
+        """A trace's result; a backward trace counts only if the curve needs it (so the counts
+        do not depend on whether it was started speculatively)."""
+        forward = task.payload[1] == 1
+        self.tracing[1 if forward else 2] = (result, counts)
+        if forward and result[1] == 'closed':
+            self.tracing[2], self.tracing[3] = (result, (0, 0, 0.0)), None  # one trace is all
+        elif forward and self.tracing[3] is not None:
+            self.queue.append(self.tracing[3])  # open: now the backward trace is needed
+            self.tracing[3] = None
+        if self.tracing[1] is None or self.tracing[2] is None:
+            return
+        seed, (ahead, ahead_counts), (behind, behind_counts) = self.tracing[:3]
+        self._count(*ahead_counts)
+        self._count(*behind_counts)
+        curve = _join(self.spec, seed, ahead, behind)
+        self.curves.append(curve)
+        self.uncovered = [p for p in self.uncovered
+                          if p is not seed and not _covers(curve, p, self.spec)]
+        self._next_curve()
 
     def _next_curve(self):
         if not self.uncovered:
@@ -327,63 +388,3 @@ def _covers(curve: BoundaryCurve, seed: BoundaryPoint, spec: PlaneSpec) -> bool:
     xs, ys = spec.x.grid(), spec.y.grid()
     q1, q2 = (xs[i0], ys[j0]), (xs[i1], ys[j1])
     return any(_segments_cross(pts[k], pts[k + 1], q1, q2) for k in range(len(pts) - 1))
-
-
-def _region_of(flags, fallback):
-    static, dynamic = flags
-    if static and dynamic:
-        return fallback if fallback in ('II', 'III') else 'II'
-    return 'II' if static else ('III' if dynamic else 'I')
-
-
-def _row_cuts(j, t, seeds, curves):
-    """Boundary crossings (position, kind) of grid row j at scaled height t."""
-    cuts = [(p.s, p.kind) for p in seeds
-            if p.edge is not None and p.edge[0][1] == j and p.edge[1][1] == j]
-    for curve in curves:
-        pts = curve.scaled
-        for k in range(len(pts) - 1):
-            (s0, t0), (s1, t1) = pts[k], pts[k + 1]
-            if (t0 - t) * (t1 - t) > 0.0 or t0 == t1:
-                continue
-            s_cut = s0 + (t - t0) / (t1 - t0) * (s1 - s0)
-            if all(abs(s_cut - c) > 0.01 or kind != curve.kind for c, kind in cuts):
-                cuts.append((s_cut, curve.kind))
-    return cuts
-
-
-def fractions(spec: PlaneSpec, grid, seeds, curves) -> dict:
-    """Share of the plane in each region.
-
-    Every grid row is cut at its boundary crossings (the located seeds and the traced curves'
-    intersections with the row) and halfway between neighbouring nodes; a piece holding a node
-    takes the node's region, a piece without one takes its left neighbour's, with the flag of
-    the crossing's kind toggled when a crossing separates them. The row lengths are integrated
-    over y by the trapezoidal rule.
-    """
-    xs, ys = spec.x.grid(), spec.y.grid()
-    weights = np.full(len(ys), 1.0)
-    weights[[0, -1]] = 0.5
-    weights /= weights.sum()
-    totals = {'I': 0.0, 'II': 0.0, 'III': 0.0}
-    middles = [(0.5 * (xs[i] + xs[i + 1]), None) for i in range(len(xs) - 1)]
-    for j, t in enumerate(ys):
-        cuts = sorted(_row_cuts(j, t, seeds, curves) + middles)
-        ends = [(0.0, None)] + cuts + [(1.0, None)]
-        flags, region = None, None
-        for k in range(len(ends) - 1):
-            lo, hi = ends[k][0], ends[k + 1][0]
-            inside = [i for i, x in enumerate(xs) if lo - 1e-12 <= x <= hi + 1e-12]
-            if inside:
-                node = grid[j][min(inside, key=lambda i: abs(xs[i] - 0.5 * (lo + hi)))]
-                region = node.region
-                flags = (node.unstable_real > 0, node.unstable_pairs > 0)
-            elif flags is not None and ends[k][1] is not None:
-                kind = ends[k][1]
-                flags = (not flags[0], flags[1]) if kind == 'static' else (flags[0],
-                                                                           not flags[1])
-                region = _region_of(flags, region)
-            if region is not None:
-                totals[region] = totals.get(region, 0.0) + weights[j] * (hi - lo)
-    return {key: float(value) for key, value in totals.items()
-            if key in ('I', 'II', 'III') or value > 0.0}
