@@ -24,12 +24,11 @@ import numpy as np
 
 from .equilibrium import find_equilibrium, newton
 from .errors import ModelError
-from .scenario import apply_overrides, CANONICAL, parse
+from .parameters import CANONICAL, PARAMETERS
+from .scenario import apply_overrides, parse
 from .stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from .system import MooringSystem
 
-UNITS = {'water_depth': 'm', 'buoy_diameter': 'm', 'suspended_length': 'm',
-         'current_speed': 'm/s', 'current_direction': 'deg'}
 KINDS = ('static', 'dynamic')
 MAX_JUMP = 25.0  # [m] largest vessel displacement accepted in one continuation step
 MAX_TURN = 0.1  # [rad] largest heading change accepted in one continuation step
@@ -45,8 +44,8 @@ class Axis:
     """One design parameter swept from ``minimum`` to ``maximum`` in ``count`` grid values.
 
     Attributes:
-        name: canonical parameter name (see :data:`moor_ros.model.scenario.CANONICAL`).
-        minimum: first value [unit of the parameter, see :data:`UNITS`].
+        name: canonical parameter name (see :data:`moor_ros.model.parameters.CANONICAL`).
+        minimum: first value [unit of the parameter, see :mod:`.parameters`].
         maximum: last value, > minimum.
         count: number of grid values, >= 2.
     """
@@ -77,7 +76,7 @@ class Axis:
     @property
     def unit(self) -> str:
         """Unit of the parameter."""
-        return UNITS[self.name]
+        return PARAMETERS[self.name].unit
 
     def value(self, scaled: float) -> float:
         """Parameter value at a scaled coordinate in [0, 1]."""

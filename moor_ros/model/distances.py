@@ -6,12 +6,12 @@ From a given equilibrium, the principal branch is continued in one canonical par
 (natural-parameter continuation: step the parameter, rebuild the system through the scenario
 overrides, Newton from the previous equilibrium) in both directions until the region changes,
 the branch ends (Newton fails, a line has no solution, the scenario refuses the value) or the
-physical range of :data:`RANGES` is left. A region change is detected by a change in the numbers
-of unstable real eigenvalues and unstable complex pairs, and located by bisection on those counts
-(for one crossing the same as bisection on the sign of :func:`.stability.static_test` or
-:func:`.stability.hopf_test`, but blind to the neutral saddles where the Hopf test also vanishes);
-the critical value is the root of the linear interpolation of the test function of the kind
-that changed across the final bracket.
+search range (:attr:`.parameters.Parameter.search`) is left. A region change is detected by a
+change in the numbers of unstable real eigenvalues and unstable complex pairs, and located by
+bisection on those counts (for one crossing the same as bisection on the sign of
+:func:`.stability.static_test` or :func:`.stability.hopf_test`, but blind to the neutral saddles
+where the Hopf test also vanishes); the critical value is the root of the linear interpolation
+of the test function of the kind that changed across the final bracket.
 
 Warm start (the live monitor): given the previous answers as ``hints``, continuation starts
 with its largest step, lands exactly on the previous bracket's stable end and re-checks the
@@ -21,7 +21,7 @@ usual. The first crossing from the present equilibrium is still found: the branc
 present value to the bracket is walked (in large steps) every time.
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import math
 import time
 
@@ -30,27 +30,12 @@ import numpy as np
 from .catastrophe import MAX_JUMP, MAX_TURN
 from .equilibrium import newton
 from .errors import ModelError
-from .scenario import apply_overrides, CANONICAL, parse
+from .parameters import CANONICAL, PARAMETERS
+from .scenario import parse
 from .stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from .system import MooringSystem
 
 DIRECTIONS = ('increase', 'decrease')
-UNITS = {'water_depth': 'm', 'buoy_diameter': 'm', 'suspended_length': 'm',
-         'current_speed': 'm/s', 'current_direction': 'deg'}
-RANGES = {
-    # [m/s]; not down to 0: hull and buoy damping are proportional to the relative speed, so at
-    # zero current the eigenvalues reach the imaginary axis whatever the design
-    'current_speed': ('absolute', 0.01, 5.0),
-    'current_direction': ('offset', -180.0, 180.0),  # [deg] relative to the scenario's
-    'buoy_diameter': ('absolute', 1.0, 15.0),  # [m]
-    'suspended_length': ('line', 1.0, -1.0),  # [m] from 1 m to the line length less 1 m
-    'water_depth': ('factor', 0.5, 1.5),  # [-] times the scenario's depth
-}
-"""Physical range per parameter: how the bounds are meant, lower and upper bound."""
-STEPS = {'current_speed': 40, 'current_direction': 72, 'buoy_diameter': 40,
-         'suspended_length': 40, 'water_depth': 20}
-"""Largest continuation step as a fraction 1/STEPS of the physical range (depth: coarser, each
-new depth re-places the anchors)."""
 MAX_HALVINGS = 6  # step halvings before the branch counts as ended
 
 
@@ -80,7 +65,7 @@ class Distance:
         parameter: canonical parameter name.
         direction: 'increase' or 'decrease'.
         critical_value: the parameter value where the region changes [unit of the parameter,
-            see :data:`UNITS`], or None (none within the range, or the branch ended first).
+            see :mod:`.parameters`], or None (none within the range, or the branch ended first).
         delta: critical_value minus the present value (signed), or None.
         kind: 'static' (a real eigenvalue crossed), 'dynamic' (a complex pair crossed) or None.
         mode: which DOFs take part in the critical eigenvector (see :func:`describe_mode`), or
@@ -123,7 +108,7 @@ def parameter_range(raw_scenario: dict, parameter: str) -> tuple:
     Returns:
         ``(lower, upper)`` [unit of the parameter].
     """
-    how, low, high = RANGES[parameter]
+    how, low, high = PARAMETERS[parameter].search
     present = present_value(raw_scenario, parameter)
     if how == 'offset':
         return present + low, present + high
@@ -213,7 +198,7 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
             bound = high if direction == 'increase' else low
             hint = (hints or {}).get((name, direction))
             out.append(_Continuation(raw, name, (high - low) * tolerance,
-                                     (high - low) / STEPS[name], stop).run(
+                                     (high - low) / PARAMETERS[name].steps, stop).run(
                                          start, bound, direction, hint))
     return tuple(out)
 
@@ -225,27 +210,16 @@ class _Continuation:
         self.raw, self.name = raw, name
         self.tolerance, self.max_step = tolerance, max_step
         self.stop = stop
-        self._base = None  # the parsed scenario, for the current's fast path
+        self._base = None  # the parsed scenario the values are set in
+        self._unit = PARAMETERS[name].unit
 
     def system(self, value):
         """The system at a parameter value (ModelError when the scenario refuses it)."""
         if self.name == 'current_direction':
             value = math.remainder(value, 360.0)
-        if self.name == 'current_speed' and 0.0 <= value <= 10.0 or \
-                self.name == 'current_direction':
-            return MooringSystem(self._with_current(value))
-        return MooringSystem(parse(apply_overrides(self.raw, {self.name: value})))
-
-    def _with_current(self, value):
-        """The scenario with another current speed or direction, without parsing it again
-        (the same :class:`Scenario` as ``parse(apply_overrides(raw, {name: value}))``)."""
         if self._base is None:
             self._base = parse(self.raw)
-        key = 'speed' if self.name == 'current_speed' else 'direction'
-        source = dict(self.raw, current=dict(self.raw.get('current') or {}, **{key: value}))
-        if key == 'speed':
-            return replace(self._base, current_speed=float(value), source=source)
-        return replace(self._base, current_direction=math.radians(value), source=source)
+        return MooringSystem(self._base.with_values(**{self.name: value}))
 
     def point(self, value, near, guess=None):
         """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
@@ -294,7 +268,7 @@ class _Continuation:
                 target = None
                 if hi is not None and hi.counts != here.counts:
                     return self.crossing(start, here, hi, direction)
-        unit = UNITS[self.name]
+        unit = self._unit
         message = (f'branch ends before any region change: {reason}' if reason else
                    f'none within the physical range (to {bound:.6g} {unit})')
         return Distance(self.name, direction, None, None, None, None, message,
@@ -322,7 +296,7 @@ class _Continuation:
         gained = sum(hi.counts) > sum(lo.counts)
         what = (f'{kind} loss' if gained and lo.region == 'I' else
                 f'{kind} change, region {lo.region} -> {hi.region}')
-        unit = UNITS[self.name]
+        unit = self._unit
         delta = value - start.value
         message = (f'{what} at {value:.6g} {unit} ({delta:+.4g} {unit}); '
                    f'critical mode: {mode}')

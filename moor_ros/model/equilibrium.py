@@ -190,7 +190,7 @@ def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equil
         state = first
         speed = system.scenario.current_speed
         for k in range(steps + 1):
-            sub = MooringSystem(replace(system.scenario, current_speed=speed * k / steps))
+            sub = MooringSystem(system.scenario.with_values(current_speed=speed * k / steps))
             stage = newton(sub, state)
             total += stage.iterations
             if not stage.converged:

@@ -9,7 +9,7 @@ canonical overrides are applied to that dictionary (:func:`apply_overrides`), an
 """
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 import math
 from pathlib import Path
@@ -21,10 +21,8 @@ from .errors import ScenarioError
 from .hull import HullCoefficients
 from .line import Buoy, Chain
 from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
+from .parameters import CANONICAL, CURRENT, PARAMETERS
 
-CANONICAL = ('water_depth', 'buoy_diameter', 'suspended_length', 'current_speed',
-             'current_direction')
-"""The override names shared by the CLI (``--set``), ROS parameters and scenario files."""
 
 LINE_DRAG_MODES = LINE_DRAG_NAMES
 """The registered line-drag formulations (:data:`.line_drag.FORMULATIONS`)."""
@@ -81,6 +79,26 @@ class Scenario:
     line_drag_options: tuple = ()  # (key, value) pairs of the line-drag formulation
     buoy_drag_heave: bool = True  # False: buoy drag in surge and sway only
     current_profile: str = 'uniform'  # or 'linear': U_c (1 + z/h), zero at the seabed
+
+    def with_values(self, **values) -> 'Scenario':
+        """The scenario with other canonical values (:mod:`.parameters`, in their units),
+        re-derived from :attr:`source`: the same as ``parse(apply_overrides(source,
+        values))``, whose ``source`` it carries. A change of the current alone is not parsed
+        again (the current enters nothing else of the scenario).
+
+        Raises:
+            ScenarioError: an unknown name or a value the scenario refuses.
+        """
+        if not values or not set(values) <= set(CURRENT):
+            return parse(apply_overrides(self.source, values))
+        current = dict(self.source.get('current') or {})
+        for key, value in values.items():
+            current[PARAMETERS[key].yaml_path.partition('.')[2]] = \
+                float(value) if isinstance(value, (int, float)) and \
+                not isinstance(value, bool) else value
+        speed, direction = _current(_Fields(current, 'current'))
+        return replace(self, current_speed=speed, current_direction=direction,
+                       source=dict(self.source, current=current))
 
 
 def builtin_names():
@@ -183,33 +201,13 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
     ``water_depth``.
     """
     data = copy.deepcopy(raw)
-    if any(key in ('buoy_diameter', 'suspended_length') for key in overrides):
+    if any(key in PARAMETERS and PARAMETERS[key].moves_buoys for key in overrides):
         _freeze_reference_design(data)
     for key, value in overrides.items():
-        if key not in CANONICAL:
+        if key not in PARAMETERS:
             raise ScenarioError(f'unknown override key {key!r} (allowed: '
                                 f'{", ".join(CANONICAL)})')
-        if key == 'water_depth':
-            _section(data, 'water')['depth'] = value
-        elif key == 'current_speed':
-            _section(data, 'current')['speed'] = value
-        elif key == 'current_direction':
-            _section(data, 'current')['direction'] = value
-        else:
-            for line in data.get('lines') or []:
-                buoys = line.get('buoys') if isinstance(line, dict) else None
-                if not isinstance(buoys, list) or not buoys:
-                    continue
-                if key == 'buoy_diameter':
-                    for buoy in buoys:
-                        if isinstance(buoy, dict):
-                            buoy['diameter'] = value
-                elif isinstance(buoys[0], dict):
-                    shift = value - _number_or(buoys[0].get('distance_from_fairlead'), value)
-                    for buoy in buoys:
-                        if isinstance(buoy, dict):
-                            buoy['distance_from_fairlead'] = \
-                                _number_or(buoy.get('distance_from_fairlead'), 0.0) + shift
+        PARAMETERS[key].write(data, value)
     return data
 
 
@@ -250,16 +248,6 @@ def _finite_float(value, allow_inf, name):
             return math.inf if value > 0 else -math.inf
         raise ScenarioError(f'{name} = {str(value)[:20]}... ({len(str(value))} digits): must '
                             f'be finite') from None
-
-
-def _number_or(value, default):
-    return value if isinstance(value, (int, float)) and not isinstance(value, bool) else default
-
-
-def _section(data, name):
-    if not isinstance(data.get(name), dict):
-        data[name] = {}
-    return data[name]
 
 
 class _Fields:
@@ -341,10 +329,9 @@ def parse(raw: dict) -> Scenario:
     water = top.section('water')
     rho = water.number('density', positive=True, maximum=2000.0)
     g = water.number('gravity', positive=True, maximum=100.0)
-    depth = water.number('depth', positive=True, maximum=12000.0)
+    depth = water.number('depth', positive=True, maximum=PARAMETERS['water_depth'].high)
     current = top.section('current')
-    speed = current.number('speed', minimum=0.0, maximum=10.0)
-    direction = math.radians(current.number('direction', minimum=-360.0, maximum=360.0))
+    speed, direction = _current(current)
     vessel = _parse_vessel(top.section('vessel'), rho)
     chains = top.section('chains')
     chain_types = {key: _parse_chain(chains.section(key)) for key in chains.data}
@@ -371,6 +358,14 @@ def parse(raw: dict) -> Scenario:
                     buoy_drag=buoy_drag is not False, line_drag=line_drag,
                     source=copy.deepcopy(raw), line_drag_options=options,
                     buoy_drag_heave=buoy_drag is True, current_profile=profile)
+
+
+def _current(current: _Fields) -> tuple:
+    """(speed [m/s], direction [rad]) of the scenario's ``current`` section."""
+    speed, direction = PARAMETERS['current_speed'], PARAMETERS['current_direction']
+    return (current.number('speed', minimum=speed.low, maximum=speed.high),
+            math.radians(current.number('direction', minimum=direction.low,
+                                        maximum=direction.high)))
 
 
 def _parse_vessel(f: _Fields, rho: float) -> Vessel:
@@ -414,7 +409,7 @@ def _parse_chain(f: _Fields) -> Chain:
 
 
 def _parse_buoy(f: _Fields) -> Buoy:
-    diameter = f.number('diameter', positive=True, maximum=50.0)
+    diameter = f.number('diameter', positive=True, maximum=PARAMETERS['buoy_diameter'].high)
     if f.has('weight') == f.has('weight_per_diameter_squared'):
         raise ScenarioError(f'{f.path}: give exactly one of weight [N] and '
                             f'weight_per_diameter_squared [N/m^2]')

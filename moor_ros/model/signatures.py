@@ -24,7 +24,7 @@ from .conditions import (analyse_conditions, fairlead_tensions, map_state, SAFET
                          single_conditions)
 from .errors import LineSolveError, ModelError
 from .integrate import Simulation
-from .scenario import apply_overrides, parse, Scenario
+from .scenario import parse, Scenario
 
 REGION_CODES = {'I': 1.0, 'II': 2.0, 'III': 3.0}
 """Region code of ``/moor/integrity/conditions`` (0: unknown or no equilibrium)."""
@@ -163,9 +163,8 @@ def summarise(result) -> ConditionSummary:
 
 def with_current(scenario: Scenario, speed: float, direction: float) -> Scenario:
     """The scenario under another current (speed [m/s], direction [rad], flowing toward)."""
-    return parse(apply_overrides(scenario.source, {'current_speed': float(speed),
-                                                   'current_direction':
-                                                       math.degrees(direction)}))
+    return scenario.with_values(current_speed=float(speed),
+                                current_direction=math.degrees(direction))
 
 
 def _tension_changes(system, state, names, intact_tensions) -> np.ndarray:

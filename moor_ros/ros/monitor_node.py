@@ -47,12 +47,13 @@ from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.distances import check_parameters, present_value, serve
 from moor_ros.model.errors import ModelError
 from moor_ros.model.identify import IdentifySettings
-from moor_ros.model.scenario import CANONICAL, load, parse
+from moor_ros.model.parameters import CANONICAL, PARAMETERS
+from moor_ros.model.scenario import load, parse
 from moor_ros.model.signatures import with_current
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
 from moor_ros.ros.integrity import Integrity
-from moor_ros.ros.params import double, text, text_array
+from moor_ros.ros.params import distance_warn_descriptor, double, text, text_array
 from moor_ros.ros.run import run_node
 from moor_ros.ros.sensors import SensorInputs
 from moor_ros.ros.worker import ModelWorker
@@ -79,15 +80,6 @@ class MonitorSetupError(ValueError):
     """Parameters given at start that do not fit together."""
 
 
-DISTANCE_WARN = {  # parameter: (default WARN threshold, description)
-    'current_speed': (0.2572, 'current speed [m/s] (0.5 kn)'),
-    'current_direction': (25.0, 'current direction [deg]'),
-    'buoy_diameter': (0.5, 'buoy diameter [m]'),
-    'suspended_length': (50.0, 'suspended length l_w2 [m]'),
-    'water_depth': (50.0, 'water depth [m]'),
-}
-
-
 class MonitorNode(Node):
     """Publishes the stability margin and region of the live state's equilibrium."""
 
@@ -108,10 +100,9 @@ class MonitorNode(Node):
         self.declare_parameter('distance_parameters', ['current_speed', 'current_direction'],
                                text_array('parameters of the distances, any of '
                                           + ', '.join(CANONICAL)))
-        for name, (value, what) in DISTANCE_WARN.items():
-            self.declare_parameter(f'distance_warn.{name}', value, double(
-                f'WARN on /diagnostics when a region change is nearer than this in {what}',
-                0.0, 1e4))
+        for name, parameter in PARAMETERS.items():
+            self.declare_parameter(f'distance_warn.{name}', parameter.warn,
+                                   distance_warn_descriptor(name))
         self._declare_field_parameters()
         self.system = None  # the intact system of the scenario
         self._analysis = (None, None)  # (key, system): intact + measured current + condition

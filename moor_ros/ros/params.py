@@ -7,16 +7,7 @@ import math
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
 from moor_ros.model.field import ModelError, SensorNoise
-from moor_ros.model.scenario import CANONICAL
-
-# name: (description with unit, lowest, highest)
-CANONICAL_RANGES = {
-    'water_depth': ('water depth h [m]', 10.0, 12000.0),
-    'buoy_diameter': ('diameter D_B of every buoy [m]', 0.01, 50.0),
-    'suspended_length': ("suspended length l_w2, fairlead to the nearest buoy [m]", 0.01, 1e5),
-    'current_speed': ('current speed U_c [m/s]', 0.0, 10.0),
-    'current_direction': ('direction the current flows toward, inertial [deg]', -360.0, 360.0),
-}
+from moor_ros.model.parameters import CANONICAL, PARAMETERS, read_values
 
 # simulator in sensors_only mode, name: (SensorNoise field, description with unit, highest)
 NOISE_PARAMETERS = {
@@ -75,20 +66,20 @@ def text_array(description: str, read_only: bool = False):
                                type=ParameterType.PARAMETER_STRING_ARRAY, read_only=read_only)
 
 
+def canonical_descriptor(name: str):
+    """Descriptor of the ROS parameter of a canonical parameter (:mod:`.parameters`)."""
+    parameter = PARAMETERS[name]
+    return double(parameter.ros_description(), parameter.low, parameter.high)
+
+
+def distance_warn_descriptor(name: str):
+    """Descriptor of the monitor's ``distance_warn.<name>`` parameter."""
+    return double(PARAMETERS[name].warn_description(), 0.0, 1e4)
+
+
 def scenario_defaults(raw: dict) -> dict:
     """Values of the canonical parameters as a raw scenario gives them (first line/buoy)."""
-    water = raw.get('water') or {}
-    current = raw.get('current') or {}
-    out = {'water_depth': water.get('depth'), 'current_speed': current.get('speed'),
-           'current_direction': current.get('direction')}
-    for line in raw.get('lines') or []:
-        buoys = (line or {}).get('buoys') or []
-        if buoys:
-            out['buoy_diameter'] = buoys[0].get('diameter')
-            out['suspended_length'] = buoys[0].get('distance_from_fairlead')
-            break
-    return {k: float(v) for k, v in out.items()
-            if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    return read_values(raw)
 
 
 def changed_overrides(values: dict, defaults: dict) -> dict:

@@ -35,11 +35,12 @@ from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
 from moor_ros.model.field import FieldVessel, next_condition, Restart, SensorNoise
 from moor_ros.model.integrate import Simulation
-from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse
+from moor_ros.model.parameters import CANONICAL, PARAMETERS
+from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
 from moor_ros.ros.run import run_node
-from moor_ros.ros.params import (CANONICAL_RANGES, changed_overrides, double,
+from moor_ros.ros.params import (canonical_descriptor, changed_overrides, double,
                                  field_settings, MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS,
                                  scenario_defaults, text, text_array)
 
@@ -76,8 +77,8 @@ class SimulatorNode(Node):
         raw = load_raw(name)
         defaults = scenario_defaults(raw)
         for key in CANONICAL:
-            desc, low, high = CANONICAL_RANGES[key]
-            self.declare_parameter(key, defaults.get(key, low), double(desc, low, high))
+            self.declare_parameter(key, defaults.get(key, PARAMETERS[key].low),
+                                   canonical_descriptor(key))
         self._raw, self._defaults = raw, defaults
         system = self._build(raw, self._canonical_values())
         self._declare_field_parameters()

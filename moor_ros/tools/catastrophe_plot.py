@@ -4,9 +4,8 @@
 
 import numpy as np
 
-LABELS = {'water_depth': 'water depth $h$', 'buoy_diameter': 'buoy diameter $D_B$',
-          'suspended_length': 'suspended length $l_{w2}$', 'current_speed': 'current speed $U_c$',
-          'current_direction': 'current direction $\\alpha$'}
+from moor_ros.model.parameters import PARAMETERS
+
 STYLES = ('-', '--', '-.', ':')
 MARKERS = {'static': None, 'dynamic': 'o'}
 NAMES = {'I': 'I stable', 'II': 'II static loss', 'III': 'III dynamic loss'}
@@ -61,8 +60,8 @@ def figure4(results):
                        label if len(bounded) > 1 else '')
     ax.set_xlim(spec0.x.minimum, spec0.x.maximum)
     ax.set_ylim(spec0.y.minimum, spec0.y.maximum)
-    ax.set_xlabel(f'{LABELS[spec0.x.name]} [{spec0.x.unit}]')
-    ax.set_ylabel(f'{LABELS[spec0.y.name]} [{spec0.y.unit}]')
+    ax.set_xlabel(PARAMETERS[spec0.x.name].axis_label())
+    ax.set_ylabel(PARAMETERS[spec0.y.name].axis_label())
     ax.set_title(f'Catastrophe sets: {", ".join(labels)}')
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.legend(handles=handles, fontsize=7.5, loc='upper left', bbox_to_anchor=(1.01, 1.0),

@@ -13,6 +13,7 @@ import sys
 
 from moor_ros.model.conditions import SAFETY_FACTORS
 from moor_ros.model.errors import ModelError
+from moor_ros.model.parameters import keys_text
 from moor_ros.ros.bag import BagError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
@@ -38,7 +39,7 @@ def _common(parser):
                         help=f'built-in scenario ({", ".join(builtin_names())}) or a YAML file '
                              f'(default {DEFAULT_SCENARIO})')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                        help=f'override, repeatable; keys: {", ".join(CANONICAL)}')
+                        help=f'override, repeatable; keys: {keys_text()}')
     parser.add_argument('--json', action='store_true', help='print results as JSON')
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moor_ros.model.distances import UNITS
+from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
 
@@ -334,7 +334,8 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
                         nothing.append(direction)
             ax.set_title(f'distance in {parameter} to the first region change (gaps: none '
                          f'within the range)', fontsize=9)
-            ax.set(ylabel=f'[{UNITS.get(parameter, "")}]')
+            unit = PARAMETERS[parameter].unit if parameter in PARAMETERS else ''
+            ax.set(ylabel=f'[{unit}]')
             top = max((float(np.nanmax(np.abs(line.get_ydata()))) for line in ax.get_lines()),
                       default=1.0)
             ax.set_ylim(0.0, 1.15 * top if top > 0.0 else 1.0)
