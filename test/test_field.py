@@ -9,7 +9,7 @@ import pytest
 
 from moor_ros.model.conditions import Condition, INTACT
 from moor_ros.model.errors import ModelError as Refused, ScenarioError
-from moor_ros.model.field import (FieldVessel, ModelError, next_condition, NO_NOISE,
+from moor_ros.model.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
                                   SensorNoise, truth_raw)
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
@@ -30,7 +30,8 @@ def quiet():
 
 
 def test_truth_pins_anchors_and_scales_hull_chain_and_load():
-    error = ModelError(hull_scale=1.2, chain_weight_scale=0.9, external_load=(1e5, -2e4, 3e6))
+    error = ModelMismatch(hull_scale=1.2, chain_weight_scale=0.9,
+                          external_load=(1e5, -2e4, 3e6))
     raw = truth_raw(RAW, error)
     nominal = MooringSystem(parse(RAW))
     truth = MooringSystem(parse(raw))
@@ -51,7 +52,7 @@ def test_truth_pins_anchors_and_scales_hull_chain_and_load():
 
 def test_external_load_moves_the_real_vessel():
     nominal = FieldVessel(RAW, noise=NO_NOISE)
-    pushed = FieldVessel(RAW, ModelError(external_load=(2e5, 0.0, 0.0)), NO_NOISE)
+    pushed = FieldVessel(RAW, ModelMismatch(external_load=(2e5, 0.0, 0.0)), NO_NOISE)
     assert pushed.state[3] - nominal.state[3] > 1.0  # pushed ahead (body x is north here)
 
 
@@ -178,6 +179,6 @@ def test_bad_levels_and_scales_are_refused():
     with pytest.raises(Refused, match='noise.tension'):
         SensorNoise(tension=math.nan)
     with pytest.raises(Refused, match='model_error.hull_scale'):
-        ModelError(hull_scale=0.0)
+        ModelMismatch(hull_scale=0.0)
     with pytest.raises(Refused, match='external_load'):
-        ModelError(external_load=(1.0, math.inf, 0.0))
+        ModelMismatch(external_load=(1.0, math.inf, 0.0))

@@ -3,7 +3,7 @@
 """A vessel in the field: the "real" moored vessel as its sensors see it.
 
 The **truth** is the scenario as built, with its anchors pinned where the intact nominal design
-placed them, optionally differing from the nominal model (:class:`ModelError`: hull and chain
+placed them, optionally differing from the nominal model (:class:`ModelMismatch`: hull and chain
 weight scales, a steady external load). :class:`FieldVessel` integrates the truth, lets lines
 fail and buoys detach at any moment (:meth:`FieldVessel.fail`) and samples what a vessel's
 sensors give (:class:`SensorSample`): DGPS pose and velocity over ground, a current meter and
@@ -26,7 +26,7 @@ from .scenario import parse
 from .system import MooringSystem
 
 HULL_COEFFICIENTS = ('x0', 'xvr', 'yv', 'yr', 'nv', 'nr', 'cross_flow_drag')
-"""The hull coefficients :attr:`ModelError.hull_scale` multiplies (the whole hull force)."""
+"""The hull coefficients :attr:`ModelMismatch.hull_scale` multiplies (the whole hull force)."""
 LOAD_AXES = ('surge', 'sway', 'yaw')
 MAX_ADVANCE_STEPS = 10 ** 6  # bound on integrator steps of one FieldVessel.advance
 
@@ -70,7 +70,7 @@ NO_NOISE = SensorNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
-class ModelError:
+class ModelMismatch:
     """How the real vessel differs from the nominal model.
 
     Attributes:
@@ -110,7 +110,7 @@ def _mapping(data, key):
     return data[key]
 
 
-def truth_raw(raw: dict, model_error: ModelError = ModelError()) -> dict:
+def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
     """The raw scenario of the real vessel: a copy of ``raw`` with every anchor pinned at the
     nominal intact position (``anchor.position``), the hull coefficients times
     ``hull_scale``, the chain weights times ``chain_weight_scale`` and the external load
@@ -205,7 +205,7 @@ class FieldVessel:
         ModelError: an invalid scenario, no equilibrium of the truth, or a bad offset.
     """
 
-    def __init__(self, raw: dict, model_error: ModelError = ModelError(),
+    def __init__(self, raw: dict, model_error: ModelMismatch = ModelMismatch(),
                  noise: SensorNoise = SensorNoise(), seed: int = 0, offset=None,
                  t0: float = 0.0):
         self.model_error = model_error

@@ -42,6 +42,8 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, IndexType, LIBRARY_IDENTIFIER, Writer
 import yaml
 
+from moor_ros.model.errors import BagError  # noqa: F401 - raised here, imported from here
+
 ROS_DISTRO = 'jazzy'
 METADATA_VERSION = 8
 STORAGE_IDENTIFIER = 'mcap'
@@ -75,10 +77,6 @@ _COMPRESSION = {
     'zstd': CompressionType.ZSTD,
     'lz4': CompressionType.LZ4,
 }
-
-
-class BagError(Exception):
-    """A bag cannot be written or read; the message is a one-line reason."""
 
 
 # --------------------------------------------------------------------------------------------

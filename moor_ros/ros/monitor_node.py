@@ -45,7 +45,7 @@ from moor_ros.model.assess import assess_near, MIN_BUDGET, state_from_pose
 from moor_ros.model.conditions import damaged_scenario, line_utilisations
 from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.distances import check_parameters, present_value, serve
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import ModelError, SetupError
 from moor_ros.model.identify import IdentifySettings
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import load, parse
@@ -76,7 +76,7 @@ INTEGRITY_SETTINGS = {  # parameter: (IdentifySettings field, description)
 }
 
 
-class MonitorSetupError(ValueError):
+class MonitorSetupError(SetupError):
     """Parameters given at start that do not fit together."""
 
 

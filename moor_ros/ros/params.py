@@ -6,7 +6,7 @@ import math
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
-from moor_ros.model.field import ModelError, SensorNoise
+from moor_ros.model.field import ModelMismatch, SensorNoise
 from moor_ros.model.parameters import CANONICAL, PARAMETERS, read_values
 
 # simulator in sensors_only mode, name: (SensorNoise field, description with unit, highest)
@@ -37,14 +37,14 @@ MODEL_ERROR_PARAMETERS = {
 
 
 def field_settings(values: dict):
-    """(SensorNoise, ModelError) from the ``noise.*`` and ``model_error.*`` values."""
+    """(SensorNoise, ModelMismatch) from the ``noise.*`` and ``model_error.*`` values."""
     noise = SensorNoise(**{field: float(values[name])
                            for name, (field, _, _) in NOISE_PARAMETERS.items()})
     load = tuple(float(values[f'model_error.external_load_{axis}'])
                  for axis in ('surge', 'sway', 'yaw'))
-    return noise, ModelError(hull_scale=float(values['model_error.hull_scale']),
-                             chain_weight_scale=float(values['model_error.chain_weight_scale']),
-                             external_load=load)
+    return noise, ModelMismatch(
+        hull_scale=float(values['model_error.hull_scale']),
+        chain_weight_scale=float(values['model_error.chain_weight_scale']), external_load=load)
 
 
 def double(description: str, low: float, high: float, read_only: bool = False):

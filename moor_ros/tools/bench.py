@@ -102,10 +102,6 @@ KEYS = ('monitor_update', 'simulation', 'catastrophe', 'recorder', 'scaling', 'm
         'machine')
 
 
-class BenchUsageError(Exception):
-    """Bad `moor bench` arguments (exit 2)."""
-
-
 def add_parser(sub):
     """Add the ``bench`` subcommand to the `moor` subparsers."""
     p = sub.add_parser(

@@ -12,19 +12,14 @@ import math
 import sys
 
 from moor_ros.model.conditions import SAFETY_FACTORS
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import ModelError, MoorError, UsageError
 from moor_ros.model.parameters import keys_text
-from moor_ros.ros.bag import BagError
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
 from moor_ros.tools.outputs import OutputError
 
 DEFAULT_SCENARIO = 'paper-g2'
-
-
-class UsageError(Exception):
-    """Bad command-line usage (exit 2)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -297,7 +292,7 @@ def main(argv=None) -> int:
             return 2
         name = f'moor {args.command}'
         return COMMANDS[args.command](args)
-    except (UsageError, ModelError, OutputError, BagError) as err:
+    except MoorError as err:  # every expected error: bad input, unreadable bag, output
         print(f'{name}: error: {_one_line(err)}', file=sys.stderr)
         return 2
     except OSError as err:  # a path of the user's that cannot be read or written

@@ -6,9 +6,7 @@ import os
 from pathlib import Path
 import tempfile
 
-
-class OutputError(Exception):
-    """An output file cannot be written (exit 2)."""
+from moor_ros.model.errors import OutputError  # noqa: F401 - raised here, imported from here
 
 
 def check_writable(path, force: bool):

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moor_ros.model.errors import BagError
 from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
@@ -26,8 +27,8 @@ PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.
 SUMMARY = 'summary.txt'
 
 
-class BagError(OutputError):
-    """A bag cannot be read (missing, not a bag, corrupt)."""
+class BagReadError(BagError):
+    """A bag cannot be read for a report (missing, not a bag, corrupt)."""
 
 
 @dataclass
@@ -72,7 +73,7 @@ def read_run(path) -> Run:
     """Read a recording into a :class:`Run`; a truncated file gives what was readable.
 
     Raises:
-        BagError: no bag at ``path``, or nothing in it can be read (one-line reason).
+        BagReadError: no bag at ``path``, or nothing in it can be read (one-line reason).
     """
     from rclpy.serialization import deserialize_message
 
@@ -81,7 +82,7 @@ def read_run(path) -> Run:
     try:
         reader = BagReader(path)
     except ReadError as err:
-        raise BagError(f'{path}: unreadable bag ({err})') from None
+        raise BagReadError(f'{path}: unreadable bag ({err})') from None
     decoders = _decoders()
     run = Run()
     clock = []  # (log_time_ns, sim seconds)
@@ -134,7 +135,7 @@ def read_run(path) -> Run:
     if run.complete and not reader.status.complete:
         run.complete, run.problem = False, reader.status.describe()
     if not any(run.counts.values()) and not run.complete:
-        raise BagError(f'{path}: unreadable bag ({run.problem})')
+        raise BagReadError(f'{path}: unreadable bag ({run.problem})')
     to_sim = _time_map(clock)
     for log, kind, value in sorted(pending, key=lambda p: p[0]):
         getattr(run, kind).append((to_sim(log), value))
