@@ -25,6 +25,7 @@ by ``w`` per metre of arc from ``a`` to ``b``).
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -34,6 +35,24 @@ MAX_ITERATIONS = 100
 """Bound on every iterative solve in this module."""
 
 _ON_SEABED = 1e-6  # [m] an end this close to the seabed rests on it
+
+
+class SegmentRaw(NamedTuple):
+    """The layout of :func:`segment_raw`'s solution: the fields of :class:`SegmentSolution`,
+    the direction split and the partials flat. The fast path returns a plain tuple in this
+    order (building a named tuple per solve costs 3 % of a monitor update);
+    ``SegmentRaw(*raw)`` names it, and consumers unpack it in this order."""
+
+    regime: str  # 'free', 'seabed' or 'slack'
+    horizontal_tension: float  # H [N]
+    vertical_a: float  # V_a [N] (> 0: pulls a up)
+    vertical_b: float  # V_b [N] (> 0: pulls b down)
+    grounded_length: float  # [m]
+    ex: float  # horizontal unit vector from a to b
+    ey: float
+    span: float  # X [m]
+    partials: tuple  # d(H, V_a, V_b)/d(X, z_a, z_b), 9 floats row by row [N/m]
+    iterations: int
 
 
 @dataclass(frozen=True)
@@ -153,7 +172,8 @@ def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
 
 
 def _make_solution(raw) -> SegmentSolution:
-    """A :class:`SegmentSolution` from the tuple of :func:`segment_raw` (without __init__)."""
+    """A :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`
+    (without __init__)."""
     regime, h, v_a, v_b, grounded, ex, ey, span, p, iterations = raw
     sol = object.__new__(SegmentSolution)
     sol.__dict__.update(regime=regime, horizontal_tension=h, vertical_a=v_a, vertical_b=v_b,
@@ -203,8 +223,7 @@ def segment_raw(ax, ay, az, bx, by, bz, length, w, seabed_z, c):
         c: axial compliance 1 / EA [1/N] (0: inextensible).
 
     Returns:
-        ``(regime, H, V_a, V_b, grounded_length, e_x, e_y, span, partials, iterations)``, the
-        fields of :class:`SegmentSolution` with the partials a 9-tuple, row by row.
+        A plain tuple in the order of :class:`SegmentRaw`.
 
     Raises:
         LineSolveError: as :func:`solve_segment`.

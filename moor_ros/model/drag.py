@@ -2,6 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Quadratic drag on buoys and on the suspended arcs of chain segments (docs/model.md §3)."""
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .catenary import SegmentSolution
@@ -122,6 +124,48 @@ def _morison(rel, tangent, kn, kt, derivative=True):
 
 
 
+class DragSegment(NamedTuple):
+    """The layout of one segment's input to :func:`segments_drag`. The system's fast path
+    passes plain tuples in this order (no object per segment and evaluation); the kernels
+    unpack them in this order."""
+
+    free: bool  # the segment is in the ``free`` regime (no seabed contact)
+    h: float  # horizontal tension [N]
+    v_a: float  # vertical tension at end a [N]
+    v_b: float  # vertical tension at end b [N]
+    ex: float  # horizontal unit vector from a to b
+    ey: float
+    length: float  # unstretched length [m]
+    weight: float  # weight in water [N/m]
+    kn: float  # rho C_D d / 2, normal [kg/m^2]
+    kt: float  # rho C_D d / 2, tangential [kg/m^2]
+    vel_a: tuple  # velocity of end a (3) [m/s]
+    vel_b: tuple  # velocity of end b (3) [m/s]
+
+
+class GeometricDragSegment(NamedTuple):
+    """The layout of a :class:`DragSegment` with the geometry the published formulation needs
+    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`."""
+
+    free: bool
+    h: float
+    v_a: float
+    v_b: float
+    ex: float
+    ey: float
+    length: float
+    weight: float
+    kn: float
+    kt: float
+    vel_a: tuple
+    vel_b: tuple
+    partials: tuple  # d(H, V_a, V_b)/d(X, z_a, z_b), 9 floats row by row [N/m]
+    span: float  # horizontal span X [m]
+    z_a: float  # height of end a [m]
+    seabed_z: float  # height of the seabed [m]
+    linear_profile: bool  # the current falls linearly to zero at the seabed
+
+
 _SYM_I = np.array([0, 1, 2, 0, 0, 1])  # the 6 entries (xx, yy, zz, xy, xz, yz) of a symmetric 3x3
 _SYM_J = np.array([0, 1, 2, 1, 2, 2])
 _ONES = np.ones(3)
@@ -131,11 +175,11 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
     """:func:`segment_drag` for many segments at once (one numpy pass over all their arcs).
 
     Args:
-        segments: sequence of ``(free, H, V_a, V_b, e_x, e_y, length, weight, k_n, k_t, v_a,
-            v_b)``: whether the segment is in the ``free`` regime, its horizontal tension [N],
-            end vertical tensions [N], horizontal direction, unstretched length [m], weight in
-            water [N/m], ``rho C_D d / 2`` normal and tangential [kg/m^2], and the end
-            velocities (3 floats each) [m/s].
+        segments: sequence of tuples in :class:`DragSegment` order ``(free, H, V_a, V_b,
+            e_x, e_y, length, weight, k_n, k_t, v_a, v_b)``: whether the segment is in the ``free`` regime, its
+            horizontal tension [N], end vertical tensions [N], horizontal direction,
+            unstretched length [m], weight in water [N/m], ``rho C_D d / 2`` normal and
+            tangential [kg/m^2], and the end velocities (3 floats each) [m/s].
         current: current velocity (3,) [m/s].
         motion: ``motion`` mode (only the change the motion makes) instead of ``current``.
         derivative: also compute the velocity derivatives.

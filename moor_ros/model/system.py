@@ -22,11 +22,13 @@ straightforward version it must agree with:
 from dataclasses import dataclass
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .catenary import segment_raw, _make_solution
 from .errors import LineSolveError
+from .line import Chain
 from .hull import hull_forces, hull_jacobian_values
 from .line import Line, LineSolution
 from .line_drag import make_line_drag
@@ -119,6 +121,19 @@ def _remember(cache, key, value):
     cache[key] = value
 
 
+class Segment(NamedTuple):
+    """One catenary segment of the system's layout (built once, with the system)."""
+
+    line: int  # index of the segment's line
+    index: int  # index of the segment in its line, 0 at the anchor
+    length: float  # unstretched length [m]
+    weight: float  # weight in water per unit length [N/m]
+    compliance: float  # 1 / EA [1/N], 0 for an inextensible chain
+    end_a: tuple  # node (kind, j) at the anchor side
+    end_b: tuple  # node (kind, j) at the fairlead side
+    chain: Chain
+
+
 class _Lines:
     """Solved segments at one set of node positions (raw tuples; objects built on demand)."""
 
@@ -207,8 +222,8 @@ class MooringSystem:
             mine = []
             for k, length in enumerate(line.segment_lengths):
                 index = len(segments)
-                segments.append((i, k, float(length), float(chain.weight), compliance,
-                                 nodes[k], nodes[k + 1], chain))
+                segments.append(Segment(i, k, float(length), float(chain.weight), compliance,
+                                        nodes[k], nodes[k + 1], chain))
                 for kind, j in (nodes[k], nodes[k + 1]):
                     if kind == _BUOY:
                         touching.setdefault(j, []).append(index)
@@ -216,19 +231,24 @@ class MooringSystem:
             line_segments.append(mine)
             fair_segments.append(mine[-1])
         self._segments = segments
+        # plain-tuple views of the layout for the per-evaluation loops (no attribute lookups)
+        self._solve_rows = [(seg.line, seg.index, seg.length, seg.weight, seg.compliance)
+                            for seg in segments]
+        self._segment_ends = [(seg.end_a, seg.end_b) for seg in segments]
+        self._segment_lines = [seg.line for seg in segments]
         nl = len(self.lines)
 
         def node_id(node):
             kind, j = node
             return j if kind == _ANCHOR else (nl + j if kind == _BUOY else nl + nb + j)
 
-        self._segment_nodes = [(node_id(seg[5]), node_id(seg[6])) for seg in segments]
-        self._line_nodes = [[node_id(segments[line_segments[i][0]][5])]
-                            + [node_id(segments[k][6]) for k in line_segments[i]]
+        self._segment_nodes = [(node_id(seg.end_a), node_id(seg.end_b)) for seg in segments]
+        self._line_nodes = [[node_id(segments[line_segments[i][0]].end_a)]
+                            + [node_id(segments[k].end_b) for k in line_segments[i]]
                             for i in range(nl)]
         self._line_segments = line_segments
         self._fair_segments = np.array(fair_segments, dtype=int)
-        self._fair_lines = [segments[k][0] for k in fair_segments]
+        self._fair_lines = [segments[k].line for k in fair_segments]
         self._buoy_segments = [touching.get(j, []) for j in range(nb)]
 
         def force_rows(node):
@@ -252,13 +272,13 @@ class MooringSystem:
         # the values of the Jacobian are emitted in exactly this order (see _jacobian_values)
         self._blocks = []
         for seg in segments:
-            ends = (seg[5], seg[6])
+            ends = (seg.end_a, seg.end_b)
             self._blocks.append(tuple((p, q, ends[p][0] == _FAIRLEAD, ends[q][0] == _FAIRLEAD)
                                       for p in range(2) for q in range(2)
                                       if ends[p][0] != _ANCHOR and ends[q][0] != _ANCHOR))
         position, velocity = [], []
         for seg, blocks in zip(segments, self._blocks):
-            ends = (seg[5], seg[6])
+            ends = (seg.end_a, seg.end_b)
             for p, q, _, _ in blocks:
                 position += block(force_rows(ends[p]), columns(ends[q], False))
                 velocity += block(force_rows(ends[p]), columns(ends[q], True))
@@ -276,8 +296,9 @@ class MooringSystem:
         self._scatter_size = dummy + 1
         # per segment: length, weight, rho C_D d / 2 normal and tangential (line drag)
         rho = self.rho
-        self._drag_constants = [(seg[2], seg[3], 0.5 * rho * seg[7].cd_normal * seg[7].diameter,
-                                 0.5 * rho * seg[7].cd_tangential * seg[7].diameter)
+        self._drag_constants = [(seg.length, seg.weight,
+                                 0.5 * rho * seg.chain.cd_normal * seg.chain.diameter,
+                                 0.5 * rho * seg.chain.cd_tangential * seg.chain.diameter)
                                 for seg in segments]
         # key of the line solutions: the vessel pose and the buoy positions
         self._position_columns = np.array([3, 4, 5] + [6 + 6 * j + k for j in range(nb)
@@ -350,8 +371,8 @@ class MooringSystem:
         fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`)."""
         xl = np.asarray(x, dtype=float).tolist()
         fair = self._fairleads(xl)
-        return [math.hypot(raw[1], raw[3]) for raw in (self._solve_one(int(k), xl, fair)
-                                                       for k in self._fair_segments)]
+        return [math.hypot(h, vert_b) for _, h, _, vert_b, *_ in
+                (self._solve_one(int(k), xl, fair) for k in self._fair_segments)]
 
     def check_lines(self, x: np.ndarray) -> None:
         """Raise LineSolveError when state x has no line solution (the solution found is kept
@@ -382,7 +403,8 @@ class MooringSystem:
 
     def _solve_one(self, index, xl, fair):
         """segment_raw of segment ``index`` with its ends taken from the state list xl."""
-        i, k, length, weight, compliance, end_a, end_b, _ = self._segments[index]
+        i, k, length, weight, compliance = self._solve_rows[index]
+        end_a, end_b = self._segment_ends[index]
         a = self._node(end_a, xl, fair)
         b = self._node(end_b, xl, fair)
         try:
@@ -399,8 +421,8 @@ class MooringSystem:
                                   for j in range(self.n_buoys)] + fair
         seabed_z = self.seabed_z
         raw = []
-        for (i, k, length, weight, compliance, _, _, _), (ia, ib) in zip(self._segments,
-                                                                         self._segment_nodes):
+        for (i, k, length, weight, compliance), (ia, ib) in zip(self._solve_rows,
+                                                                self._segment_nodes):
             a, b = points[ia], points[ib]
             try:
                 raw.append(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
@@ -456,24 +478,24 @@ class MooringSystem:
 
     def _drag_input(self, index, raw, xl, fair_velocity):
         """A segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
-        seg = self._segments[index]
+        end_a, end_b = self._segment_ends[index]
         length, weight, kn, kt = self._drag_constants[index]
-        kind_a, j_a = seg[5]
-        kind_b, j_b = seg[6]
+        kind_a, j_a = end_a
+        kind_b, j_b = end_b
         if kind_a == _BUOY:
             v_a = (xl[6 + 6 * j_a], xl[7 + 6 * j_a], xl[8 + 6 * j_a])
         else:
-            v_a = self._node_velocity(seg[5], xl, fair_velocity)
+            v_a = self._node_velocity(end_a, xl, fair_velocity)
         if kind_b == _FAIRLEAD:
             v_b = fair_velocity[j_b]
         else:
-            v_b = self._node_velocity(seg[6], xl, fair_velocity)
-        item = (raw[0] == 'free', raw[1], raw[2], raw[3], raw[5], raw[6], length, weight, kn,
-                kt, v_a, v_b)
+            v_b = self._node_velocity(end_b, xl, fair_velocity)
+        regime, h, vert_a, vert_b, _, ex, ey, span, partials, _ = raw  # SegmentRaw order
+        item = (regime == 'free', h, vert_a, vert_b, ex, ey, length, weight, kn, kt, v_a, v_b)
         if not self._drag.geometric:
-            return item
-        z_a = self._node(seg[5], xl, self._fairleads(xl))[2]
-        return item + (raw[8], raw[7], z_a, self.seabed_z, self._linear_profile)
+            return item  # DragSegment order
+        z_a = self._node(end_a, xl, self._fairleads(xl))[2]
+        return item + (partials, span, z_a, self.seabed_z, self._linear_profile)
 
     def _profile(self, z):
         """The current's share at height z [m]: 1, or U(z)/U_c of the linear profile."""
@@ -497,24 +519,23 @@ class MooringSystem:
         u, v, r, psi = xl[0], xl[1], xl[2], xl[5]
         c, s = math.cos(psi), math.sin(psi)
         raw = solved.raw
-        segments = self._segments
         # line forces on the buoys and, in inertial axes, on the fairleads
         buoy = [[0.0, 0.0, 0.0] for _ in range(nb)]
         at_fair = [None] * len(self.lines)
-        for (_, _, _, _, _, end_a, end_b, _), sol in zip(segments, raw):
-            h, ex, ey = sol[1], sol[5], sol[6]
+        for (end_a, end_b), (_, h, vert_a, vert_b, _, ex, ey, _, _, _) in zip(
+                self._segment_ends, raw):
             if end_a[0] == _BUOY:
                 acc = buoy[end_a[1]]
                 acc[0] += h * ex
                 acc[1] += h * ey
-                acc[2] += sol[2]
+                acc[2] += vert_a
             if end_b[0] == _BUOY:
                 acc = buoy[end_b[1]]
                 acc[0] += -h * ex
                 acc[1] += -h * ey
-                acc[2] += -sol[3]
+                acc[2] += -vert_b
             elif end_b[0] == _FAIRLEAD:
-                at_fair[end_b[1]] = (-h * ex, -h * ey, -sol[3])
+                at_fair[end_b[1]] = (-h * ex, -h * ey, -vert_b)
         bx, by, bn = self._external
         for (fx, fy, _), force in zip(self._fair_body, at_fair):
             bx += c * force[0] + s * force[1]
@@ -526,7 +547,7 @@ class MooringSystem:
             drag_rows = self._drag.rows(
                 [self._drag_input(k, raw[k], xl, fair_velocity) for k in range(len(raw))],
                 self.current, jacobian)
-            for (_, _, _, _, _, end_a, end_b, _), row in zip(segments, drag_rows):
+            for (end_a, end_b), row in zip(self._segment_ends, drag_rows):
                 for (kind, j), o in ((end_a, 0), (end_b, 3)):
                     if kind == _BUOY:
                         acc = buoy[j]
@@ -610,16 +631,16 @@ class MooringSystem:
         for fx, fy, _ in self._fair_body:
             g0, g1 = -fx * s - fy * c, fx * c - fy * s
             maps.append((g0, g1))
-        for seg, sol, blocks in zip(self._segments, raw, self._blocks):
-            h, ex, ey, span = sol[1], sol[5], sol[6], sol[7]
-            h0, h1, h2, a0, a1, a2, b0, b1, b2 = sol[8]
+        for line_index, sol, blocks in zip(self._segment_lines, raw, self._blocks):
+            _, h, _, _, _, ex, ey, span, partials, _ = sol  # SegmentRaw order
+            h0, h1, h2, a0, a1, a2, b0, b1, b2 = partials
             t = h / span if span > 0.0 else 0.0
             # d(H e)/d(p_b xy) = e e^T dH/dX + (I - e e^T) H / X
             exx = ex * ex * h0 + (1.0 - ex * ex) * t
             exy = ex * ey * h0 + (0.0 - ex * ey) * t
             eyy = ey * ey * h0 + (1.0 - ey * ey) * t
             eh1, eh2, fh1, fh2 = ex * h1, ex * h2, ey * h1, ey * h2
-            line = maps[seg[0]]
+            line = maps[line_index]
             if len(blocks) == 4 and blocks[3][2] and not blocks[0][2]:  # buoy -> fairlead
                 g0, g1 = line
                 # (buoy, buoy)
@@ -679,10 +700,10 @@ class MooringSystem:
                 emit(column)
         if drag_rows is None:
             return out
-        for seg, row, blocks in zip(self._segments, drag_rows, self._blocks):
+        for line_index, row, blocks in zip(self._segment_lines, drag_rows, self._blocks):
             d = self._drag.velocity_blocks(row)
-            line = maps[seg[0]]
-            dv = dfair[seg[0]]
+            line = maps[line_index]
+            dv = dfair[line_index]
             for p, q, row_fair, col_fair in blocks:
                 emit(_transformed(d[p][q], row_fair,
                                   col_fair and (dv[0][0], dv[1][0], dv[0][1], dv[1][1],
@@ -719,8 +740,8 @@ class MooringSystem:
             acc = sums.get((col, sign))
             if acc is None:
                 acc = sums[(col, sign)] = [0.0] * self._force_rows
-            seg = self._segments[index]
-            for (kind, j), o in ((seg[5], 0), (seg[6], 3)):
+            end_a, end_b = self._segment_ends[index]
+            for (kind, j), o in ((end_a, 0), (end_b, 3)):
                 if kind == _BUOY:
                     acc[3 + 3 * j] += row[o]
                     acc[4 + 3 * j] += row[o + 1]
@@ -754,7 +775,7 @@ class MooringSystem:
             rel_x, rel_y = u - r * fy, v + r * fx
             dvx, dvy = -s * rel_x - c * rel_y, c * rel_x - s * rel_y
             row = drag_rows[k]
-            kind, j = self._segments[k][5]
+            kind, j = self._segments[k].end_a
             if kind == _BUOY:  # dF_a/dv_b (xx, yy, zz, xy, xz, yz) times the fairlead's
                 xx, yy, _, xy, xz, yz = row[12:18]
                 column[3 + 3 * j] += xx * dvx + xy * dvy
