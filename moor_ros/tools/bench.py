@@ -107,10 +107,6 @@ KEYS = ('monitor_update', 'simulation', 'catastrophe', 'sweep', 'recorder', 'sca
         'memory', 'machine')
 
 
-class BenchUsageError(Exception):
-    """Bad `moor bench` arguments (exit 2)."""
-
-
 def add_parser(sub):
     """Add the ``bench`` subcommand to the `moor` subparsers."""
     p = sub.add_parser(

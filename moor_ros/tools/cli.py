@@ -12,8 +12,8 @@ import math
 import sys
 
 from moor_ros.model.conditions import SAFETY_FACTORS
-from moor_ros.model.errors import ModelError
-from moor_ros.ros.bag import BagError
+from moor_ros.model.errors import ModelError, MoorError, UsageError
+from moor_ros.model.parameters import keys_text
 from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
@@ -21,10 +21,6 @@ from moor_ros.tools.field_eval_cli import add_parser as add_field_eval_parser, c
 from moor_ros.tools.outputs import OutputError
 
 DEFAULT_SCENARIO = 'paper-g2'
-
-
-class UsageError(Exception):
-    """Bad command-line usage (exit 2)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,7 +35,7 @@ def _common(parser):
                         help=f'built-in scenario ({", ".join(builtin_names())}) or a YAML file '
                              f'(default {DEFAULT_SCENARIO})')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                        help=f'override, repeatable; keys: {", ".join(CANONICAL)}')
+                        help=f'override, repeatable; keys: {keys_text()}')
     parser.add_argument('--json', action='store_true', help='print results as JSON')
 
 
@@ -299,7 +295,7 @@ def main(argv=None) -> int:
             return 2
         name = f'moor {args.command}'
         return COMMANDS[args.command](args)
-    except (UsageError, ModelError, OutputError, BagError) as err:
+    except MoorError as err:  # every expected error: bad input, unreadable bag, output
         print(f'{name}: error: {_one_line(err)}', file=sys.stderr)
         return 2
     except OSError as err:  # a path of the user's that cannot be read or written

@@ -21,7 +21,7 @@ import time
 from moor_ros.model import signatures
 from moor_ros.model.conditions import INTACT, single_conditions
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.field import FieldVessel, ModelError as ModelMismatch, SensorNoise
+from moor_ros.model.field import FieldVessel, ModelMismatch, SensorNoise
 from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
 from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
                                     SIGNATURE_INTERVAL)
