@@ -33,8 +33,8 @@ setup(
         'scipy',
         'PyYAML',
         'matplotlib',
-        'mcap',
-        'mcap-ros2-support',
+        'mcap>=1.1,<2',  # ros/bag.py appends records into mcap 1.x's chunk builder
+        'mcap-ros2-support>=0.5,<1',
         'ros-jazzy-rclpy',
         'ros-jazzy-common-interfaces',
         'ros-jazzy-rmw-fastrtps-cpp',
