@@ -11,6 +11,8 @@ from scipy.integrate import quad
 from moor_ros.model.catenary import solve_segment
 from moor_ros.model.errors import LineSolveError
 
+pytestmark = pytest.mark.model
+
 W = 1563.0  # [N/m] the paper's chain
 DEPTH = 750.0
 EA = 7.1e8  # [N] the chain's axial stiffness (docs/model.md §8)

@@ -10,6 +10,8 @@ import pytest
 from moor_ros.model import equilibrium, integrate, scenario, system
 from moor_ros.model.errors import ModelError
 
+pytestmark = pytest.mark.model
+
 
 def build(name, line_drag=None, **overrides):
     sc = scenario.load(name, overrides)

@@ -10,6 +10,8 @@ import pytest
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.model.lines_report import line_report
 
+pytestmark = pytest.mark.model
+
 DEPTHS = (700.0, 750.0, 800.0)
 # docs/model.md §8 check values of the pretension rule: fairlead-anchor distance [m], lines
 # 1-2 / 3-4

@@ -14,6 +14,8 @@ from moor_ros.model.field import (FieldVessel, ModelMismatch, next_condition, NO
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 
+pytestmark = pytest.mark.model
+
 RAW = load_raw('paper-g2')
 
 

@@ -16,6 +16,8 @@ from moor_ros.model.hull import hull_forces
 from moor_ros.model.hull import hull_forces_jacobian
 from moor_ros.model.hull import HullCoefficients
 
+pytestmark = pytest.mark.model
+
 # The tanker of this project.
 TANKER = HullCoefficients(
     rho=1025.0, length=259.4, draft=16.15, x0=-0.030, xvr=0.02, yv=-0.350, yr=0.080,

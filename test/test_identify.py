@@ -17,6 +17,8 @@ import pytest
 from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
 from moor_ros.model.signatures import ConditionSummary, Signature, Signatures
 
+pytestmark = pytest.mark.model
+
 LINES = ('line1', 'line2')
 INTACT_POSE = np.array([40.0, 0.0, 0.0])  # [m, m, rad]
 INTACT_TENSION = np.array([1.0e6, 1.2e6])  # [N]
@@ -179,19 +181,16 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
 def test_low_pass_knows_its_own_uncertainty():
     """White noise of 0.05 m/s at 10 Hz through a 300 s filter: the standard error of the
     mean is 0.05 / sqrt(n) while it is the plain mean, then 0.05 / sqrt(2 tau / dt) (6000
-    samples); measured against the scatter of many filters' values within 15 %."""
+    samples); measured against the scatter of 400 independent components within 15 %."""
     rng = np.random.default_rng(3)
-    tau, dt, sigma = 300.0, 0.1, 0.05
-    filters = [LowPass(tau) for _ in range(200)]
+    tau, dt, sigma, components = 300.0, 0.1, 0.05, 400
+    lowpass = LowPass(tau)
     for k in range(12000):  # 1200 s
-        noise = rng.normal(0.0, sigma, size=len(filters))
-        for f, n in zip(filters, noise):
-            f.add(k * dt, [n])
+        lowpass.add(k * dt, rng.normal(0.0, sigma, size=components))
         if k == 999:  # 100 s: the plain mean of 1000 samples
-            early = np.std([f.value[0] for f in filters])
-            assert filters[0].uncertainty == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
-            assert early == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
-    late = np.std([f.value[0] for f in filters])
+            assert np.std(lowpass.value) == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
+            # the largest component's spread: a little above the typical one
+            assert lowpass.uncertainty == pytest.approx(sigma / math.sqrt(1000), rel=0.15)
     expected = sigma / math.sqrt(2.0 * tau / dt)
-    assert late == pytest.approx(expected, rel=0.15)
-    assert np.mean([f.uncertainty for f in filters]) == pytest.approx(expected, rel=0.15)
+    assert np.std(lowpass.value) == pytest.approx(expected, rel=0.15)
+    assert lowpass.uncertainty == pytest.approx(expected, rel=0.15)

@@ -11,6 +11,8 @@ from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem, Segment
 
+pytestmark = pytest.mark.model
+
 
 def test_a_segment_solution_is_laid_out_as_segment_raw():
     # a chain of 100 N/m, 700 m long, from the seabed to a point 300 m up and 600 m away

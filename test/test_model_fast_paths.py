@@ -25,6 +25,8 @@ from moor_ros.model.line import Chain
 from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 from moor_ros.model.system import MooringSystem
 
+pytestmark = pytest.mark.model
+
 DEPTH = 750.0
 W = 1563.0
 

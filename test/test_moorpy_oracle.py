@@ -24,6 +24,8 @@ from moor_ros.model import equilibrium, scenario, system
 from moor_ros.tools.moorpy_case import solve_with_moorpy
 from moor_ros.tools.results import equilibrium_dict
 
+pytestmark = pytest.mark.model
+
 GEOMETRIES = ('paper-g1', 'paper-g2')
 DIAMETERS = (5.0, 6.0, 7.0)  # [m] D_B
 SUSPENDED_LENGTHS = (600.0, 700.0, 750.0)  # [m] l_w2

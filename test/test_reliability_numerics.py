@@ -22,6 +22,8 @@ from moor_ros.model.catenary import MAX_ITERATIONS, solve_segment
 from moor_ros.model.errors import LineSolveError, ModelError
 from moor_ros.model.line import Buoy, Chain, Line
 
+pytestmark = pytest.mark.model
+
 SEABED = -1000.0  # [m]
 SETTINGS = settings(derandomize=True, database=None, deadline=None, max_examples=150,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -12,6 +12,8 @@ import yaml
 from moor_ros.model import scenario
 from moor_ros.model.errors import ScenarioError
 
+pytestmark = pytest.mark.model
+
 
 def test_builtins_are_the_papers_system():
     assert {'paper-g1', 'paper-g2'} <= set(scenario.builtin_names())

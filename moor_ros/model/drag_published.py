@@ -42,7 +42,7 @@ import numpy as np
 
 from .drag import _GAUSS_POINTS, _GAUSS_WEIGHTS, _morison
 from .errors import ScenarioError
-from .line_drag import LineDrag
+from .line_drag_base import LineDrag
 
 _END_A = np.eye(3, 6)  # [I, 0]: the velocity of end a
 _END_B = np.eye(3, 6, 3)  # [0, I]: the velocity of end b

@@ -101,6 +101,10 @@ class Scenario:
                        source=dict(self.source, current=current))
 
 
+DEFAULT_SCENARIO = 'paper-g2'
+"""The built-in scenario every command and node uses when none is given."""
+
+
 def builtin_names():
     """Names of the built-in scenarios."""
     folder = resources.files('moor_ros.model') / 'scenarios'

@@ -68,3 +68,11 @@ def random_domain_id() -> int:
         The domain id.
     """
     return random.SystemRandom().randint(1, 100)
+
+
+def child_environment() -> dict:
+    """Environment of a child process: loopback DDS and a random domain id of its own."""
+    env = loopback_environment()
+    env['ROS_DOMAIN_ID'] = str(random_domain_id())
+    env.setdefault('MPLBACKEND', 'Agg')
+    return env

@@ -79,6 +79,8 @@ import sys
 import tempfile
 import time
 
+from moor_ros.ros.dds import child_environment
+
 SCENARIO = 'paper-g1'
 SCALING_SCENARIO = 'paper-g2'
 SCALING_LINES = (4, 8, 16, 32)
@@ -421,15 +423,6 @@ def bench_scaling(quick: bool, progress) -> list:
 
 
 # --- memory ---------------------------------------------------------------------------------
-
-def child_environment() -> dict:
-    """Environment of a child process: loopback DDS and a random domain id of its own."""
-    from moor_ros.ros.dds import loopback_environment, random_domain_id
-    env = loopback_environment()
-    env['ROS_DOMAIN_ID'] = str(random_domain_id())
-    env.setdefault('MPLBACKEND', 'Agg')
-    return env
-
 
 def stop_process(proc, timeout: float = 20.0) -> None:
     """Stop a child by PID: SIGINT, then SIGKILL after ``timeout`` [s]; reap it."""

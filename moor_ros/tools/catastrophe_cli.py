@@ -18,6 +18,7 @@ import time
 
 from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
+from moor_ros.model.scenario import DEFAULT_SCENARIO
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
 from moor_ros.tools.sweep import choose_cluster, run_planners, SCHEDULER_VARIABLE, sweep_client
 
@@ -32,7 +33,6 @@ class CatastropheUsageError(ModelError):
 
 def add_parser(sub):
     """Add the ``catastrophe`` subcommand to the `moor` subparsers."""
-    from moor_ros.tools.cli import DEFAULT_SCENARIO
     p = sub.add_parser(
         'catastrophe', help='catastrophe sets (region boundaries) over two parameters',
         description='Trace where the principal equilibrium loses stability (static: I <-> II, '
@@ -129,7 +129,6 @@ def parse_depths(text):
 
 def scenario_names(items) -> list:
     """The scenarios of repeated/comma-separated ``--scenario`` options."""
-    from moor_ros.tools.cli import DEFAULT_SCENARIO
     names = [n.strip() for item in (items or [DEFAULT_SCENARIO]) for n in item.split(',')]
     if not all(names):
         raise CatastropheUsageError('--scenario: empty name')
@@ -372,9 +371,6 @@ def summary_text(doc: dict) -> str:
 def cmd_catastrophe(args) -> int:
     """Run `moor catastrophe`; returns the exit status."""
     workers, scheduler = choose_cluster(args.workers, args.scheduler)
-    if args.sensitivity:
-        from moor_ros.tools.sensitivity import cmd_sensitivity
-        return cmd_sensitivity(args, workers, scheduler)
     specs = build_specs(args)
     out = Path(args.out)
     plot = not args.no_plot

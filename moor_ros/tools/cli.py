@@ -13,14 +13,12 @@ import sys
 
 from moor_ros.model.conditions import SAFETY_FACTORS
 from moor_ros.model.errors import ModelError, MoorError, UsageError
-from moor_ros.model.parameters import keys_text
-from moor_ros.model.scenario import builtin_names, CANONICAL, load, parse_override
+from moor_ros.model.scenario import CANONICAL, load, parse_override
+from moor_ros.tools.arguments import add_common
 from moor_ros.tools.bench import add_parser as add_bench_parser, cmd_bench
 from moor_ros.tools.catastrophe_cli import add_parser as add_catastrophe_parser, cmd_catastrophe
 from moor_ros.tools.field_eval_cli import add_parser as add_field_eval_parser, cmd_field_eval
 from moor_ros.tools.outputs import OutputError
-
-DEFAULT_SCENARIO = 'paper-g2'
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,15 +28,6 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _common(parser):
-    parser.add_argument('--scenario', default=DEFAULT_SCENARIO,
-                        help=f'built-in scenario ({", ".join(builtin_names())}) or a YAML file '
-                             f'(default {DEFAULT_SCENARIO})')
-    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                        help=f'override, repeatable; keys: {keys_text()}')
-    parser.add_argument('--json', action='store_true', help='print results as JSON')
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog='moor', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
@@ -46,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
                         description='Find the principal equilibrium, its stability (region, '
                                     'margin, eigenvalues) and, in region II, the two mirror '
                                     'equilibria.')
-    _common(eq)
+    add_common(eq)
     eq.add_argument('--distances', action='store_true',
                     help='continue the equilibrium in each parameter, both ways, to the first '
                          'region change (distance to the stability boundary)')
@@ -62,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim = sub.add_parser('simulate', help='time-domain simulation to CSV',
                          description='Integrate the slow-motion dynamics from the equilibrium '
                                      '(plus a perturbation) and write the state over time.')
-    _common(sim)
+    add_common(sim)
     sim.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
     sim.add_argument('--interval', type=float, default=1.0, help='output interval [s]')
     sim.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
@@ -78,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       'recorder in one process (loopback DDS) for DURATION '
                                       'simulated seconds, faster than real time, and print a '
                                       'summary of the recording.')
-    _common(demo)
+    add_common(demo)
     demo.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
     demo.add_argument('--output', default='moor_run', help='bag directory to write')
     demo.add_argument('--time-scale', type=float, default=100.0,
@@ -279,8 +268,17 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    """`moor catastrophe`, or with ``--sensitivity`` the coefficient study on the same sweep."""
+    if args.sensitivity:
+        from moor_ros.tools.sensitivity import cmd_sensitivity
+        from moor_ros.tools.sweep import choose_cluster
+        return cmd_sensitivity(args, *choose_cluster(args.workers, args.scheduler))
+    return cmd_catastrophe(args)
+
+
 COMMANDS = {'equilibrium': cmd_equilibrium, 'simulate': cmd_simulate, 'demo': cmd_demo,
-            'report': cmd_report, 'catastrophe': cmd_catastrophe, 'bench': cmd_bench,
+            'report': cmd_report, 'catastrophe': cmd_sweep, 'bench': cmd_bench,
             'field-eval': cmd_field_eval}
 
 

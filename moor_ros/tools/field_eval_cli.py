@@ -14,13 +14,13 @@ from moor_ros.tools.field_eval import (_f, _Signatures, every_single_failure, mo
 
 def add_parser(sub):
     """Add the ``field-eval`` subcommand to the `moor` subparsers."""
-    from moor_ros.tools.cli import _common
+    from moor_ros.tools.arguments import add_common
     p = sub.add_parser(
         'field-eval', help='offline evaluation of the failure identification (no ROS)',
         description='Run the monitor\'s failure identification on the simulated sensor stream '
                     'of a real vessel (noise, model error, injected failures), without the ROS '
                     'graph, and report what it identified and when.')
-    _common(p)
+    add_common(p)
     p.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
                    help='break LINE (buoy:LINE: detach its buoys) at that simulated time; '
                         'repeatable (one run)')
@@ -45,7 +45,7 @@ def add_parser(sub):
 
 def _plan(args, scenario):
     from moor_ros.tools.demo_field import parse_failures
-    from moor_ros.tools.cli import UsageError
+    from moor_ros.model.errors import UsageError
     if sum((bool(args.fail), args.all, args.intact)) != 1:
         raise UsageError('give exactly one of --fail, --all or --intact')
     if not (math.isfinite(args.duration) and args.duration > 0):
