@@ -355,6 +355,15 @@ class MonitorNode(Node):
             return False
         return choice == 'measured' or source != 'state'
 
+    def _current_used(self, source) -> tuple:
+        """(speed [m/s], direction [rad], measured) of the current the analysis of ``source``
+        uses: the filtered measured one when it is used, else the scenario's."""
+        if self._measured_current_used(source):
+            cx, cy = self.sensors.filtered_current()
+            return math.hypot(cx, cy), math.atan2(cy, cx), True
+        scenario = self.system.scenario
+        return scenario.current_speed, scenario.current_direction, False
+
     def _current_values(self, system, source) -> dict:
         """Diagnostic values of the current the analysis uses."""
         measured = self._measured_current_used(source)
@@ -370,11 +379,7 @@ class MonitorNode(Node):
         base = self.system
         if source in ('state', 'odometry'):
             return base  # a simulator's full state: its scenario is the truth
-        speed, direction = base.scenario.current_speed, base.scenario.current_direction
-        measured = self._measured_current_used(source)
-        if measured:
-            cx, cy = self.sensors.filtered_current()
-            speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
+        speed, direction, measured = self._current_used(source)
         condition = self.integrity.condition
         key, system = self._analysis
         # the analysis follows the measured current in small steps; the scenario's is used as is
@@ -555,11 +560,7 @@ class MonitorNode(Node):
             self._diagnose_integrity(None, None, t, f'identification runs on sensor input '
                                                     f'only (the input is {live[0]})')
             return
-        speed, direction = self.system.scenario.current_speed, \
-            self.system.scenario.current_direction
-        if self._measured_current_used('sensors'):
-            cx, cy = self.sensors.filtered_current()
-            speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
+        speed, direction, _ = self._current_used('sensors')
         self.integrity.request(self.system.scenario, speed, direction)
         verdict = self.integrity.update(t) if t is not None else None
         self._publish_condition(verdict.label if verdict is not None else 'unknown', verdict)
