@@ -22,10 +22,12 @@ import numpy as np
 
 from .conditions import (analyse_conditions, fairlead_tensions, map_state, most_loaded,
                          SAFETY_FACTORS, single_conditions)
+from .equilibrium import find_equilibrium
 from .errors import LineSolveError, ModelError
 from .integrate import Simulation
 from .jobs import serve_jobs
 from .scenario import parse, Scenario
+from .system import MooringSystem
 
 REGION_CODES = {'I': 1.0, 'II': 2.0, 'III': 3.0}
 """Region code of ``/moor/integrity/conditions`` (0: unknown or no equilibrium)."""
@@ -236,8 +238,6 @@ def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0
 
 def _current_sensitivity(scenario: Scenario, intact, step: float = 0.02) -> np.ndarray:
     """d(intact x, y, yaw)/d(current x, y) by one-sided differences (zero where they fail)."""
-    from .equilibrium import find_equilibrium
-    from .system import MooringSystem
     speed, direction = scenario.current_speed, scenario.current_direction
     cx, cy = speed * math.cos(direction), speed * math.sin(direction)
     out = np.zeros((3, 2))
