@@ -10,6 +10,7 @@ is started and dropped), 352 equilibria and eigen-analyses in all.
 """
 
 import json
+import logging
 import os
 from pathlib import Path
 import pickle
@@ -276,3 +277,28 @@ def test_cluster_options_are_checked_before_anything_starts():
             (2, None, {SCHEDULER_VARIABLE: 'h:1'}, SCHEDULER_VARIABLE)):
         with pytest.raises(SweepError, match=message):
             choose_cluster(workers, scheduler, environ)
+
+
+def test_the_local_clusters_own_log_prints_no_traceback():
+    """On Ctrl-C a worker's heartbeat can meet the stopped scheduler, and Dask logs that as an
+    ERROR with a traceback: the local cluster's log is silenced below CRITICAL in the workers and
+    in the client's process (a CRITICAL record still shows: the check sees the workers' stderr)."""
+    code = ('import logging\n'
+            'from moor_ros.tools.sweep import sweep_client\n'
+            'def log(level):\n'
+            '    try:\n'
+            '        raise OSError("stream closed")\n'
+            '    except OSError:\n'
+            '        logging.getLogger("distributed.worker").log(level, "heartbeat %s", level,\n'
+            '                                                    exc_info=True)\n'
+            'with sweep_client(1) as client:\n'
+            '    client.run(log, logging.ERROR)\n'
+            '    log(logging.ERROR)\n'
+            '    client.run(log, logging.CRITICAL)\n')
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, env=env,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert f'heartbeat {logging.CRITICAL}' in done.stderr  # the worker's stderr is seen
+    assert f'heartbeat {logging.ERROR}' not in done.stderr
+    assert done.stderr.count('Traceback') == 1  # the CRITICAL record's own

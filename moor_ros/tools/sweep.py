@@ -112,12 +112,16 @@ def sweep_client(workers: int = None, scheduler: str = None):
                               'distributed.worker.profile.enabled': False}):
             if scheduler is None:
                 # no dashboard; the scheduler's health/metrics HTTP endpoint (which Dask starts
-                # anyway, on port 8787 unless told) on a free loopback port
+                # anyway, on port 8787 unless told) on a free loopback port. The cluster's own
+                # log is silenced below CRITICAL: on Ctrl-C a worker's heartbeat in flight when
+                # the scheduler stops is logged as an ERROR with a traceback (a shutdown race
+                # seen on a loaded machine), and a failed task or a lost worker reaches the
+                # user anyway, as a one-line error through its future
                 cluster = stack.enter_context(LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True, host=LOCAL_HOST,
                     dashboard_address=None,
                     scheduler_kwargs={'dashboard_address': f'{LOCAL_HOST}:0'},
-                    silence_logs=logging.ERROR, preload=[__name__]))
+                    silence_logs=logging.CRITICAL, preload=[__name__]))
                 client = stack.enter_context(Client(cluster))
             else:
                 client = stack.enter_context(_connect(Client, scheduler))
