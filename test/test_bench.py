@@ -18,7 +18,7 @@ import time
 
 import pytest
 
-from moor_ros.ros.bag import BagReader, BagWriter
+from moor_ros.bag import BagReader, BagWriter
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
 

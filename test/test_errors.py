@@ -7,6 +7,8 @@ import importlib
 import inspect
 import pkgutil
 
+import pytest
+
 import moor_ros
 from moor_ros.model import errors
 from moor_ros.tools import cli
@@ -33,12 +35,15 @@ def test_every_public_exception_derives_from_moor_error():
     assert issubclass(errors.ModelError, ValueError)
 
 
-def test_the_bag_and_output_errors_are_the_shared_ones():
-    from moor_ros.ros.bag import BagError
+def test_the_bag_and_output_errors_are_the_shared_ones(tmp_path):
+    from moor_ros.bag import BagError
     from moor_ros.tools.outputs import OutputError
-    from moor_ros.tools.report import BagReadError
+    from moor_ros.tools.report import read_run
     assert BagError is errors.BagError and OutputError is errors.OutputError
-    assert issubclass(BagReadError, errors.BagError)
+    missing = tmp_path / 'none'
+    with pytest.raises(errors.BagError) as caught:  # the report raises the shared error
+        read_run(missing)
+    assert str(caught.value) == f'{missing}: unreadable bag (bag {missing} does not exist)'
 
 
 def test_the_cli_ends_any_moor_error_with_one_line_and_exit_2(monkeypatch, capsys):

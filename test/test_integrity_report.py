@@ -21,8 +21,8 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
+from moor_ros.bag import BagWriter
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagWriter
 from moor_ros.tools import integrity_report
 from moor_ros.tools.report import plot, read_run, summary
 

@@ -27,10 +27,10 @@ from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 import yaml
 
+from moor_ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
+                          message_definition, qos_profiles_from_yaml, read_mcap_records,
+                          SEPARATOR, topic_matches)
 from moor_ros.ros import topics
-from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
-                              message_definition, qos_profiles_from_yaml, read_mcap_records,
-                              SEPARATOR, topic_matches)
 from moor_ros.ros.dds import loopback_environment
 
 with warnings.catch_warnings():

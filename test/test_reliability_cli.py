@@ -23,9 +23,9 @@ import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, String
 
+from moor_ros.bag import BagWriter
 from moor_ros.model.scenario import load, load_raw
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagWriter
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.outputs import OutputError, write_atomic, write_csv
 

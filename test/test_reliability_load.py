@@ -28,9 +28,9 @@ from std_msgs.msg import String
 import yaml
 
 from graph_helpers import stop
+from moor_ros.bag import BagReader
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
-from moor_ros.ros.bag import BagReader
 from moor_ros.ros.dds import loopback_environment
 
 HERE = Path(__file__).resolve().parent

@@ -24,8 +24,8 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
+from moor_ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.ros.replay import replay_bag
 

@@ -41,9 +41,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import get_current_signal_handlers_options, SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from moor_ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
+                          topic_matches)
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
-                              topic_matches)
 
 NODE_NAME = 'moor_recorder'
 DEFAULT_TOPICS = (moor_topics.NAMESPACE + '/**', moor_topics.DIAGNOSTICS)

@@ -29,8 +29,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
+from moor_ros.bag import BagError, BagReader, topic_matches, TopicInfo
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import BagError, BagReader, topic_matches, TopicInfo
 from moor_ros.ros.recorder import import_message_class
 
 NODE_NAME = 'moor_replay'

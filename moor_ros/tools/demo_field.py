@@ -136,7 +136,7 @@ def read_integrity_statuses(bag) -> list:
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
 
-    from moor_ros.ros.bag import BagReader
+    from moor_ros.bag import BagReader
 
     out = []
     for item in BagReader(bag).messages():

@@ -2,11 +2,12 @@
 # Licensed under the Apache License, Version 2.0
 """`moor report DIR`: offline analysis of a recorded run (a rosbag2 directory with MCAP).
 
-Reads the bag with :class:`moor_ros.ros.bag.BagReader` (no ROS graph needed; a truncated bag,
-e.g. of a killed recorder, gives what is readable and says where reading stopped), decodes the
-topics it plots, puts every series on the simulated time axis (from ``/clock`` where recorded,
-else message stamps or receive time), and writes PNG plots plus a text/JSON summary. Every
-output is written atomically and an existing one is replaced only with ``force``.
+Reads the bag with :class:`moor_ros.bag.decoding.DecodingReader` (no ROS graph needed; a
+truncated bag, e.g. of a killed recorder, gives what is readable and says where reading
+stopped), decodes the topics it plots, puts every series on the simulated time axis (from
+``/clock`` where recorded, else message stamps or receive time), and writes PNG plots plus a
+text/JSON summary. Every output is written atomically and an existing one is replaced only with
+``force``.
 """
 
 from collections import Counter, defaultdict
@@ -16,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from moor_ros.model.errors import BagError
 from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
@@ -25,10 +25,6 @@ NS = '/moor'
 PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.png',
          'buoy_depths.png') + integrity_report.PLOTS
 SUMMARY = 'summary.txt'
-
-
-class BagReadError(BagError):
-    """A bag cannot be read for a report (missing, not a bag, corrupt)."""
 
 
 @dataclass
@@ -73,32 +69,18 @@ def read_run(path) -> Run:
     """Read a recording into a :class:`Run`; a truncated file gives what was readable.
 
     Raises:
-        BagReadError: no bag at ``path``, or nothing in it can be read (one-line reason).
+        BagError: no bag at ``path``, or nothing in it can be read (one-line reason).
     """
     from rclpy.serialization import deserialize_message
 
-    from moor_ros.ros.bag import BagError as ReadError, BagReader
+    from moor_ros.bag.decoding import DecodingReader
 
-    try:
-        reader = BagReader(path)
-    except ReadError as err:
-        raise BagReadError(f'{path}: unreadable bag ({err})') from None
-    decoders = _decoders()
+    bag = DecodingReader(path, _decoders(), deserialize_message)
     run = Run()
     clock = []  # (log_time_ns, sim seconds)
     pending = []  # messages without stamps: (log_time_ns, kind, value)
-    for item in reader.messages():
-        topic = item.topic
-        run.counts[topic] += 1
-        type_name, cls = decoders.get(topic, ('', None))
-        if cls is None or item.msg_type != type_name:
-            continue
-        try:
-            msg = deserialize_message(item.data, cls)
-        except Exception as err:  # noqa: B902 - a corrupt message ends the readable part
-            run.complete, run.problem = False, f'{topic}: undecodable message ({err})'
-            break
-        log = item.log_time
+    for item in bag.messages():
+        topic, msg, log = item.topic, item.message, item.log_time
         if topic == '/clock':
             clock.append((log, msg.clock.sec + msg.clock.nanosec * 1e-9))
         elif topic == f'{NS}/vessel/odom':
@@ -132,10 +114,7 @@ def read_run(path) -> Run:
             if not run.tension_labels and msg.layout.dim:
                 run.tension_labels = msg.layout.dim[0].label.split(',')
             pending.append((log, 'tension', list(msg.data)))
-    if run.complete and not reader.status.complete:
-        run.complete, run.problem = False, reader.status.describe()
-    if not any(run.counts.values()) and not run.complete:
-        raise BagReadError(f'{path}: unreadable bag ({run.problem})')
+    run.counts, run.complete, run.problem = bag.counts, bag.complete, bag.problem
     to_sim = _time_map(clock)
     for log, kind, value in sorted(pending, key=lambda p: p[0]):
         getattr(run, kind).append((to_sim(log), value))
@@ -264,7 +243,7 @@ def summary_text(doc: dict) -> str:
                     f"y {v['y_range'][0]:.2f}..{v['y_range'][1]:.2f} m, yaw "
                     f"{v['yaw_range_deg'][0]:.3f}..{v['yaw_range_deg'][1]:.3f} deg")
     for line, values in doc.get('lines', {}).items():
-        rows.append(f"{line}: max fairlead tension "
+        rows.append(f'{line}: max fairlead tension '
                     f"{values.get('max_tension_fairlead', float('nan')) / 1e3:.1f} kN, max anchor "
                     f"tension {values.get('max_tension_anchor', float('nan')) / 1e3:.1f} kN")
     if 'integrity' in doc:
@@ -320,9 +299,9 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
             tm, m = zip(*run.margin)
             ax1.plot(tm, m, '.-')
         ax1.axhline(0.0, color='k', lw=0.8)
-        ax1.set(ylabel='margin [1/s]', title='Stability margin, distances to the boundary, '
-                                              'region' if parameters else
-                'Stability margin and region')
+        title = ('Stability margin, distances to the boundary, region' if parameters else
+                 'Stability margin and region')
+        ax1.set(ylabel='margin [1/s]', title=title)
         ax1.grid(True, alpha=0.3)
         for ax, parameter in zip(axes[1:-1], parameters):
             nothing = []
