@@ -33,7 +33,7 @@ setup(
         'scipy',
         'PyYAML',
         'matplotlib',
-        'mcap>=1.1,<2',  # ros/bag.py appends records into mcap 1.x's chunk builder
+        'mcap>=1.6,<2',  # tested 1.6; bag/_mcap_internals.py uses 1.x private internals
         'mcap-ros2-support>=0.5,<1',
         'ros-jazzy-rclpy',
         'ros-jazzy-common-interfaces',
