@@ -97,3 +97,14 @@ def test_the_model_imports_nothing_of_ros_or_the_tools():
     for name, imported in import_graph().items():
         if name.startswith('moor_ros.model'):
             assert all(m.startswith('moor_ros.model') for m in imported), (name, imported)
+
+
+def test_the_bag_package_imports_only_itself_and_the_error_hierarchy():
+    graph = import_graph()
+    bag = {name: imported for name, imported in graph.items()
+           if name == 'moor_ros.bag' or name.startswith('moor_ros.bag.')}
+    assert len(bag) >= 8
+    assert 'moor_ros.model.errors' in bag['moor_ros.bag.writer']  # edges are found
+    for name, imported in bag.items():
+        outside = {m for m in imported if not m.startswith('moor_ros.bag')}
+        assert outside <= {'moor_ros.model.errors'}, (name, outside)
