@@ -15,7 +15,6 @@ import numpy as np
 from moor_ros.model.catenary import SegmentSolution, MAX_ITERATIONS, _ON_SEABED
 from moor_ros.model.drag import quadratic_drag, segment_drag
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.hull import hull_forces, hull_forces_jacobian
 from moor_ros.model.line import Line, LineSolution
 from moor_ros.model.system import Evaluation, MooringSystem
 
@@ -444,7 +443,7 @@ class ReferenceSystem(MooringSystem):
             if jacobian:
                 self._add_line_drag_shape_partials(x, dbody, dbuoy, self._line_drag_moves(x))
         # hull
-        hx, hy, hn = hull_forces(u, v, r, self.hull)
+        hx, hy, hn = self.hull_model.forces(u, v, r)  # the scenario's model
         body += (hx, hy, hn)
         f[0] = (body[0] + self.mass_sway * v * r) / self.mass_surge
         f[1] = (body[1] - self.mass_surge * u * r) / self.mass_sway
@@ -465,7 +464,7 @@ class ReferenceSystem(MooringSystem):
                 jac[row:row + 3] = dbuoy[j] / self.buoy_mass[j]
                 jac[row + 3:row + 6, row:row + 3] = np.eye(3)
         if jacobian:
-            dbody[:, 0:3] += hull_forces_jacobian(u, v, r, self.hull)
+            dbody[:, 0:3] += self.hull_model.jacobian(u, v, r)
             jac[0] = dbody[0] / self.mass_surge
             jac[0, 1] += self.mass_sway * r / self.mass_surge
             jac[0, 2] += self.mass_sway * v / self.mass_surge

@@ -19,6 +19,7 @@ import yaml
 
 from .errors import ScenarioError
 from .hull import HullCoefficients
+from .hull_models import check_hull_model, DEFAULT_HULL_MODEL
 from .line import Buoy, Chain
 from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
 from .parameters import CANONICAL, CURRENT, PARAMETERS
@@ -42,6 +43,7 @@ class Vessel:
     beam: float  # [m], for drawing
     external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
     initial_pose: tuple  # (x [m], y [m], heading [rad])
+    hull_model: str = DEFAULT_HULL_MODEL  # vessel.hull.model, a name of .hull_models.HULL_MODELS
 
 
 @dataclass(frozen=True)
@@ -385,6 +387,7 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
         raise
     except ValueError as err:
         raise ScenarioError(f'vessel.hull: {err}') from None
+    model = check_hull_model(hull.raw('model', DEFAULT_HULL_MODEL))
     load = f.section('external_load', {})
     pose = f.section('initial_pose', {})
     return Vessel(
@@ -398,7 +401,8 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
         external_load=(load.number('surge', 0.0), load.number('sway', 0.0),
                        load.number('yaw', 0.0)),
         initial_pose=(pose.number('x', 0.0), pose.number('y', 0.0),
-                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))))
+                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))),
+        hull_model=model)
 
 
 def _parse_chain(f: _Fields) -> Chain:

@@ -28,8 +28,8 @@ import numpy as np
 
 from .catenary import segment_raw, _make_solution
 from .errors import LineSolveError
+from .hull_models import make_hull_model
 from .line import Chain
-from .hull import hull_forces, hull_jacobian_values
 from .line import Line, LineSolution
 from .line_drag import make_line_drag
 from .scenario import Scenario
@@ -210,6 +210,9 @@ class MooringSystem:
         self._external = [float(c) for c in self.external]
         sc = self.scenario
         self._drag = make_line_drag(sc.line_drag, sc.line_drag_options)
+        self.hull_model = make_hull_model(sc.vessel.hull_model, self.hull)
+        self._hull_forces = self.hull_model.forces
+        self._hull_jacobian = self.hull_model.jacobian_values
         self._buoy_heave_drag = sc.buoy_drag_heave
         self._linear_profile = sc.current_profile == 'linear'
         segments, line_segments, fair_segments, touching = [], [], [], {}
@@ -559,7 +562,7 @@ class MooringSystem:
                         bx += c * row[o] + s * row[o + 1]
                         by += -s * row[o] + c * row[o + 1]
                         bn += (-fx * s - fy * c) * row[o] + (fx * c - fy * s) * row[o + 1]
-        hx, hy, hn = hull_forces(u, v, r, self.hull)
+        hx, hy, hn = self._hull_forces(u, v, r)
         bx += hx
         by += hy
         bn += hn
@@ -678,7 +681,7 @@ class MooringSystem:
         for (fx, fy, _), force in zip(self._fair_body, at_fair):  # d(B)/dpsi F
             emit((-s * force[0] + c * force[1], -c * force[0] - s * force[1],
                   (-fx * c + fy * s) * force[0] + (-fx * s - fy * c) * force[1]))
-        emit(hull_jacobian_values(u, v, r, self.hull))
+        emit(self._hull_jacobian(u, v, r))
         vertical = 1.0 if self._buoy_heave_drag else 0.0
         profile_columns = []
         for k, speed, rx, ry, rz, sheared in buoy_drag:

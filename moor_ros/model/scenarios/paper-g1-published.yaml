@@ -33,6 +33,7 @@ vessel:
   draft: 16.15             # [m] T
   beam: 43.1               # [m] B (drawing only)
   hull:
+    model: all-angle       # the hull model (docs/model.md §4); its coefficients below
     # Not the paper's (its fifth-order coefficients are unavailable): consensus of Clarke 1983,
     # Kijima 1990, Yoshimura 2012, KVLCC2 MMG and Esso 190k, as docs/model.md §8 lists them.
     x0: -0.030             # X'_0
