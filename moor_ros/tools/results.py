@@ -29,7 +29,8 @@ def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict
            'g': sc.g, 'water_depth': sc.water_depth, 'rho': sc.rho,
            'current': {'speed': sc.current_speed,
                        'direction_deg': math.degrees(sc.current_direction)},
-           'line_drag': sc.line_drag, 'buoy_drag': sc.buoy_drag}
+           'line_drag': sc.line_drag, 'buoy_drag': sc.buoy_drag,
+           'hull_model': sc.vessel.hull_model}
     if sc.line_drag_options or not sc.buoy_drag_heave or sc.current_profile != 'uniform':
         out.update(line_drag_options=dict(sc.line_drag_options),
                    buoy_drag_heave=sc.buoy_drag_heave, current_profile=sc.current_profile)
