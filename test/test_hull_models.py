@@ -89,13 +89,15 @@ def test_an_unknown_model_is_refused_naming_the_known_ones(name):
         make_hull_model(name if isinstance(name, str) else 'nope', load('paper-g2').vessel.hull)
 
 
-def test_the_all_angle_model_is_the_hull_functions():
+def test_the_hull_functions_are_the_all_angle_model():
     coeffs = load('paper-g2').vessel.hull
     model = make_hull_model('all-angle', coeffs)
+    assert type(model) is AllAngleHull and model.name == 'all-angle'
     for state in STATES:
         assert model.forces(*state) == hull_forces(*state, coeffs)
         assert model.jacobian_values(*state) == hull_jacobian_values(*state, coeffs)
-        assert model.jacobian(*state).shape == (3, 3)
+        assert np.array_equal(model.jacobian(*state),
+                              np.reshape(model.jacobian_values(*state), (3, 3)))
 
 
 @pytest.mark.parametrize('state', STATES)

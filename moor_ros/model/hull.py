@@ -25,6 +25,11 @@ Closed forms (c = r L [m/s]):
 Both branches agree in value and first derivatives on |v| = |c|/2 (I and J are C^2 there);
 I is odd in v and even in c, J is even in v and odd in c.  Everything is plain ``math`` on
 Python floats because these functions sit in the inner loops of the equilibrium solvers.
+
+:class:`AllAngleHull` is this model under the hull-model contract
+(:class:`~moor_ros.model.hull_base.HullModel`), registered as ``all-angle`` in
+:data:`moor_ros.model.hull_models.HULL_MODELS`; :func:`hull_forces` and
+:func:`hull_jacobian_values` give the same numbers for a :class:`HullCoefficients`.
 """
 
 from dataclasses import dataclass, fields
@@ -34,6 +39,7 @@ import numbers
 import numpy as np
 
 from moor_ros.model.errors import ModelError
+from moor_ros.model.hull_base import HullModel
 
 
 @dataclass(frozen=True)
@@ -134,82 +140,109 @@ def cross_flow_integrals(v: float, c: float) -> tuple[float, float, float, float
     return i_val, j_val, di_dv, di_dc, di_dc, dj_dc
 
 
+class AllAngleHull(HullModel):
+    """``all-angle``: linear lift plus cross-flow drag along the hull (the module docstring).
+
+    The products of the coefficients are formed once; the formulas are the module's, on plain
+    floats, in the order :func:`hull_forces` and :func:`hull_jacobian_values` have always used
+    (the same numbers to the last bit).
+
+    Args:
+        coefficients: Hull geometry and hydrodynamic derivatives.
+    """
+
+    name = 'all-angle'
+
+    def __init__(self, coefficients: HullCoefficients):
+        super().__init__(coefficients)
+        c = coefficients
+        self._length = c.length
+        self._half_rho_lt = 0.5 * c.rho * c.length * c.draft
+        self._half_rho_llt = self._half_rho_lt * c.length
+        self._derivatives = (c.x0, c.xvr, c.yv, c.yr, c.nv, c.nr, c.cross_flow_drag)
+
+    def forces(self, u: float, v: float, r: float) -> tuple[float, float, float]:
+        """Hydrodynamic hull forces and yaw moment in the body frame (FLU).
+
+        Args:
+            u: Surge velocity relative to the water u [m/s].
+            v: Sway velocity relative to the water v [m/s] (positive to port).
+            r: Yaw rate r [rad/s] (positive counter-clockwise seen from above).
+
+        Returns:
+            ``(X_H, Y_H, N_H)``: surge force [N], sway force [N], yaw moment about the
+            midship vertical axis [N m].
+        """
+        half_rho_lt = self._half_rho_lt
+        x0, xvr, yv, yr, nv, nr, cd = self._derivatives
+        c = r * self._length
+        speed = math.hypot(u, v)
+        abs_u = abs(u)
+        i_val, j_val, _, _, _, _ = cross_flow_integrals(v, c)
+        return (half_rho_lt * (x0 * u * speed + xvr * v * c),
+                half_rho_lt * (yv * v * abs_u + yr * u * c - cd * i_val),
+                self._half_rho_llt * (nv * u * v + nr * abs_u * c - cd * j_val))
+
+    def jacobian_values(self, u: float, v: float, r: float) -> tuple:
+        """Analytic Jacobian of :meth:`forces` with respect to (u, v, r).
+
+        Uses d|u|/du = sgn(u) with sgn(0) = 0; the derivatives of u U (U + u^2/U and u v/U)
+        are replaced by their limit 0 at U = 0, so the result is finite everywhere.
+
+        Returns:
+            The 9 entries of the 3x3 matrix row by row (plain floats), rows (X_H, Y_H, N_H),
+            columns (u, v, r); units [N s/m] for the force rows in the u, v columns, [N s] for
+            the force rows in the r column and for the N_H row in the u, v columns, and
+            [N m s] for dN_H/dr.
+        """
+        length = self._length
+        half_rho_lt = self._half_rho_lt
+        half_rho_llt = self._half_rho_llt
+        x0, xvr, yv, yr, nv, nr, cd = self._derivatives
+        c = r * length
+        speed = math.hypot(u, v)
+        if speed > 0.0:
+            d_uspeed_du = speed + u * (u / speed)
+            d_uspeed_dv = u * (v / speed)
+        else:
+            d_uspeed_du = 0.0
+            d_uspeed_dv = 0.0
+        abs_u = abs(u)
+        sgn_u = _sgn(u)
+        _, _, di_dv, di_dc, dj_dv, dj_dc = cross_flow_integrals(v, c)
+        return (half_rho_lt * x0 * d_uspeed_du,
+                half_rho_lt * (x0 * d_uspeed_dv + xvr * c),
+                half_rho_lt * xvr * v * length,
+                half_rho_lt * (yv * v * sgn_u + yr * c),
+                half_rho_lt * (yv * abs_u - cd * di_dv),
+                half_rho_lt * length * (yr * u - cd * di_dc),
+                half_rho_llt * (nv * v + nr * sgn_u * c),
+                half_rho_llt * (nv * u - cd * dj_dv),
+                half_rho_llt * length * (nr * abs_u - cd * dj_dc))
+
+
 def hull_forces(u: float, v: float, r: float,
                 coeffs: HullCoefficients) -> tuple[float, float, float]:
-    """Hydrodynamic hull forces and yaw moment in the body frame (FLU).
+    """:meth:`AllAngleHull.forces` of a hull: ``(X_H [N], Y_H [N], N_H [N m])``, body frame.
 
     Args:
         u: Surge velocity relative to the water u [m/s].
         v: Sway velocity relative to the water v [m/s] (positive to port).
         r: Yaw rate r [rad/s] (positive counter-clockwise seen from above).
         coeffs: Hull geometry and hydrodynamic derivatives.
-
-    Returns:
-        ``(X_H, Y_H, N_H)``: surge force [N], sway force [N], yaw moment about the
-        midship vertical axis [N m].
     """
-    length = coeffs.length
-    half_rho_lt = 0.5 * coeffs.rho * length * coeffs.draft
-    c = r * length
-    speed = math.hypot(u, v)
-    abs_u = abs(u)
-    i_val, j_val, _, _, _, _ = cross_flow_integrals(v, c)
-    cd = coeffs.cross_flow_drag
-    x_h = half_rho_lt * (coeffs.x0 * u * speed + coeffs.xvr * v * c)
-    y_h = half_rho_lt * (coeffs.yv * v * abs_u + coeffs.yr * u * c - cd * i_val)
-    n_h = half_rho_lt * length * (coeffs.nv * u * v + coeffs.nr * abs_u * c - cd * j_val)
-    return x_h, y_h, n_h
+    return AllAngleHull(coeffs).forces(u, v, r)
 
 
 def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients) -> np.ndarray:
-    """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r).
+    """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r), a 3x3 array.
 
-    See :func:`hull_jacobian_values` (the same numbers as a 3x3 array).
+    See :meth:`AllAngleHull.jacobian_values` (the same numbers, units there).
     """
-    return np.array(hull_jacobian_values(u, v, r, coeffs)).reshape(3, 3)
+    return AllAngleHull(coeffs).jacobian(u, v, r)
 
 
 def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients) -> tuple:
-    """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r).
-
-    Uses d|u|/du = sgn(u) with sgn(0) = 0; the derivatives of u U (U + u^2/U and u v/U) are
-    replaced by their limit 0 at U = 0, so the result is finite everywhere.
-
-    Args:
-        u: Surge velocity relative to the water u [m/s].
-        v: Sway velocity relative to the water v [m/s].
-        r: Yaw rate r [rad/s].
-        coeffs: Hull geometry and hydrodynamic derivatives.
-
-    Returns:
-        The 9 entries of the 3x3 matrix row by row (plain floats), rows (X_H, Y_H, N_H),
-        columns (u, v, r); units [N s/m] for the force rows in the u, v columns, [N s] for
-        the force rows in the r column and for the N_H row in the u, v columns, and [N m s]
-        for dN_H/dr.
-    """
-    length = coeffs.length
-    half_rho_lt = 0.5 * coeffs.rho * length * coeffs.draft
-    half_rho_llt = half_rho_lt * length
-    c = r * length
-    speed = math.hypot(u, v)
-    if speed > 0.0:
-        d_uspeed_du = speed + u * (u / speed)
-        d_uspeed_dv = u * (v / speed)
-    else:
-        d_uspeed_du = 0.0
-        d_uspeed_dv = 0.0
-    abs_u = abs(u)
-    sgn_u = _sgn(u)
-    _, _, di_dv, di_dc, dj_dv, dj_dc = cross_flow_integrals(v, c)
-    cd = coeffs.cross_flow_drag
-    x0, xvr, yv, yr, nv, nr = (coeffs.x0, coeffs.xvr, coeffs.yv, coeffs.yr, coeffs.nv,
-                               coeffs.nr)
-    return (half_rho_lt * x0 * d_uspeed_du,
-            half_rho_lt * (x0 * d_uspeed_dv + xvr * c),
-            half_rho_lt * xvr * v * length,
-            half_rho_lt * (yv * v * sgn_u + yr * c),
-            half_rho_lt * (yv * abs_u - cd * di_dv),
-            half_rho_lt * length * (yr * u - cd * di_dc),
-            half_rho_llt * (nv * v + nr * sgn_u * c),
-            half_rho_llt * (nv * u - cd * dj_dv),
-            half_rho_llt * length * (nr * abs_u - cd * dj_dc))
+    """:meth:`AllAngleHull.jacobian_values` of a hull: the 9 entries of d(X_H, Y_H, N_H)/
+    d(u, v, r) row by row (units there)."""
+    return AllAngleHull(coeffs).jacobian_values(u, v, r)

@@ -26,20 +26,8 @@ in the scenario files, with their sources.
 """
 
 from .errors import ScenarioError
-from .hull import hull_forces, hull_jacobian_values
+from .hull import AllAngleHull
 from .hull_base import HullModel
-
-
-class AllAngleHull(HullModel):
-    """``all-angle``: linear lift plus cross-flow drag along the hull (docs/model.md §4)."""
-
-    name = 'all-angle'
-
-    def forces(self, u, v, r):
-        return hull_forces(u, v, r, self.coefficients)
-
-    def jacobian_values(self, u, v, r):
-        return hull_jacobian_values(u, v, r, self.coefficients)
 
 
 HULL_MODELS = {'all-angle': AllAngleHull}
