@@ -74,6 +74,8 @@ def mutate(path, value):
     (('lines', 2, 'buoys', 0, 'distance_from_fairlead'), 1500.0, 'suspended_length'),
     (('lines', 0, 'anchor'), {}, 'give exactly one of position'),
     (('drag', 'lines'), 'sometimes', "drag.lines = 'sometimes': must be one of off"),
+    (('vessel', 'hull', 'model'), 'fifth-order',
+     "vessel.hull.model = 'fifth-order': must be one of all-angle"),
     (('current', 'speed'), float('nan'), 'current.speed = nan: must be finite'),
     (('lines',), [], 'lines = []: must be a non-empty list'),
 ])
