@@ -139,8 +139,9 @@ def test_a_registered_model_is_selected_by_name_and_moves_the_equilibrium(scaled
     # the Jacobian the stability analysis uses is the scaled model's too (hull rows 0-2)
     x = eq_scaled.state
     np.testing.assert_allclose(scaled.jacobian(x), doubled.jacobian(x), rtol=1e-12, atol=0.0)
-    hull_block = base.jacobian(x)[:3, :3]  # largest entry 0.54, the change 0.15 [1/s]
-    assert np.max(np.abs(scaled.jacobian(x)[:3, :3] - hull_block)) > 0.1 * np.max(np.abs(hull_block))
+    hull_block = base.jacobian(x)[:3, :3]  # d(u', v', r')/d(u, v, r): largest 0.54, change 0.15
+    change = np.max(np.abs(scaled.jacobian(x)[:3, :3] - hull_block))
+    assert change > 0.1 * np.max(np.abs(hull_block))
     u, v, r = eq_base.state[:3]
     assert scaled.hull_model.forces(u, v, r) == pytest.approx(
         [SCALE * f for f in base.hull_model.forces(u, v, r)], rel=1e-15)
