@@ -19,7 +19,7 @@ import yaml
 
 from .errors import ScenarioError
 from .hull import HullCoefficients
-from .hull_models import check_hull_model, DEFAULT_HULL_MODEL
+from .hull_models import DEFAULT_HULL_MODEL, make_hull_model
 from .line import Buoy, Chain
 from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
 from .parameters import CANONICAL, CURRENT, PARAMETERS
@@ -383,11 +383,12 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
             xvr=hull.number('xvr'), yv=hull.number('yv'), yr=hull.number('yr'),
             nv=hull.number('nv'), nr=hull.number('nr'),
             cross_flow_drag=hull.number('cross_flow_drag', minimum=0.0))
+        model = hull.raw('model', DEFAULT_HULL_MODEL)
+        make_hull_model(model, coeffs)  # validated by building it once
     except ScenarioError:
         raise
     except ValueError as err:
         raise ScenarioError(f'vessel.hull: {err}') from None
-    model = check_hull_model(hull.raw('model', DEFAULT_HULL_MODEL))
     load = f.section('external_load', {})
     pose = f.section('initial_pose', {})
     return Vessel(
