@@ -19,6 +19,7 @@ import yaml
 
 from .errors import ScenarioError
 from .hull import HullCoefficients
+from .hull_models import DEFAULT_HULL_MODEL, make_hull_model
 from .line import Buoy, Chain
 from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
 from .parameters import CANONICAL, CURRENT, PARAMETERS
@@ -42,6 +43,7 @@ class Vessel:
     beam: float  # [m], for drawing
     external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
     initial_pose: tuple  # (x [m], y [m], heading [rad])
+    hull_model: str = DEFAULT_HULL_MODEL  # vessel.hull.model, a name of .hull_models.HULL_MODELS
 
 
 @dataclass(frozen=True)
@@ -381,6 +383,8 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
             xvr=hull.number('xvr'), yv=hull.number('yv'), yr=hull.number('yr'),
             nv=hull.number('nv'), nr=hull.number('nr'),
             cross_flow_drag=hull.number('cross_flow_drag', minimum=0.0))
+        model = hull.raw('model', DEFAULT_HULL_MODEL)
+        make_hull_model(model, coeffs)  # validated by building it once
     except ScenarioError:
         raise
     except ValueError as err:
@@ -398,7 +402,8 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
         external_load=(load.number('surge', 0.0), load.number('sway', 0.0),
                        load.number('yaw', 0.0)),
         initial_pose=(pose.number('x', 0.0), pose.number('y', 0.0),
-                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))))
+                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))),
+        hull_model=model)
 
 
 def _parse_chain(f: _Fields) -> Chain:
