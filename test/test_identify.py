@@ -14,7 +14,9 @@ import math
 import numpy as np
 import pytest
 
-from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
+from moor_ros.model.identify import Identifier
+from moor_ros.model.identify_settings import IdentifySettings
+from moor_ros.model.lowpass import LowPass
 from moor_ros.model.signatures import ConditionSummary, Signature, Signatures
 
 pytestmark = pytest.mark.model
@@ -165,7 +167,7 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
     identifier = Identifier(signatures.line_names,
                             IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length))
     identifier.set_signatures(signatures)
-    with_cells, without = identifier.confusions(True), identifier.confusions(False)
+    with_cells, without = identifier.fit.confusions(True), identifier.fit.confusions(False)
     assert with_cells == {}
     settings = identifier.settings
     for side in ('3', '4'):

@@ -19,11 +19,10 @@ predicted shift history (:mod:`.signatures`).
    frozen.
 4. **Residuals.** For each condition, the observed shift history since shortly before the event
    is fitted by the predicted transient with a free onset time (up to ``max_onset_lead`` before
-   the event) and a free time scale (``time_scales``: the model's damping is uncertain). The
-   residual is the largest normalised misfit over the history: the misfit divided by
-   ``min_shift`` plus ``model_allowance`` times the predicted shift (the model's error grows with
-   the shift it predicts). The intact condition predicts no shift. Residual <= ``accept``: the
-   data are consistent with the condition.
+   the event) and a free time scale (``time_scales``: the model's damping is uncertain); the
+   residual is the largest normalised misfit over the history (:mod:`.signature_fit`: the
+   model's error grows with the shift it predicts). The intact condition predicts no shift.
+   Residual <= ``accept``: the data are consistent with the condition.
 5. **Verdict.** A condition is identified when it is consistent and every other condition has
    a residual above ``reject`` and above ``separation`` times its own, for ``confirm_time``
    seconds on end. A shift that no
@@ -38,50 +37,13 @@ import math
 
 import numpy as np
 
-from .jobs import serve_jobs
-from .scenario import parse
-from .signatures import compute, Signatures
+from .identify_settings import IdentifySettings
+from .lowpass import LowPass
+from .signature_fit import pose_weights, SignatureFit
+from .signatures import Signatures
 
 STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
 REFRESH_IDENTIFIED = 60.0  # [s] residuals of an identified condition are refreshed this often
-
-
-@dataclass(frozen=True)
-class IdentifySettings:
-    """Tuning of the identifier (times in the sensor clock)."""
-
-    pose_time_constant: float = 60.0  # [s] low-pass of position, heading, tensions
-    baseline_lag: float = 1200.0  # [s] how far back the baseline is taken
-    min_shift: float = 2.0  # [m] smallest shift that is an event; the pose tolerance
-    heading_length: float = 130.0  # [m/rad] weight of heading against position (~ L/2)
-    min_tension_change: float = 0.05  # [-] relative fairlead tension change that is an event
-    model_allowance: float = 0.35  # [-] tolerated error of a predicted shift's size, relative
-    direction_allowance: float = 0.15  # [-] tolerated error across a predicted shift, relative
-    accept: float = 1.0  # residual up to which a condition is consistent
-    reject: float = 1.5  # residual from which a condition is ruled out ...
-    separation: float = 3.0  # ... and which must exceed this many times the best one's
-    confirm_time: float = 60.0  # [s] a verdict must hold this long
-    unexplained_after: float = 1800.0  # [s] after the event with no consistent condition
-    max_onset_lead: float = 900.0  # [s] the failure may precede the event by this much
-    onset_step: float = 30.0  # [s] grid of the onset time
-    time_scales: tuple = (0.8, 1.0, 1.25)  # [-] the model's transient may run slower/faster
-    current_deadband: float = 0.01  # [m/s] current changes below this (or below five times
-    # the filtered current's own standard error) are not corrected for
-    history_interval: float = 10.0  # [s] decimation of the filtered history
-    history_length: float = 7200.0  # [s] history kept
-    jump_gate: float = 30.0  # [m] a sample this far beyond where the vessel can be is rejected
-    max_speed: float = 3.0  # [m/s] fastest a moored vessel moves (for the jump gate)
-    jump_reset: float = 30.0  # [s] a jump persisting this long restarts the baseline
-
-    def __post_init__(self):
-        """Every number must be finite and positive (ValueError naming it)."""
-        for name, value in self.__dict__.items():
-            values = value if isinstance(value, tuple) else (value,)
-            if not values or not all(isinstance(v, (int, float)) and math.isfinite(v)
-                                     and v > 0 for v in values):
-                raise ValueError(f'{name} = {value!r}: must be finite and > 0')
-        if self.reject < self.accept:
-            raise ValueError(f'reject = {self.reject}: must be >= accept = {self.accept}')
 
 
 @dataclass(frozen=True)
@@ -103,7 +65,7 @@ class Verdict:
         candidates: keys of the conditions consistent with the data.
         undetectable: ``{key: reason}`` of conditions the sensors cannot reveal.
         confusable: ``{key: {other key: residual}}``: conditions the model cannot tell apart
-            with the sensors present (:meth:`Identifier.confusions`).
+            with the sensors present (:meth:`.SignatureFit.confusions`).
         message: one sentence for people.
     """
 
@@ -120,56 +82,6 @@ class Verdict:
     undetectable: dict
     confusable: dict
     message: str
-
-
-class LowPass:
-    """Exponential mean of a vector sampled at irregular times, with its own uncertainty.
-
-    Until one time constant of data has arrived it is the plain mean of the samples so far, so
-    the first sample's noise does not linger. :attr:`uncertainty` is the standard error of the
-    mean for white noise: the samples' spread over the root of the number of samples it
-    averages (n, then about 2 tau / dt).
-
-    Args:
-        time_constant: [s].
-    """
-
-    def __init__(self, time_constant: float):
-        self.tau = time_constant
-        self.t = None
-        self.first = None
-        self.value = None
-        self._count = 0
-        self._spread = None  # mean square deviation of the samples, per component
-        self._weight = 1.0  # the last sample's weight in the mean
-
-    def add(self, t: float, value):
-        """Add a sample at time ``t`` [s]; a sample not after the last one is ignored."""
-        value = np.asarray(value, dtype=float)
-        if self.value is None:
-            self.t = self.first = t
-            self.value = value.copy()
-            self._spread = np.zeros_like(value)
-            self._count = 1
-            return
-        if t <= self.t:
-            return
-        self._count += 1
-        a = max(1.0 - math.exp(-(t - self.t) / self.tau), 1.0 / self._count
-                if t - self.first < self.tau else 0.0)
-        deviation = value - self.value
-        self.value = self.value + a * deviation
-        self._spread = (1.0 - a) * (self._spread + a * deviation * deviation)
-        self._weight = a
-        self.t = t
-
-    @property
-    def uncertainty(self) -> float:
-        """Standard error of the mean, largest component (0 before a second sample)."""
-        if self.value is None or self._count < 2:
-            return 0.0
-        samples = min(self._count, (2.0 - self._weight) / self._weight)
-        return float(math.sqrt(float(self._spread.max()) / samples))
 
 
 @dataclass
@@ -202,8 +114,9 @@ class Identifier:
         self.line_names = tuple(line_names)
         self.settings = settings
         self.signatures = None
+        self.fit = None  # the signatures ready to be fitted (:class:`SignatureFit`)
         self._confusions = {True: {}, False: {}}
-        self._weights = np.array([1.0, 1.0, settings.heading_length])
+        self._weights = pose_weights(settings)
         self.restart('started')
 
     def restart(self, reason: str):
@@ -227,56 +140,17 @@ class Identifier:
     def set_signatures(self, signatures: Signatures, confusions=None):
         """Use new signatures (kept while an event is being identified).
 
-        ``confusions``: :meth:`confusions` for both sensor sets, ``{True: ..., False: ...}``
-        (with and without load cells), if already computed (e.g. by a worker process);
-        computed here otherwise.
+        ``confusions``: :meth:`.SignatureFit.confusions` for both sensor sets, ``{True: ...,
+        False: ...}`` (with and without load cells), if already computed (e.g. by a worker
+        process); computed here otherwise.
         """
         if tuple(signatures.line_names) != self.line_names:
             raise ValueError(f'signatures for lines {signatures.line_names}, the identifier '
                              f'has {self.line_names}')
         self.signatures = signatures
-        tau = self.settings.pose_time_constant
-        self._filtered = {item.summary.key: filtered_signal(item.times, np.hstack(
-            (item.pose, item.tension)), tau) for item in signatures.items}
-        self._confusions = confusions if confusions is not None else {
-            cells: self.confusions(cells) for cells in (True, False)}
-
-    def confusions(self, load_cells: bool) -> dict:
-        """Which conditions the model itself cannot tell apart with these sensors.
-
-        Each damaged condition's predicted transient is taken as the observation (30 minutes
-        after the failure, as the identifier would see it) and every other condition is fitted
-        to it. A residual up to ``reject`` means the two cannot be told apart even by an exact
-        model; up to ``separation`` (the ratio a verdict needs), a model error that fits the
-        true condition only to a residual of 1 leaves them apart by too little:
-        ``{condition key: {other key: residual}}`` for the residuals up to ``separation``
-        (the intact condition among the others: the failure may be undetectable).
-        """
-        s = self.settings
-        out = {}
-        for truth in self.signatures.items[1:]:
-            key = truth.summary.key
-            grid, values = self._filtered[key]
-            times = np.arange(-s.max_onset_lead, s.unexplained_after + 1e-9,
-                              s.history_interval)
-            data = _uniform_interp((grid, values), times, np.arange(values.shape[1]))
-            shifts = data[:, :3] * self._weights
-            changes = data[:, 3:] if load_cells else np.full((len(times), len(self.line_names)),
-                                                             math.nan)
-            big = (np.linalg.norm(shifts, axis=1) > s.min_shift) | (
-                np.abs(np.nan_to_num(changes)).max(axis=1) > s.min_tension_change)
-            event = times[np.argmax(big)] if big.any() else times[-1]
-            onsets = np.arange(event, event - s.max_onset_lead - 1e-9, -s.onset_step)
-            near = {}
-            for other in self.signatures.items:
-                if other is truth:
-                    continue
-                r = self._fit(other, times, shifts, changes, onsets)
-                if r <= s.separation * s.accept:
-                    near[other.summary.key] = r
-            if near:
-                out[key] = near
-        return out
+        self.fit = SignatureFit(signatures, self.settings)
+        self._confusions = confusions if confusions is not None else \
+            self.fit.both_confusions()
 
     # --- samples -------------------------------------------------------------------------------
 
@@ -513,114 +387,18 @@ class Identifier:
         shifts = (poses - ev.pose - effect) * self._weights  # (n, 3) [m]
         changes = tens / ev.tensions - 1.0  # (n, lines)
         onsets = np.arange(ev.time, start - 1e-9, -s.onset_step)
-        out = {}
-        for item in self.signatures.items:
-            out[item.summary.key] = self._fit(item, times, shifts, changes, onsets)
-        return out
-
-    def _fit(self, item, times, shifts, changes, onsets) -> float:
-        """Smallest over onset and time scale of the largest normalised misfit: on the onset
-        grid first, then, per time scale, on a grid ten times finer around its best onset."""
-        scales = self.settings.time_scales
-        errors = self._misfits(item, times, shifts, changes, onsets, scales)
-        step = self.settings.onset_step
-        best = float(errors.min())
-        for k, scale in enumerate(scales):
-            fine = onsets[int(np.argmin(errors[k]))] + np.linspace(-step, step, 21)
-            best = min(best, float(self._misfits(item, times, shifts, changes, fine,
-                                                 (scale,)).min()))
-        return best
-
-    def _misfits(self, item, times, shifts, changes, onsets, scales) -> np.ndarray:
-        """Largest normalised misfit over the history per (time scale, onset)."""
-        s = self.settings
-        lags = times[None, :] - onsets[:, None]  # (onsets, n)
-        taus = np.concatenate([scale * lags for scale in scales])  # (k, n)
-        known = np.flatnonzero(np.isfinite(changes).all(axis=0))
-        columns = np.concatenate(([0, 1, 2], 3 + known)).astype(int)
-        values = _uniform_interp(self._filtered[item.summary.key], taus, columns)
-        predicted = values[..., :3] * self._weights
-        size = np.sqrt(np.einsum('...c,...c->...', predicted, predicted))
-        miss = shifts[None] - predicted
-        along = np.einsum('...c,...c->...', miss, predicted) / np.maximum(size, 1e-12)
-        across = np.sqrt(np.maximum(np.einsum('...c,...c->...', miss, miss) - along ** 2,
-                                    0.0))
-        error = np.maximum(np.abs(along) / (s.min_shift + s.model_allowance * size),
-                           across / (s.min_shift + s.direction_allowance * size))
-        if known.size:
-            ptens = values[..., 3:]
-            terr = np.abs(changes[None][..., known] - ptens) / (
-                s.min_tension_change + s.model_allowance * np.abs(ptens))
-            error = np.maximum(error, terr.max(axis=-1))
-        return error.max(axis=1).reshape(len(scales), len(onsets))
+        return self.fit.residuals(times, shifts, changes, onsets)
 
     def undetectable(self) -> dict:
-        """``{key: reason}`` of the conditions whose signature the sensors cannot show."""
-        if self.signatures is None:
+        """``{key: reason}`` of the conditions whose signature the sensors cannot show
+        (:meth:`SignatureFit.undetectable`)."""
+        if self.fit is None:
             return {}
-        s = self.settings
-        load_cells = self._tension.value is not None
-        out = {}
-        for item in self.signatures.items[1:]:
-            peak = item.peak_shift * self._weights
-            size = float(np.linalg.norm(peak))
-            tension = item.peak_tension_change
-            if size < 2.0 * s.min_shift and not (load_cells and
-                                                 tension >= 2.0 * s.min_tension_change):
-                out[item.summary.key] = (
-                    f'predicted peak shift {float(np.hypot(*item.peak_shift[:2])):.2f} m, '
-                    f'{math.degrees(item.peak_shift[2]):.3f} deg (tolerance {s.min_shift:g} m)'
-                    + (f', tension change {tension:.1%}' if load_cells else ', no load cells'))
-        return out
-
-
-def _uniform_interp(signal, taus, columns) -> np.ndarray:
-    """Linear interpolation of a :func:`filtered_signal` (uniform grid, held at both ends) at
-    ``taus`` for the given columns: shape ``taus.shape + (len(columns),)``."""
-    grid, values = signal
-    step = grid[1] - grid[0]
-    u = np.clip((taus - grid[0]) / step, 0.0, len(grid) - 1.0)
-    i = np.minimum(u.astype(int), len(grid) - 2)
-    w = (u - i)[..., None]
-    v = values[:, columns]
-    return v[i] * (1.0 - w) + v[i + 1] * w
-
-
-def filtered_signal(times, values, time_constant: float, step: float = 1.0):
-    """A predicted signal (zero before ``times[0]``) as the identifier's low-pass filter would
-    show it: (times, values) on a grid of ``step`` [s] from ``times[0] - step``."""
-    grid = np.arange(times[0] - step, times[-1] + 0.5 * step, step)
-    raw = np.stack([np.interp(grid, times, values[:, c], left=0.0)
-                    for c in range(values.shape[1])], axis=-1)
-    a = 1.0 - math.exp(-step / time_constant)
-    out = np.empty_like(raw)
-    mean = np.zeros(values.shape[1])
-    for k in range(len(grid)):
-        mean += a * (raw[k] - mean)
-        out[k] = mean
-    return grid, out
+        return self.fit.undetectable(self._tension.value is not None)
 
 
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def serve(connection) -> None:
-    """Loop of the monitor's worker process: signatures and what they cannot tell apart.
-
-    A job is ``(raw scenario, duration [s], interval [s], safety factors, IdentifySettings)``;
-    the answer is ``('done', (Signatures, confusions), elapsed_s)`` (confusions as
-    :meth:`Identifier.set_signatures` takes them) or ``('failed', reason, elapsed_s)``.
-    """
-    serve_jobs(connection, _answer)
-
-
-def _answer(job, connection):
-    raw, duration, interval, factors, settings = job
-    signatures = compute(parse(raw), duration, interval, factors)
-    identifier = Identifier(signatures.line_names, settings)
-    identifier.set_signatures(signatures)
-    return signatures, identifier._confusions
 
 
 def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):

@@ -12,10 +12,10 @@ were computed for, but never while an event is being identified), and holds the 
 import math
 import threading
 
-from moor_ros.model import signatures
+from moor_ros.model import signature_fit, signatures
 from moor_ros.model.conditions import Condition, INTACT, SAFETY_FACTORS
-from moor_ros.model import identify
-from moor_ros.model.identify import Identifier, IdentifySettings
+from moor_ros.model.identify import Identifier
+from moor_ros.model.identify_settings import IdentifySettings
 from moor_ros.ros.worker import ModelWorker
 
 SIGNATURE_DURATION = 3600.0  # [s] predicted transient per condition
@@ -45,7 +45,7 @@ class Integrity:
         self.verdict = None
         self.failure = None  # why the signatures could not be computed
         self._requested = None
-        self._worker = ModelWorker(identify.serve, self._on_signatures, logger,
+        self._worker = ModelWorker(signature_fit.serve, self._on_signatures, logger,
                                    'moor_monitor signatures', failed=self._on_failure)
 
     def close(self):
@@ -119,7 +119,7 @@ class Integrity:
             base = self.base
         if (speed, direction) != (scenario.current_speed, scenario.current_direction):
             scenario = signatures.with_current(scenario, speed, direction)
-        self._worker.submit(base, (scenario.source, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
+        self._worker.submit(base, (scenario, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
                                    self.safety_factors, self.settings))
 
     def _on_signatures(self, base, answer, elapsed):

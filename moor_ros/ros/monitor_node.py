@@ -46,7 +46,7 @@ from moor_ros.model.conditions import damaged_scenario, line_utilisations
 from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.distances import check_parameters, present_value, serve
 from moor_ros.model.errors import ModelError, SetupError
-from moor_ros.model.identify import IdentifySettings
+from moor_ros.model.identify_settings import IdentifySettings
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import load, parse
 from moor_ros.model.signatures import with_current

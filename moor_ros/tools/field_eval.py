@@ -5,7 +5,7 @@
 Each run integrates a :class:`~moor_ros.model.field.FieldVessel` (noise, model error, failures
 injected at given times), samples its sensors at ``--rate`` and feeds them to the
 :class:`~moor_ros.model.identify.Identifier` exactly as the monitor does: the measured current
-through a :class:`~moor_ros.model.identify.LowPass` of ``current_time_constant`` (the filtered
+through a :class:`~moor_ros.model.lowpass.LowPass` of ``current_time_constant`` (the filtered
 current is what the identifier gets), the signatures of the NOMINAL scenario under that filtered
 current (requested at the first update, recomputed when the current moves as far as the monitor
 allows, never during an event), ``heading_length`` half the hull length, a verdict every
@@ -22,7 +22,9 @@ from moor_ros.model import signatures
 from moor_ros.model.conditions import INTACT, single_conditions
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.field import FieldVessel, ModelMismatch, SensorNoise
-from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
+from moor_ros.model.identify import Identifier
+from moor_ros.model.identify_settings import IdentifySettings
+from moor_ros.model.lowpass import LowPass
 from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
                                     SIGNATURE_INTERVAL)
 from moor_ros.tools.demo_field import Injection
