@@ -148,7 +148,7 @@ def test_warm_start_gives_the_cold_answers_with_fewer_solves(g1_speed, monkeypat
 def test_current_fast_path_builds_the_same_system(g1, name, value):
     """Continuation in the current re-uses the parsed scenario: same scenario, same f(x)."""
     system, eq = g1
-    cont = distances_module._Continuation(system.scenario.source, name, 1e-4, 0.1)
+    cont = distances_module._Continuation(system.scenario, name, 1e-4, 0.1)
     fast = cont.system(value)
     slow = MooringSystem(parse(apply_overrides(system.scenario.source, {name: value})))
     assert fast.scenario == slow.scenario

@@ -125,5 +125,5 @@ def test_the_measured_current_and_the_continuations_carry_their_source():
     assert measured == parse(measured.source)
     assert measured.current_speed == 1.25
     for name in CANONICAL:  # the distances' continuation
-        system = _Continuation(base.source, name, 1e-3, 1.0).system(NEW_VALUES[name])
+        system = _Continuation(base, name, 1e-3, 1.0).system(NEW_VALUES[name])
         assert system.scenario == parse(system.scenario.source), name

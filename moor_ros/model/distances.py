@@ -31,7 +31,7 @@ from .equilibrium import newton
 from .errors import ModelError
 from .jobs import Cancelled, serve_jobs
 from .parameters import CANONICAL, PARAMETERS
-from .scenario import parse
+from .scenario import Scenario
 from .stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from .system import MooringSystem
 
@@ -98,36 +98,36 @@ class _Point:
     region: str
 
 
-def parameter_range(raw_scenario: dict, parameter: str) -> tuple:
+def parameter_range(scenario: Scenario, parameter: str) -> tuple:
     """The physical range (lower, upper) of a parameter for a scenario.
 
     Args:
-        raw_scenario: raw scenario dictionary (overrides applied).
+        scenario: the scenario.
         parameter: canonical parameter name.
 
     Returns:
         ``(lower, upper)`` [unit of the parameter].
     """
     how, low, high = PARAMETERS[parameter].search
-    present = present_value(raw_scenario, parameter)
+    present = present_value(scenario, parameter)
     if how == 'offset':
         return present + low, present + high
     if how == 'factor':
         return present * low, present * high
     if how == 'line':
-        length = min(line.length for line in parse(raw_scenario).lines)
+        length = min(line.length for line in scenario.lines)
         return low, length + high
     return low, high
 
 
-def present_value(raw_scenario: dict, parameter: str) -> float:
+def present_value(scenario: Scenario, parameter: str) -> float:
     """The parameter's value in a scenario [unit of the parameter].
 
     Raises:
         DistanceError: a buoy parameter that differs between the buoys (the override would
             set them all equal, so continuation could not start from the scenario).
     """
-    sc = parse(raw_scenario)
+    sc = scenario
     if parameter == 'current_speed':
         return sc.current_speed
     if parameter == 'current_direction':
@@ -160,8 +160,8 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
     """Distance to the first region change in each parameter, both ways.
 
     Args:
-        system: the moored system (its ``scenario.source`` is the raw scenario the parameters
-            are overridden in).
+        system: the moored system (the parameters are set in its scenario,
+            :meth:`.scenario.Scenario.with_values`).
         equilibrium: the equilibrium to start from (an :class:`.equilibrium.Equilibrium` or
             its full state vector).
         parameters: canonical parameter names.
@@ -184,20 +184,20 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
     if state.shape != (system.dimension,):
         raise DistanceError(f'equilibrium: state of shape {state.shape}, expected '
                             f'({system.dimension},)')
-    raw = system.scenario.source
+    scenario = system.scenario
     out = []
     for name in names:
         try:
-            present = present_value(raw, name)
+            present = present_value(scenario, name)
         except DistanceError as err:
             out += [Distance(name, d, None, None, None, None, str(err)) for d in DIRECTIONS]
             continue
-        low, high = (ranges or {}).get(name) or parameter_range(raw, name)
+        low, high = (ranges or {}).get(name) or parameter_range(scenario, name)
         start = _classify(system, state, present)
         for direction in DIRECTIONS:
             bound = high if direction == 'increase' else low
             hint = (hints or {}).get((name, direction))
-            out.append(_Continuation(raw, name, (high - low) * tolerance,
+            out.append(_Continuation(scenario, name, (high - low) * tolerance,
                                      (high - low) / PARAMETERS[name].steps, stop).run(
                                          start, bound, direction, hint))
     return tuple(out)
@@ -206,20 +206,17 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
 class _Continuation:
     """Natural-parameter continuation of the principal branch in one parameter."""
 
-    def __init__(self, raw, name, tolerance, max_step, stop=None):
-        self.raw, self.name = raw, name
+    def __init__(self, scenario, name, tolerance, max_step, stop=None):
+        self.scenario, self.name = scenario, name
         self.tolerance, self.max_step = tolerance, max_step
         self.stop = stop
-        self._base = None  # the parsed scenario the values are set in
         self._unit = PARAMETERS[name].unit
 
     def system(self, value):
         """The system at a parameter value (ModelError when the scenario refuses it)."""
         if self.name == 'current_direction':
             value = math.remainder(value, 360.0)
-        if self._base is None:
-            self._base = parse(self.raw)
-        return MooringSystem(self._base.with_values(**{self.name: value}))
+        return MooringSystem(self.scenario.with_values(**{self.name: value}))
 
     def point(self, value, near, guess=None):
         """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
@@ -380,7 +377,8 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
 def serve(connection) -> None:
     """Loop of a worker process: answer distance jobs received on a ``multiprocessing`` pipe.
 
-    A job is ``(raw scenario, equilibrium state, parameters, hints)``; the answer is
+    A job is ``(Scenario, equilibrium state, parameters, hints)`` (the scenario as the monitor
+    analyses it: nothing is parsed again); the answer is
     ``('done', results, elapsed_s)``, ``('failed', reason, elapsed_s)`` or, when anything
     arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``
     (:func:`moor_ros.model.jobs.serve_jobs`).
@@ -389,5 +387,7 @@ def serve(connection) -> None:
 
 
 def _answer(job, connection):
-    raw, state, names, hints = job
-    return distances(MooringSystem(parse(raw)), state, names, hints=hints, stop=connection.poll)
+    scenario, state, names, hints = job
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f'distance job: a Scenario expected, got {type(scenario).__name__}')
+    return distances(MooringSystem(scenario), state, names, hints=hints, stop=connection.poll)

@@ -12,10 +12,11 @@ were computed for, but never while an event is being identified), and holds the 
 import math
 import threading
 
-from moor_ros.model import signature_fit, signatures
+from moor_ros.model import signature_fit
 from moor_ros.model.conditions import Condition, INTACT, SAFETY_FACTORS
 from moor_ros.model.identify import Identifier
 from moor_ros.model.identify_settings import IdentifySettings
+from moor_ros.model.scenario import Scenario
 from moor_ros.ros.worker import ModelWorker
 
 SIGNATURE_DURATION = 3600.0  # [s] predicted transient per condition
@@ -102,10 +103,12 @@ class Integrity:
 
     # --- signatures ----------------------------------------------------------------------------
 
-    def request(self, scenario, speed: float, direction: float):
-        """Ask for signatures of ``scenario`` under the current (speed [m/s], direction [rad])
-        when there are none for it yet, or they are far from it, and no event is being
+    def request(self, scenario: Scenario):
+        """Ask for signatures of ``scenario`` (the intact one under the current in use,
+        :meth:`moor_ros.ros.current.CurrentInUse.scenario`; the worker gets this object) when
+        there are none for its current yet, or they are far from it, and no event is being
         identified."""
+        speed, direction = scenario.current_speed, scenario.current_direction
         with self._lock:
             if self.base is None or self._worker.busy:
                 return
@@ -117,8 +120,6 @@ class Integrity:
                 return
             self._requested = (speed, direction)
             base = self.base
-        if (speed, direction) != (scenario.current_speed, scenario.current_direction):
-            scenario = signatures.with_current(scenario, speed, direction)
         self._worker.submit(base, (scenario, SIGNATURE_DURATION, SIGNATURE_INTERVAL,
                                    self.safety_factors, self.settings))
 
