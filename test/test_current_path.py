@@ -12,7 +12,6 @@ import pytest
 from moor_ros.model import distances, scenario as scenario_module, signature_fit
 from moor_ros.model.conditions import Condition, damaged_scenario, INTACT
 from moor_ros.model.equilibrium import find_equilibrium
-from moor_ros.model.identify_settings import IdentifySettings
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import integrity as integrity_module, live_distances
