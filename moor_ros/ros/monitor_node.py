@@ -40,7 +40,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
 
-from moor_ros.model.assess import assess_near, MIN_BUDGET, state_from_pose
+from moor_ros.model.assess import assess_near, MIN_BUDGET
 from moor_ros.model.conditions import damaged_scenario
 from moor_ros.model.distances import check_parameters
 from moor_ros.model.errors import ModelError
@@ -51,6 +51,7 @@ from moor_ros.ros.current import CurrentInUse
 from moor_ros.ros.integrity import Integrity
 from moor_ros.ros.integrity_status import integrity_status
 from moor_ros.ros.live_distances import LiveDistances
+from moor_ros.ros.live_input import LiveInput, state_vector
 from moor_ros.ros.monitor_params import (check_setup, declare_parameters, identify_settings,
                                          MonitorSetupError, mooring_frame, rates_refused,
                                          safety_factors)
@@ -60,6 +61,16 @@ from moor_ros.ros.stability_status import stability_status
 from moor_ros.ros.utilisation import line_utilisation, raise_status
 
 BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
+PUBLISHED = {  # what the monitor publishes: (type, topic, QoS)
+    'margin': (Float64, topics.MARGIN, topics.RELIABLE_10),
+    'region': (String, topics.REGION, topics.LATCHED),
+    'eigenvalues': (Float64MultiArray, topics.EIGENVALUES, topics.RELIABLE_10),
+    'diagnostics': (DiagnosticArray, topics.DIAGNOSTICS, topics.RELIABLE_10),
+    'distances': (Float64MultiArray, topics.DISTANCES, topics.RELIABLE_10),
+    'condition': (String, topics.INTEGRITY_CONDITION, topics.LATCHED),
+    'conditions': (Float64MultiArray, topics.INTEGRITY_CONDITIONS, topics.RELIABLE_10),
+    'utilisation': (Float64MultiArray, topics.LINE_UTILISATION, topics.RELIABLE_10),
+}
 
 
 class MonitorNode(Node):
@@ -74,34 +85,18 @@ class MonitorNode(Node):
         self._scenario_text = None
         self._followed = (None, None)  # (system, rejection) from /moor/scenario
         self._pending = None  # the system of a scenario change being set
-        self._state = None  # (source, message(s), wall receive time)
-        self._odom = None
         self._previous = None
         self._analysed = None  # (system, equilibrium) of the last update
         self.updates = 0
         self.integrity_updates = 0
         self.last = None  # last published (region, margin)
         self._condition_label = None
-        self._pub = {
-            'margin': self.create_publisher(Float64, topics.MARGIN, topics.RELIABLE_10),
-            'region': self.create_publisher(String, topics.REGION, topics.LATCHED),
-            'eigenvalues': self.create_publisher(Float64MultiArray, topics.EIGENVALUES,
-                                                 topics.RELIABLE_10),
-            'diagnostics': self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
-                                                 topics.RELIABLE_10),
-            'distances': self.create_publisher(Float64MultiArray, topics.DISTANCES,
-                                               topics.RELIABLE_10),
-            'condition': self.create_publisher(String, topics.INTEGRITY_CONDITION,
-                                               topics.LATCHED),
-            'conditions': self.create_publisher(Float64MultiArray, topics.INTEGRITY_CONDITIONS,
-                                                topics.RELIABLE_10),
-            'utilisation': self.create_publisher(Float64MultiArray, topics.LINE_UTILISATION,
-                                                 topics.RELIABLE_10),
-        }
+        self._pub = {key: self.create_publisher(*spec) for key, spec in PUBLISHED.items()}
         check_setup(self._value)
         self.sensors = SensorInputs(mooring_frame(self._value),
                                     self._value('current_time_constant'))
         self.current = CurrentInUse(self.sensors, self._value)
+        self.inputs = LiveInput(self.sensors, lambda: self._value('stale_timeout'))
         self.integrity = Integrity(self.get_logger(), identify_settings(self._value, None),
                                    safety_factors(self._value))
         self.distances = LiveDistances(
@@ -112,10 +107,11 @@ class MonitorNode(Node):
             self._use(MooringSystem(load(name)))
         self._scenario_topic = self.resolve_topic_name(topics.SCENARIO)
         self.create_subscription(String, topics.SCENARIO, self._on_scenario, topics.LATCHED)
-        self.create_subscription(Float64MultiArray, topics.STATE, self._on_state,
+        self.create_subscription(Float64MultiArray, topics.STATE, self.inputs.add_state,
                                  topics.RELIABLE_10)
         self.create_subscription(Odometry, topics.VESSEL_ODOM, self._on_odom, topics.RELIABLE_10)
-        self.create_subscription(PoseArray, topics.BUOYS, self._on_buoys, topics.RELIABLE_10)
+        self.create_subscription(PoseArray, topics.BUOYS, self.inputs.add_buoys,
+                                 topics.RELIABLE_10)
         self.create_subscription(Vector3Stamped, topics.CURRENT, self._on_current,
                                  topics.RELIABLE_10)
         self.create_subscription(Float64MultiArray, topics.LINE_TENSION, self._on_tensions,
@@ -217,19 +213,10 @@ class MonitorNode(Node):
             if self._followed[1]:
                 self._publish_unknown('ERROR', self._followed[1])
 
-    def _on_state(self, msg):
-        self._state = ('state', msg, time.monotonic())
-
     def _on_odom(self, msg):
         accepted = self.sensors.add_odometry(msg, self.integrity.add_pose)
         if accepted is not None:
-            self._odom = msg
-
-    def _on_buoys(self, msg):
-        recent_state = self._state is not None and self._state[0] == 'state' and \
-            time.monotonic() - self._state[2] < self._value('stale_timeout')
-        if self._odom is not None and not recent_state:
-            self._state = ('odometry', (self._odom, msg), time.monotonic())
+            self.inputs.add_odometry(msg)
 
     def _on_current(self, msg):
         current = self.sensors.add_current(msg)
@@ -243,20 +230,7 @@ class MonitorNode(Node):
             if reason:
                 self.sensors._reject('tension', reason)
 
-    # --- which input, which current, which condition --------------------------------------------
-
-    def _input(self):
-        """(source, data, wall receive time) of the newest input: a full state or odometry
-        with buoys while they are fresh, else odometry alone (``sensors``); None when there is
-        none."""
-        timeout = self._value('stale_timeout')
-        odometry = self.sensors.odometry
-        if self._state is not None and (time.monotonic() - self._state[2] <= timeout
-                                        or odometry is None):
-            return self._state
-        if odometry is not None:
-            return ('sensors', odometry, odometry[0])
-        return None
+    # --- which system: the current in use, the identified condition ---------------------------
 
     def _analysis_system(self, source):
         """The system to analyse: the scenario's, under the current in use
@@ -288,7 +262,7 @@ class MonitorNode(Node):
                 self._publish_unknown('STALE', f'waiting for a scenario on '
                                                f'{self._scenario_topic}')
             return
-        live = self._input()
+        live = self.inputs.newest()
         if live is None:
             self._publish_unknown('STALE', 'no state received yet')
             return
@@ -299,15 +273,7 @@ class MonitorNode(Node):
             return
         try:
             system = self._analysis_system(source)
-            if source == 'state':
-                x, t = convert.state_from_message(system, msg), None
-            elif source == 'odometry':
-                x = convert.state_from_odometry(system, *msg)
-                t = convert.seconds(msg[0].header.stamp)
-            else:
-                _, t, pose, velocity = msg
-                previous = self._previous.state if self._previous is not None else None
-                x = state_from_pose(system, pose, velocity, previous)
+            x, t = state_vector(system, source, msg, self._previous)
         except ModelError as err:
             self._publish_unknown('ERROR', f'no analysis of the {source} input: '
                                            f'{_one_line(err)}')
@@ -363,7 +329,7 @@ class MonitorNode(Node):
         """Timer: keep the signatures current, update the verdict, publish it."""
         if self.system is None:
             return
-        live = self._input()
+        live = self.inputs.newest()
         odometry = self.sensors.odometry
         t = odometry[1] if odometry is not None else None
         if live is not None and live[0] != 'sensors':
