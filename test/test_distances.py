@@ -220,16 +220,16 @@ def test_worker_loop_answers_cancels_and_ends(g1):
     parent, child = multiprocessing.Pipe()
     loop = threading.Thread(target=distances_module.serve, args=(child,), daemon=True)
     loop.start()
-    parent.send((system.scenario.source, eq.state, ('current_speed',), {}))
+    parent.send((system.scenario, eq.state, ('current_speed',), {}))
     assert parent.poll(120.0)
     kind, results, elapsed = parent.recv()
     assert kind == 'done' and elapsed > 0.0
     assert results[0].critical_value == pytest.approx(1.2979, abs=2e-3)
-    parent.send((system.scenario.source, eq.state, ('wind',), {}))
+    parent.send((system.scenario, eq.state, ('wind',), {}))
     assert parent.poll(60.0)
     kind, reason, _ = parent.recv()
     assert kind == 'failed' and "parameter 'wind'" in reason
-    parent.send((system.scenario.source, eq.state, ('current_direction',), {}))
+    parent.send((system.scenario, eq.state, ('current_direction',), {}))
     parent.send(None)  # arrives during the computation: cancels it, then ends the loop
     assert parent.poll(60.0)
     assert parent.recv()[0] == 'cancelled'
