@@ -56,7 +56,7 @@ setup(
     zip_safe=False,
     entry_points={
         'console_scripts': [
-            'moor = moor_ros.tools.cli:main',
+            'moor = moor_ros.cli.main:main',
             'moor_simulator = moor_ros.ros.simulator_node:main',
             'moor_monitor = moor_ros.ros.monitor_node:main',
             'moor_recorder = moor_ros.ros.recorder:main',

@@ -20,10 +20,11 @@ import pytest
 
 from moor_ros.ros.bag import BagReader, BagWriter
 from moor_ros.ros.dds import loopback_environment
-from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
+from moor_ros.bench.monitor import scaled_raw, scaling_cases
+from moor_ros.bench.run import KEYS
 
 HERE = Path(__file__).resolve().parent
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 QUICK_TIMEOUT_S = 240.0  # quick mode takes about 40 s on 2 idle cores
 
 

@@ -32,12 +32,12 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import bialternate, hopf_test, static_test, unstable_counts
 from moor_ros.tools import cli
-from moor_ros.tools.catastrophe_cli import Progress
+from moor_ros.tools.catastrophe_run import Progress
 from moor_ros.tools.sensitivity import edit, KNOBS, variants
 
 DIAMETER = Axis('buoy_diameter', 5.0, 7.0, 5)
 LENGTH = Axis('suspended_length', 600.0, 750.0, 4)
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli', 'catastrophe']
+MOOR = [sys.executable, '-m', 'moor_ros.cli', 'catastrophe']
 ENV = dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1]))
 
 
@@ -406,7 +406,7 @@ def test_sensitivity_knobs_edit_the_scenario():
 def test_catastrophe_modules_import_no_ros():
     code = ('import sys\n'
             'import moor_ros.model.catastrophe, moor_ros.model.catastrophe_plan, '
-            'moor_ros.tools.catastrophe_cli, moor_ros.tools.catastrophe_plot, '
+            'moor_ros.tools.catastrophe_run, moor_ros.tools.catastrophe_plot, '
             'moor_ros.tools.sensitivity\n'
             'bad = [m for m in sys.modules if m.split(".")[0] == "rclpy" '
             'or m.split(".")[0].endswith("_msgs")]\n'

@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 
 
 def run(*args, cwd=None):
@@ -199,3 +199,31 @@ def test_damaged_table_flags_overloads_and_names_missing_equilibria():
     assert rows[3].startswith('buoy on line1 lost') and '0.900! ' in rows[3]
     assert rows[4] == f"{'line1 failed':20} no equilibrium: Newton failed"
     assert rows[5] == '! a line above the allowed utilisation'
+
+
+def test_help_lists_exactly_the_registered_subcommands_and_each_has_help(capsys):
+    from importlib.metadata import entry_points
+    import pkgutil
+
+    import moor_ros.cli
+    from moor_ros.cli.main import COMMANDS, main
+    names = [name for name, _, _ in COMMANDS]
+    proc = run('--help')
+    assert proc.returncode == 0, proc.stderr
+    section = proc.stdout.split('positional arguments:')[1].split('options:')[0]
+    listed = [line.split()[0] for line in section.splitlines()
+              if line.startswith('    ') and not line.startswith('     ')]
+    assert listed == names
+    assert 'sensitivity' in names and 'field-eval' in names
+    for name, module, text in COMMANDS:
+        with pytest.raises(SystemExit) as stop:
+            main([name, '--help'])
+        assert stop.value.code == 0, name
+        out = ' '.join(capsys.readouterr().out.split())
+        assert out.startswith(f'usage: moor {name} ') and module.DESCRIPTION[:40] in out
+    # one module per subcommand: every module of the package but the parser's own is registered
+    modules = {info.name for info in pkgutil.iter_modules(moor_ros.cli.__path__)}
+    assert modules - {'main', 'arguments', '__main__'} == {m.__name__.rsplit('.', 1)[1]
+                                                           for _, m, _ in COMMANDS}
+    (script,) = entry_points(group='console_scripts', name='moor')
+    assert script.value == 'moor_ros.cli.main:main'

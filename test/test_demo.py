@@ -35,7 +35,7 @@ TOPICS = {
     '/moor/integrity/conditions': Float64MultiArray, '/moor/lines/utilisation': Float64MultiArray,
 }
 LATCHED = ('/moor/scenario', '/moor/stability/region')
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 
 pytestmark = pytest.mark.timeout(900)
 

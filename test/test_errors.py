@@ -9,7 +9,7 @@ import pkgutil
 
 import moor_ros
 from moor_ros.model import errors
-from moor_ros.tools import cli
+from moor_ros.cli import equilibrium, main as cli
 
 
 def _exception_classes():
@@ -48,6 +48,6 @@ def test_the_cli_ends_any_moor_error_with_one_line_and_exit_2(monkeypatch, capsy
     def refuse(args):
         raise Refused('first line\n  second line')
 
-    monkeypatch.setitem(cli.COMMANDS, 'equilibrium', refuse)
+    monkeypatch.setattr(equilibrium, 'main', refuse)
     assert cli.main(['equilibrium']) == 2
     assert capsys.readouterr().err == 'moor equilibrium: error: first line second line\n'

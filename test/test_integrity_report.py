@@ -26,7 +26,7 @@ from moor_ros.ros.bag import BagWriter
 from moor_ros.tools import integrity_report
 from moor_ros.tools.report import plot, read_run, summary
 
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 T0 = 1_750_000_000_000_000_000
 DURATION_S = 600
 FAILURE_S = 300.0

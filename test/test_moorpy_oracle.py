@@ -21,7 +21,7 @@ import sys
 import pytest
 
 from moor_ros.model import equilibrium, scenario, system
-from moor_ros.tools.moorpy_case import solve_with_moorpy
+from moor_ros.bench.moorpy_case import solve_with_moorpy
 from moor_ros.tools.results import equilibrium_dict
 
 pytestmark = pytest.mark.model
@@ -32,7 +32,7 @@ SUSPENDED_LENGTHS = (600.0, 700.0, 750.0)  # [m] l_w2
 DEPTHS = (700.0, 750.0, 800.0)  # [m] h
 REL_TOL = 0.005  # the 0.5 %
 
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 LINE_KEYS = ('name', 'anchor', 'fairlead', 'length_ac', 'length_sc', 'weight_per_length')
 
 

@@ -18,7 +18,7 @@ from moor_ros.model.parameters import CANONICAL, markdown_table, PARAMETERS, rea
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse, ScenarioError
 from moor_ros.model.signatures import with_current
 from moor_ros.ros import params
-from moor_ros.tools.cli import build_parser
+from moor_ros.cli.main import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 INTERFACE = (ROOT / 'docs' / 'interface.md').read_text(encoding='utf-8')

@@ -30,11 +30,12 @@ from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.outputs import OutputError, write_atomic, write_csv
 
 REPO = Path(__file__).resolve().parents[1]
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 REPLAY = [sys.executable, '-m', 'moor_ros.ros.replay']
 SCENARIOS = REPO / 'moor_ros' / 'model' / 'scenarios'
 CATASTROPHE = ['catastrophe', '--out', 'cat_out', '--resolution', '2x2', '--workers', '1',
                '--no-plot']
+SENSITIVITY = ['sensitivity', '--out', 'sens_out', '--resolution', '2x2', '--workers', '1']
 MARKER = 'PWNED'  # a file the python-tagged scenario would create if it were executed
 
 pytestmark = pytest.mark.timeout(300)
@@ -156,6 +157,7 @@ CASES = [
     (['simulate', '--perturb', 'vessel.y=inf', '--output', 'o.csv'], 'must be finite'),
     (['simulate', '--output', 'existing.csv'], 'existing.csv exists; pass --force'),
     (['simulate', '--output', 'no/such/folder/o.csv'], 'does not exist'),
+    (['simulate', '--duration', '10', '--output', '/proc/x.csv'], 'cannot write /proc/x.csv'),
     # demo (validated before any node starts or any file is written)
     (['demo', '--scenario', 'paper-g9', '--output', 'bag'], "unknown scenario 'paper-g9'"),
     (['demo', '--scenario', 'binary.yaml', '--output', 'bag'], 'not UTF-8 text'),
@@ -203,9 +205,19 @@ CASES = [
     (CATASTROPHE + ['--set', 'wind=1'], "unknown override key 'wind'"),
     (['catastrophe', '--out', '/proc/z', '--resolution', '2x2', '--workers', '1'],
      'No such file or directory: /proc/z'),
+    (CATASTROPHE + ['--sensitivity'], 'unrecognized arguments: --sensitivity'),  # own command
+    # sensitivity: everything checked before the output folder is made or a cluster starts
+    (SENSITIVITY + ['--x', 'water_depth:700:800'], 'water_depth cannot be an axis'),
+    (SENSITIVITY + ['--depths', '750,3000'], 'cannot reach the seabed'),
+    (SENSITIVITY + ['--x', 'buoy_diameter:-1:7'], 'diameter = -1: must be > 0'),
+    (SENSITIVITY + ['--scenario', 'paper-g9'], "unknown scenario 'paper-g9'"),
+    (SENSITIVITY + ['--workers', '0'], '--workers 0: must lie in 1..64'),
+    (['sensitivity', '--out', '/proc/s', '--resolution', '2x2', '--workers', '1'],
+     'No such file or directory: /proc/s'),
     # moor field-eval: a bad model error, an unknown line (nothing written to --output)
     (['field-eval', '--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
     (['field-eval', '--fail', 'line9@600', '--output', 'runs.jsonl'], 'line9'),
+    (['field-eval', '--intact', '--output', '/proc/x.jsonl'], '/proc/x.jsonl'),
     # no subcommand of that name
     (['teleport'], 'invalid choice'),
     # moor_replay: a missing or corrupt bag
@@ -219,7 +231,7 @@ CASES = [
 
 def _ids():
     return [f'{k:02d}-' + '_'.join(a for a in args if not a.startswith('--')
-                                   and a not in CATASTROPHE)[:40]
+                                   and a not in CATASTROPHE[1:] + SENSITIVITY[1:])[:40]
             for k, (args, _) in enumerate(CASES)]
 
 
@@ -246,10 +258,18 @@ def outcomes(workdir, tmp_path_factory):
 
 
 def test_the_table_covers_every_subcommand_with_at_least_20_cases():
-    from moor_ros.tools.cli import COMMANDS
+    from moor_ros.cli.main import COMMANDS
     used = {args[0] for args, _ in CASES}
-    assert set(COMMANDS) <= used and 'REPLAY' in used
+    assert {name for name, _, _ in COMMANDS} <= used and 'REPLAY' in used
     assert len(CASES) >= 20
+
+
+def test_every_subcommand_that_writes_has_an_unwritable_output_case():
+    writers = {'simulate': '--output', 'demo': '--output', 'report': '--output',
+               'catastrophe': '--out', 'sensitivity': '--out', 'field-eval': '--output'}
+    for command, option in writers.items():
+        assert any(args[0] == command and args[args.index(option) + 1].startswith('/proc/')
+                   for args, _ in CASES if option in args), command
 
 
 @pytest.mark.parametrize('k', range(len(CASES)), ids=_ids())

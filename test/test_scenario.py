@@ -123,7 +123,7 @@ def test_yaml_is_read_with_a_safe_loader(tmp_path):
 def test_model_imports_no_ros():
     code = ('import sys\n'
             'import moor_ros.model.equilibrium, moor_ros.model.integrate, '
-            'moor_ros.model.scenario, moor_ros.model.stability, moor_ros.tools.cli, '
+            'moor_ros.model.scenario, moor_ros.model.stability, moor_ros.cli.main, '
             'moor_ros.tools.results\n'
             'bad = [m for m in sys.modules if m.split(".")[0] == "rclpy" '
             'or m.split(".")[0].endswith("_msgs")]\n'

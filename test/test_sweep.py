@@ -24,7 +24,7 @@ import pytest
 
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, PlaneSpec
-from moor_ros.tools.catastrophe_cli import run_sets
+from moor_ros.tools.catastrophe_run import run_sets
 from moor_ros.tools.sweep import (choose_cluster, machine_workers, ONE_BLAS_THREAD,
                                   SCHEDULER_VARIABLE, sweep_client, SweepError)
 

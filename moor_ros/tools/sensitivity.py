@@ -1,6 +1,7 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor catastrophe --sensitivity`: how the regions move within published coefficient ranges.
+"""`moor sensitivity`: how the regions move within published coefficient ranges (the options:
+:mod:`moor_ros.cli.sensitivity`).
 
 The paper finds dynamic loss (Hopf, region III) for geometry G2 at 750 and 800 m; our model
 with the docs/model.md §8 coefficients does not (docs/model.md §7). This study varies, one at a
@@ -14,9 +15,9 @@ Last it searches how far a few knobs must go for a Hopf point at three nodes of 
 
 The hull ranges are the spread of the sources docs/model.md §8 names, evaluated for this hull
 where they are regressions: Clarke et al. 1983 and Kijima et al. 1990 (linear derivatives from
-L, B, T, C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the drag crisis
-(Re = U D / nu ~ 5e6 here) have C_D ~ 0.2 (Achenbach 1972), subcritical or fouled ~ 0.5; chain
-C_Dn / C_Dt 2.4 / 1.15 studless, 2.6 / 1.4 studlink (DNV-OS-E301).
+L, B, T, C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the
+drag crisis (Re = U D / nu ~ 5e6 here) have C_D ~ 0.2 (Achenbach 1972), subcritical or fouled
+~ 0.5; chain C_Dn / C_Dt 2.4 / 1.15 studless, 2.6 / 1.4 studlink (DNV-OS-E301).
 """
 
 import copy
@@ -70,7 +71,7 @@ KNOBS = (
          'DNV-OS-E301: studless 2.4 / 1.15, studlink 2.6 / 1.4'),
     Knob('drag.lines', 'line drag mode', 'current', 'off',
          "docs/model.md §3: 'current' = full Morison drag; 'off' = no line drag (a limit, not "
-         "physics)"),
+         'physics)'),
 )
 
 
@@ -195,35 +196,53 @@ def hopf_threshold(job) -> dict:
                 **found)
 
 
-def cmd_sensitivity(args, workers, scheduler) -> int:
-    """Run the study on a Dask cluster (a local one of ``workers`` processes, or the one at
-    ``scheduler``: see :func:`moor_ros.tools.sweep.choose_cluster`); returns the exit status."""
+DEFAULT_SCENARIOS = ('paper-g2', 'paper-g1')
+DEFAULT_DEPTHS = (700.0, 750.0, 800.0)
+DEFAULT_RESOLUTION = '5x4'
+
+
+def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
+    """Run the study of the `moor sensitivity` options ``args`` on a Dask cluster (a local one
+    of ``workers`` processes, or the one at ``scheduler``: see
+    :func:`moor_ros.tools.sweep.choose_cluster`), the progress bars on ``stream``; write
+    ``sensitivity.csv`` and ``sensitivity.json`` in ``args.out``.
+
+    Returns:
+        The JSON document; ``doc['interrupted']`` when Ctrl-C stopped it.
+    """
     from moor_ros.model.catastrophe import PlaneSpec
-    from moor_ros.tools.catastrophe_cli import (CatastropheUsageError, parse_axis, parse_depths,
-                                                parse_resolution, prepare_output, Progress,
-                                                run_sets, scenario_names, _write_text)
+    from moor_ros.tools.catastrophe_run import (CatastropheUsageError, check_depth, parse_axis,
+                                                parse_depths, parse_resolution, prepare_output,
+                                                Progress, run_sets, scenario_names, _write_text)
     from moor_ros.tools.sweep import sweep_client
-    nx, ny = parse_resolution(args.resolution or '5x4')
+    nx, ny = parse_resolution(args.resolution or DEFAULT_RESOLUTION)
     x, y = parse_axis(args.x, '--x', nx), parse_axis(args.y, '--y', ny)
-    depths = parse_depths(args.depths) or (700.0, 750.0, 800.0)
+    depths = parse_depths(args.depths) or DEFAULT_DEPTHS
     if 'water_depth' in (x.name, y.name):
-        raise CatastropheUsageError('--sensitivity runs at given depths: water_depth cannot be '
-                                    'an axis')
+        raise CatastropheUsageError('moor sensitivity runs at given depths: water_depth cannot '
+                                    'be an axis')
     overrides = dict(parse_override(item) for item in args.set)
-    names = scenario_names(args.scenario or ['paper-g2', 'paper-g1'])
+    names = scenario_names(args.scenario or list(DEFAULT_SCENARIOS))
     bases = {name: apply_overrides(load_raw(name), overrides) for name in names}
     for raw in bases.values():
-        parse(raw)
+        own = parse(raw).water_depth
+        for depth in depths:
+            if depth != own:
+                check_depth(raw, depth)
+
+    def specs_of(batch):  # each checked here, before anything is submitted
+        return [PlaneSpec(label, raw, depth, x, y) for label, _, raw, depth in batch]
+
+    batch = [(name, v[0], bases[name] if v[1] is None else edit(bases[name], v[1], v[2]), h)
+             for name in names for v in variants(bases[name]) for h in depths]
+    specs = specs_of(batch)
     out = Path(args.out)
     prepare_output(out, [out / 'sensitivity.csv', out / 'sensitivity.json'], args.force)
     started = time.monotonic()
     rows = []
 
-    def specs_of(batch):  # each checked here, before anything is submitted
-        return [PlaneSpec(label, raw, depth, x, y) for label, _, raw, depth in batch]
-
     def run(client, batch, specs):
-        progress = Progress(sys.stderr, len(specs))
+        progress = Progress(stream, len(specs))
         results, interrupted = run_sets(specs, client, lambda k, r: None, progress,
                                         'crossings')
         progress.close()
@@ -233,9 +252,6 @@ def cmd_sensitivity(args, workers, scheduler) -> int:
                                  **summarise(result)))
         return interrupted
 
-    batch = [(name, v[0], bases[name] if v[1] is None else edit(bases[name], v[1], v[2]), h)
-             for name in names for v in variants(bases[name]) for h in depths]
-    specs = specs_of(batch)
     thresholds = []
     with sweep_client(workers, scheduler) as client:
         interrupted = run(client, batch, specs)
@@ -266,8 +282,7 @@ def cmd_sensitivity(args, workers, scheduler) -> int:
     _write_text(out / 'sensitivity.csv', '\n'.join(lines) + '\n', args.force)
     _write_text(out / 'sensitivity.json', json.dumps(doc, indent=2, default=str) + '\n',
                 args.force)
-    print(json.dumps(doc, indent=2, default=str) if args.json else sensitivity_text(doc))
-    return 130 if interrupted else 0
+    return doc
 
 
 def _worst_ends(rows, names, bases) -> dict:

@@ -1,6 +1,7 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor catastrophe`: catastrophe sets over two design parameters, like the paper's Figure 4.
+"""Running `moor catastrophe`: catastrophe sets over two design parameters, like the paper's
+Figure 4 (the options: :mod:`moor_ros.cli.catastrophe`).
 
 The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
 (imported when the command runs, so `moor --help` stays fast), their tasks run on a Dask
@@ -10,6 +11,7 @@ an interrupted run (Ctrl-C) keeps every finished set; the summary (fractions, JS
 covers the finished sets.
 """
 
+from dataclasses import dataclass
 import json
 import math
 from pathlib import Path
@@ -20,7 +22,7 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
 from moor_ros.model.scenario import DEFAULT_SCENARIO
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
-from moor_ros.tools.sweep import choose_cluster, run_planners, SCHEDULER_VARIABLE, sweep_client
+from moor_ros.tools.sweep import run_planners, sweep_client
 
 DEFAULT_X = 'buoy_diameter:5:7'
 DEFAULT_Y = 'suspended_length:600:750'
@@ -29,43 +31,6 @@ DEFAULT_RESOLUTION = '21x16'
 
 class CatastropheUsageError(ModelError):
     """Bad `moor catastrophe` arguments (exit 2)."""
-
-
-def add_parser(sub):
-    """Add the ``catastrophe`` subcommand to the `moor` subparsers."""
-    p = sub.add_parser(
-        'catastrophe', help='catastrophe sets (region boundaries) over two parameters',
-        description='Trace where the principal equilibrium loses stability (static: I <-> II, '
-                    'dynamic: I <-> III) over two design parameters, for one or more water '
-                    "depths; write boundary CSVs, region shares and a PNG like the paper's "
-                    'Figure 4.')
-    p.add_argument('--scenario', action='append', default=None, metavar='NAME|FILE',
-                   help=f'scenario, repeatable or comma-separated; all go on one chart '
-                        f'(default {DEFAULT_SCENARIO})')
-    p.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                   help=f'override for every scenario, repeatable; keys: {", ".join(CANONICAL)}')
-    p.add_argument('--x', default=DEFAULT_X, metavar='NAME:MIN:MAX',
-                   help=f'horizontal axis (default {DEFAULT_X})')
-    p.add_argument('--y', default=DEFAULT_Y, metavar='NAME:MIN:MAX',
-                   help=f'vertical axis (default {DEFAULT_Y})')
-    p.add_argument('--depths', metavar='H1,H2,...',
-                   help="water depths [m], comma-separated (default: the scenario's)")
-    p.add_argument('--resolution', default=None, metavar='NXxNY',
-                   help=f'grid nodes along x and y, e.g. 21x16, or one number for both '
-                        f'(default {DEFAULT_RESOLUTION}; the sensitivity study uses 5x4)')
-    p.add_argument('--out', default='moor_catastrophe', metavar='DIR',
-                   help='output folder (created if missing; default moor_catastrophe)')
-    p.add_argument('--workers', type=int, default=None,
-                   help='worker processes of the local Dask cluster (default: one per CPU)')
-    p.add_argument('--scheduler', default=None, metavar='ADDRESS',
-                   help=f'run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (default: '
-                        f'${SCHEDULER_VARIABLE} if set, else a local cluster on 127.0.0.1)')
-    p.add_argument('--force', action='store_true', help='overwrite existing output files')
-    p.add_argument('--no-plot', action='store_true', help='skip the PNG')
-    p.add_argument('--sensitivity', action='store_true',
-                   help='run the coefficient sensitivity study of the dynamic (Hopf) margin '
-                        'instead (grid only, see moor_ros/tools/sensitivity.py)')
-    p.add_argument('--json', action='store_true', help='print results as JSON')
 
 
 # --- arguments ------------------------------------------------------------------------------
@@ -162,12 +127,12 @@ def build_specs(args) -> list:
         own = parse(raw).water_depth
         for depth in (depths or ((None,) if on_axis else (own,))):
             if depth is not None and depth != own:
-                _check_depth(raw, depth)
+                check_depth(raw, depth)
             specs.append(PlaneSpec(label, raw, depth, x, y))
     return specs
 
 
-def _check_depth(raw, depth):
+def check_depth(raw, depth):
     """Refuse a depth the scenario's lines cannot reach before any output is created."""
     from moor_ros.model.system import MooringSystem
     MooringSystem(parse(apply_overrides(raw, {'water_depth': depth})))
@@ -368,9 +333,29 @@ def summary_text(doc: dict) -> str:
     return '\n'.join(rows)
 
 
-def cmd_catastrophe(args) -> int:
-    """Run `moor catastrophe`; returns the exit status."""
-    workers, scheduler = choose_cluster(args.workers, args.scheduler)
+@dataclass(frozen=True)
+class CatastropheRun:
+    """What a `moor catastrophe` run did.
+
+    Attributes:
+        doc: the JSON document (also written to ``catastrophe.json``).
+        sets: how many sets were asked for (``doc['results']`` holds the finished ones).
+        out: the output folder.
+    """
+
+    doc: dict
+    sets: int
+    out: Path
+
+
+def run_catastrophe(args, workers, scheduler, stream=sys.stderr) -> CatastropheRun:
+    """Compute and write the sets of the `moor catastrophe` options ``args`` on a Dask cluster
+    (a local one of ``workers`` processes, or the one at ``scheduler``: see
+    :func:`moor_ros.tools.sweep.choose_cluster`), the progress bar on ``stream``.
+
+    Everything is checked, and the output folder prepared, before the cluster starts; Ctrl-C
+    keeps the finished sets (``doc['interrupted']``).
+    """
     specs = build_specs(args)
     out = Path(args.out)
     plot = not args.no_plot
@@ -379,7 +364,7 @@ def cmd_catastrophe(args) -> int:
     started = time.monotonic()
     with sweep_client(workers, scheduler) as client:
         running = len(client.nthreads())  # worker processes (a cluster's own count)
-        progress = Progress(sys.stderr, len(specs))
+        progress = Progress(stream, len(specs))
         results, interrupted = run_sets(specs, client,
                                         lambda k, r: write_set(out, r, args.force), progress)
         progress.close()
@@ -389,14 +374,4 @@ def cmd_catastrophe(args) -> int:
            'scheduler': 'local' if scheduler is None else scheduler,
            'wall_s': round(time.monotonic() - started, 1)}
     write_summary(out, specs, results, doc, plot, args.force)
-    if args.json:
-        print(json.dumps(doc, indent=2))
-    else:
-        print(summary_text(doc))
-        print(f'{len(doc["results"])} of {len(specs)} sets in {doc["wall_s"]:.1f} s wall '
-              f'({doc["workers"]} workers); files in {out}')
-    if interrupted:
-        print(f'moor catastrophe: interrupted; {len(doc["results"])} of {len(specs)} sets '
-              f'finished and written to {out}', file=sys.stderr)
-        return 130
-    return 0
+    return CatastropheRun(doc, len(specs), out)

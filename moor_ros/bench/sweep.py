@@ -14,7 +14,7 @@ warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) each:
 ``workers``
     for 1 and 2 local workers: ``start_s`` (starting the :class:`distributed.LocalCluster` and
     its worker processes), ``sweep_s`` (the sets by
-    :func:`moor_ros.tools.catastrophe_cli.run_sets`, the path of `moor catastrophe`) and
+    :func:`moor_ros.tools.catastrophe_run.run_sets`, the path of `moor catastrophe`) and
     ``evaluations_per_s``: equilibria solved and classified (one eigen-analysis each) per
     second of ``sweep_s``.
 ``overhead``
@@ -24,7 +24,7 @@ warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) each:
 
 ``identical`` says whether the three runs gave the same sets (regions, margins, boundary points,
 counts; the tests check every bit). Runs in a child process with one BLAS thread, like the
-workers (see :mod:`moor_ros.tools.bench`).
+workers (see :mod:`moor_ros.bench`).
 """
 
 import argparse
@@ -46,7 +46,7 @@ QUICK_RUNS = 1
 
 def sweep_specs(scenarios, depths, resolution: str) -> list:
     """The planes over the default axes."""
-    from moor_ros.tools.catastrophe_cli import build_specs, DEFAULT_X, DEFAULT_Y
+    from moor_ros.tools.catastrophe_run import build_specs, DEFAULT_X, DEFAULT_Y
     args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y, set=[],
                               scenario=list(scenarios), depths=','.join(f'{d:g}' for d in depths))
     return build_specs(args)
@@ -65,7 +65,7 @@ def _same(a, b) -> bool:
 def bench_sweep(quick: bool, progress) -> dict:
     """The ``sweep`` entry (see the module docstring)."""
     from moor_ros.model.catastrophe_plan import compute_set
-    from moor_ros.tools.catastrophe_cli import run_sets
+    from moor_ros.tools.catastrophe_run import run_sets
     from moor_ros.tools.sweep import sweep_client
     resolution, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)
     specs = sweep_specs(SCENARIOS, QUICK_DEPTHS if quick else DEPTHS, resolution)

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """`moor bench`'s load publisher: numbered messages at a fixed rate, or as fast as possible.
 
-``python -m moor_ros.tools.bench_publisher TOPIC RATE_HZ DURATION_S [--depth N]``
+``python -m moor_ros.bench.publisher TOPIC RATE_HZ DURATION_S [--depth N]``
 
 Publishes ``std_msgs/msg/Float64MultiArray`` messages whose ``data`` is ``[seq, wall time of
 publication (s)]`` (the layout of ``test/_load_publisher.py``'s ``seq`` mode, so the last

@@ -3,7 +3,7 @@
 """`moor bench`'s recorder step: sustained messages per second into a bag, and what was lost.
 
 A trial starts ``moor_recorder`` (``python -m moor_ros.ros.recorder``, default settings,
-recording only :data:`TOPIC`) in one process and :mod:`moor_ros.tools.bench_publisher` in
+recording only :data:`TOPIC`) in one process and :mod:`moor_ros.bench.publisher` in
 another, both on loopback DDS with a random domain id. The publisher sends numbered
 ``std_msgs/msg/Float64MultiArray`` messages (reliable, keep-last 1000) at a fixed rate, or as
 fast as it can (rate 0), for the trial's duration and waits until the recorder acknowledged
@@ -125,7 +125,7 @@ def run_trial(rate: float, duration: float, env: dict, folder: Path) -> dict:
         if not recorder.wait_for(lambda: recorder.find('[INFO]'), START_S):
             raise RuntimeError(f'the recorder did not start: {recorder.tail()}')
         udp_before = _udp_rcvbuf_errors()
-        publisher = _Child([sys.executable, '-m', 'moor_ros.tools.bench_publisher', TOPIC,
+        publisher = _Child([sys.executable, '-m', 'moor_ros.bench.publisher', TOPIC,
                             f'{rate:g}', f'{duration:g}'], env)
         if not publisher.wait_for(lambda: publisher.find('DONE'), START_S + 3 * duration + 60):
             raise RuntimeError(f'the publisher did not finish: {publisher.tail()}')

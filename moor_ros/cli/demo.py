@@ -1,0 +1,67 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor demo`: simulator, stability monitor and recorder in one process, recorded to a bag."""
+
+import json
+import math
+import sys
+
+from moor_ros.cli.arguments import (add_common, check_seconds, equilibrium_start, overrides,
+                                    scenario_system)
+from moor_ros.model.errors import UsageError
+
+DESCRIPTION = ('Run the simulator, the stability monitor and the MCAP recorder in one process '
+               '(loopback DDS) for DURATION simulated seconds, faster than real time, and '
+               'print a summary of the recording.')
+
+
+def add_arguments(parser):
+    """The options of `moor demo`."""
+    add_common(parser)
+    parser.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
+    parser.add_argument('--output', default='moor_run', help='bag directory to write')
+    parser.add_argument('--time-scale', type=float, default=100.0,
+                        help='simulated seconds per wall second (best effort)')
+    parser.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
+                        help='initial perturbation of the equilibrium (default vessel.y=5)')
+    parser.add_argument('--force', action='store_true', help='replace an existing bag')
+    parser.add_argument('--field', action='store_true',
+                        help='the simulator plays a real vessel: only noisy odometry, current '
+                             'and fairlead tensions, the nominal scenario (no perturbation '
+                             'unless --perturb)')
+    parser.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
+                        help='with --field: break LINE (buoy:LINE: detach its buoys) at that '
+                             'simulated time; repeatable')
+
+
+def main(args) -> int:
+    """Run `moor demo`; returns the exit status (1: the simulation stopped, 130: Ctrl-C)."""
+    from moor_ros.tools.demo import run_demo
+    from moor_ros.tools.demo_field import integrity_text, parse_failures
+    from moor_ros.tools.report import summary_text
+    check_seconds(args.duration, '--duration')
+    if not (math.isfinite(args.time_scale) and 0.01 <= args.time_scale <= 1e5):
+        raise UsageError(f'--time-scale {args.time_scale}: must lie in [0.01, 1e5]')
+    if args.fail and not args.field:
+        raise UsageError('--fail needs --field (failures are injected into the field vessel)')
+    changes = overrides(args.set)
+    # bad input fails here, before any node starts or any file is written
+    system = scenario_system(args)
+    equilibrium_start(system, args.perturb)
+    failures = parse_failures(args.fail, system.scenario, args.duration)
+    perturb = args.perturb or ([] if args.field else ['vessel.y=5'])
+    doc = run_demo(args.scenario, changes, args.duration, args.output, args.time_scale,
+                   args.force, perturb, progress=None if args.json else sys.stderr,
+                   field=args.field, failures=failures)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(f"moor demo: {args.scenario}, {doc.get('simulated_s', 0.0):.0f} s simulated in "
+              f"{doc['wall_s']:.1f} s wall; bag {doc['bag']}")
+        print(summary_text(doc))
+        if 'integrity' in doc:
+            print(integrity_text(doc['integrity']))
+    if doc.get('failure'):
+        print(f"moor demo: simulation stopped: {doc['failure']}", file=sys.stderr)
+        return 1
+    return 130 if doc.get('interrupted') else 0

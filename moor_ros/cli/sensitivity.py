@@ -1,0 +1,30 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""`moor sensitivity`: the coefficient sensitivity study of the regions, a sweep on Dask (the
+study: :mod:`moor_ros.tools.sensitivity`)."""
+
+import json
+
+from moor_ros.cli.arguments import add_sweep
+from moor_ros.tools.sensitivity import DEFAULT_DEPTHS, DEFAULT_RESOLUTION, DEFAULT_SCENARIOS
+
+DESCRIPTION = ('Vary, one at a time, every coefficient the linearised dynamics depends on to '
+               'both ends of its published range, then all at their destabilising ends, on a '
+               'coarse grid of two design parameters at several depths; report the smallest '
+               'dynamic (Hopf) and static margins and the region shares, and how far a few '
+               'knobs must go for a Hopf point. Writes sensitivity.csv and sensitivity.json.')
+
+
+def add_arguments(parser):
+    """The options of `moor sensitivity`."""
+    add_sweep(parser, ','.join(DEFAULT_SCENARIOS), ','.join(f'{h:g}' for h in DEFAULT_DEPTHS),
+              DEFAULT_RESOLUTION, 'moor_sensitivity')
+
+
+def main(args) -> int:
+    """Run `moor sensitivity`; returns the exit status (130: interrupted)."""
+    from moor_ros.tools.sensitivity import run_sensitivity, sensitivity_text
+    from moor_ros.tools.sweep import choose_cluster
+    doc = run_sensitivity(args, *choose_cluster(args.workers, args.scheduler))
+    print(json.dumps(doc, indent=2, default=str) if args.json else sensitivity_text(doc))
+    return 130 if doc['interrupted'] else 0
