@@ -18,10 +18,10 @@ import time
 
 import pytest
 
-from moor_ros.ros.bag import BagReader, BagWriter
-from moor_ros.ros.dds import loopback_environment
 from moor_ros.bench.monitor import scaled_raw, scaling_cases
 from moor_ros.bench.run import KEYS
+from moor_ros.ros.bag import BagReader, BagWriter
+from moor_ros.ros.dds import loopback_environment
 
 HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.cli']

@@ -24,6 +24,7 @@ import psutil
 import pytest
 from scipy.optimize import linear_sum_assignment
 
+from moor_ros.cli import main as cli
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, CatastropheError, PlaneSolver, PlaneSpec
 from moor_ros.model.catastrophe_plan import compute_set
@@ -31,7 +32,6 @@ from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.errors import ModelError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import bialternate, hopf_test, static_test, unstable_counts
-from moor_ros.tools import cli
 from moor_ros.tools.catastrophe_run import Progress
 from moor_ros.tools.sensitivity import edit, KNOBS, variants
 

@@ -176,7 +176,7 @@ def test_entry_points_name_the_node_mains(workspace):
     parser = configparser.ConfigParser()
     parser.read(entry_points)
     scripts = {k: v.replace(' ', '') for k, v in parser['console_scripts'].items()}
-    for name, target in EXECUTABLES.items():
+    for name, target in dict(EXECUTABLES, moor='moor_ros.cli.main:main').items():
         assert scripts.get(name) == target, f'{name}: {scripts.get(name)!r} != {target!r}'
 
 
@@ -220,7 +220,8 @@ def test_moor_runs_after_sourcing_setup_bash(workspace):
         pytest.skip('bash is not available')
     script = (
         '. install/setup.bash && install/moor_ros/lib/moor_ros/moor --help >/dev/null'
-        ' && "$0" -c "import moor_ros; print(moor_ros.__file__)"'
+        ' && install/moor_ros/lib/moor_ros/moor sensitivity --help >/dev/null'
+        ' && "$0" -c "import moor_ros.bench.run, moor_ros; print(moor_ros.__file__)"'
     )
     result = _check(_run(
         [bash, '-c', script, sys.executable], workspace['root'], workspace['env'],

@@ -8,8 +8,8 @@ import inspect
 import pkgutil
 
 import moor_ros
-from moor_ros.model import errors
 from moor_ros.cli import equilibrium, main as cli
+from moor_ros.model import errors
 
 
 def _exception_classes():

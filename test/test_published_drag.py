@@ -12,6 +12,7 @@ import json
 import numpy as np
 import pytest
 
+from moor_ros.cli import main as cli
 from moor_ros.model import scenario
 from moor_ros.model.diagnostics import dissipativity, unstable_modes
 from moor_ros.model.equilibrium import find_equilibrium
@@ -19,7 +20,7 @@ from moor_ros.model.errors import ScenarioError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
-from moor_ros.tools import cli, corner_study
+from moor_ros.tools import corner_study
 from test_dynamics import central_differences, perturbed
 
 CORNER = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}
