@@ -414,3 +414,26 @@ def test_catastrophe_modules_import_no_ros():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          timeout=120, check=True, env=ENV).stdout.strip()
     assert out == ''
+
+
+@pytest.mark.timeout(300)
+def test_moor_sensitivity_runs_the_study_on_its_own_command(tmp_path):
+    out = tmp_path / 'sens'
+    proc = subprocess.run([sys.executable, '-m', 'moor_ros.cli', 'sensitivity', '--scenario',
+                           'paper-g2', '--depths', '750', '--resolution', '2x2', '--workers',
+                           '2', '--out', str(out), '--json'], capture_output=True, text=True,
+                          timeout=240, env=ENV)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    doc = json.loads(proc.stdout)
+    assert json.loads((out / 'sensitivity.json').read_text()) == doc
+    rows = doc['results']
+    # the baseline, both ends of every knob, then all knobs at their destabilising ends
+    assert [r['variant'] for r in rows[:1]] == ['baseline'] and len(rows) == 2 + 2 * len(KNOBS)
+    assert rows[-1]['variant'] == 'all at destabilising ends'
+    assert len((out / 'sensitivity.csv').read_text().splitlines()) == 1 + len(rows)
+    base = rows[0]
+    assert base['fractions'] == {'I': 1.0, 'II': 0.0, 'III': 0.0}
+    assert base['dynamic_margin'] == pytest.approx(1.5e-3, rel=0.1)  # README: G2 at 750 m
+    assert 0.0 < rows[-1]['dynamic_margin'] < base['dynamic_margin']
+    nr = next(t for t in doc['thresholds'] if t['knob'].startswith("N'_r scale ("))
+    assert len(doc['thresholds']) == 3 and -1.0 < nr['hopf_at'] < 1.0  # less yaw damping
