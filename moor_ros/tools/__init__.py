@@ -1,3 +1,4 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Offline command line (`moor`), reports and plots."""
+"""What the `moor` subcommands run (results, reports, plots, sweeps, the demo); the command
+line itself is :mod:`moor_ros.cli`."""
