@@ -19,11 +19,12 @@ import time
 import pytest
 
 from moor_ros.bag import BagReader, BagWriter
+from moor_ros.bench.monitor import scaled_raw, scaling_cases
+from moor_ros.bench.run import KEYS
 from moor_ros.ros.dds import loopback_environment
-from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
 
 HERE = Path(__file__).resolve().parent
-MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
+MOOR = [sys.executable, '-m', 'moor_ros.cli']
 QUICK_TIMEOUT_S = 240.0  # quick mode takes about 40 s on 2 idle cores
 
 

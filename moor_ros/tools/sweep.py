@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Sweeps on Dask distributed: the one way `moor catastrophe` (and its ``--sensitivity``) runs.
+"""Sweeps on Dask distributed: the one way `moor catastrophe` and `moor sensitivity` run.
 
 This process, the client, plans the sets, submits their tasks (grid column 0, a grid row, the
 crossings along a row of grid edges, a boundary trace: :mod:`moor_ros.model.catastrophe_plan`),

@@ -3,12 +3,12 @@
 """`moor bench`'s recorder step: sustained messages per second into a bag, and what was lost.
 
 A trial starts ``moor_recorder`` (``python -m moor_ros.ros.recorder``, default settings,
-recording only :data:`TOPIC`) in one process and :mod:`moor_ros.tools.bench_publisher` in
+recording only :data:`TOPIC`) in one process and :mod:`moor_ros.bench.publisher` in
 another, both on loopback DDS with a random domain id. The publisher sends numbered
 ``std_msgs/msg/Float64MultiArray`` messages (reliable, keep-last 1000) at a fixed rate, or as
 fast as it can (rate 0), for the trial's duration and waits until the recorder acknowledged
 everything; the recorder is then stopped with SIGINT, which finishes the bag. The bag is read
-back with :class:`moor_ros.ros.bag.BagReader`: ``recorded`` = distinct sequence numbers in it,
+back with :class:`moor_ros.bag.BagReader`: ``recorded`` = distinct sequence numbers in it,
 ``lost`` = published - recorded, ``msgs_per_s`` = recorded / publishing time.
 
 Full run: a 30 s trial at the 20,000 msg/s target; then, if nothing was lost, a 30 s trial
@@ -116,7 +116,7 @@ def _on_disk(bag: Path) -> int:
 
 def run_trial(rate: float, duration: float, env: dict, folder: Path) -> dict:
     """One recorder trial (see the module docstring); raises RuntimeError when it cannot run."""
-    from moor_ros.ros.bag import BagReader
+    from moor_ros.bag import BagReader
     bag = folder / f'bench_bag_{int(rate)}_{time.monotonic_ns()}'
     recorder = _Child([sys.executable, '-m', 'moor_ros.ros.recorder', '-o', str(bag),
                        '--topics', TOPIC], env)
@@ -125,7 +125,7 @@ def run_trial(rate: float, duration: float, env: dict, folder: Path) -> dict:
         if not recorder.wait_for(lambda: recorder.find('[INFO]'), START_S):
             raise RuntimeError(f'the recorder did not start: {recorder.tail()}')
         udp_before = _udp_rcvbuf_errors()
-        publisher = _Child([sys.executable, '-m', 'moor_ros.tools.bench_publisher', TOPIC,
+        publisher = _Child([sys.executable, '-m', 'moor_ros.bench.publisher', TOPIC,
                             f'{rate:g}', f'{duration:g}'], env)
         if not publisher.wait_for(lambda: publisher.find('DONE'), START_S + 3 * duration + 60):
             raise RuntimeError(f'the publisher did not finish: {publisher.tail()}')
