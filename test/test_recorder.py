@@ -3,7 +3,7 @@
 """MCAP recorder: bag layout, readers (rosbags, mcap-ros2), signals, SIGKILL loss, in-process.
 
 The recorder runs as a separate process (``python -m moor_ros.ros.recorder``) against a
-publisher process (``test/_publisher.py``) that numbers its messages, so that losses can be
+publisher process (``test/fixtures/publisher.py``) that numbers its messages, so that losses can be
 counted. Every process is stopped by the test; every wait is bounded.
 """
 
@@ -39,7 +39,7 @@ with warnings.catch_warnings():
     from mcap_ros2.reader import read_ros2_messages
 
 HERE = Path(__file__).resolve().parent
-PUBLISHER = HERE / '_publisher.py'
+PUBLISHER = HERE / 'fixtures' / 'publisher.py'
 STATE_HZ = 200.0
 PUBLISHER_LIFETIME_S = 60.0
 START_TIMEOUT_S = 25.0

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Load: the monitor under a 1 kHz state stream for 30 s, the recorder at 5,000 msg/s for 60 s.
 
-The load comes from a separate publisher process (``test/_load_publisher.py``) on loopback
+The load comes from a separate publisher process (``test/fixtures/load_publisher.py``) on loopback
 DDS. The monitor must keep its own output rate, keep its memory flat (VmRSS from
 ``/proc/<pid>/status`` at the start and the end of the run) and always report on the newest
 state; the recorder must record every message published (published vs recorded counts, and
@@ -34,8 +34,8 @@ from moor_ros.ros.bag import BagReader
 from moor_ros.ros.dds import loopback_environment
 
 HERE = Path(__file__).resolve().parent
-LOAD_PUBLISHER = HERE / '_load_publisher.py'
-STEP_M = 1e-3  # [m] the publisher's vessel.x step per message (see _load_publisher.py)
+LOAD_PUBLISHER = HERE / 'fixtures' / 'load_publisher.py'
+STEP_M = 1e-3  # [m] the publisher's vessel.x step per message (see fixtures/load_publisher.py)
 MONITOR_HZ, MONITOR_LOAD_HZ, MONITOR_LOAD_S = 5.0, 1000.0, 30.0
 RECORDER_LOAD_HZ, RECORDER_LOAD_S = 5000.0, 60.0
 WARM_UP_S = 3.0  # [s] of load before the first memory sample

@@ -5,7 +5,7 @@
 ``python -m moor_ros.tools.bench_publisher TOPIC RATE_HZ DURATION_S [--depth N]``
 
 Publishes ``std_msgs/msg/Float64MultiArray`` messages whose ``data`` is ``[seq, wall time of
-publication (s)]`` (the layout of ``test/_load_publisher.py``'s ``seq`` mode, so the last
+publication (s)]`` (the layout of ``test/fixtures/load_publisher.py``'s ``seq`` mode, so the last
 16 bytes of each CDR payload are the two doubles) on TOPIC, reliable, volatile, keep-last
 ``--depth`` (default 1000: the publisher's own history must not be what loses messages; the
 interface's depth 10 covers only 0.5 ms at 20,000 msg/s).
