@@ -9,6 +9,8 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from moor_ros.ros import topics
+from moor_ros.ros.dds import loopback_environment
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -16,9 +18,6 @@ from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray, String
-
-from moor_ros.ros import topics
-from moor_ros.ros.dds import loopback_environment
 
 
 def node_process(module, *ros_args, log=None):

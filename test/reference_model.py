@@ -10,14 +10,13 @@ line-drag shape partials by central differences of the whole system).
 
 import math
 
-import numpy as np
-
-from moor_ros.model.catenary import SegmentSolution, MAX_ITERATIONS, _ON_SEABED
+from moor_ros.model.catenary import _ON_SEABED, MAX_ITERATIONS, SegmentSolution
 from moor_ros.model.drag import quadratic_drag, segment_drag
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.hull import hull_forces, hull_forces_jacobian
 from moor_ros.model.line import Line, LineSolution
 from moor_ros.model.system import Evaluation, MooringSystem
+import numpy as np
 
 
 def solve_line_reference(line: Line, buoy_attachments, fairlead_position,
@@ -393,7 +392,8 @@ def _log_sinhc(t):
         return (t2 / 6.0 - t2 * t2 / 180.0 + t2 * t2 * t2 / 2835.0,
                 t / 3.0 - t2 * t / 45.0 + 2.0 * t2 * t2 * t / 945.0)
     if t > 20.0:
-        return t - math.log(2.0 * t) + math.log1p(-math.exp(-2.0 * t)), 1.0 / math.tanh(t) - 1.0 / t
+        return (t - math.log(2.0 * t) + math.log1p(-math.exp(-2.0 * t)),
+                1.0 / math.tanh(t) - 1.0 / t)
     return math.log(math.sinh(t) / t), 1.0 / math.tanh(t) - 1.0 / t
 
 
@@ -439,7 +439,7 @@ class ReferenceSystem(MooringSystem):
         dbuoy = np.zeros((self.n_buoys, 3, n)) if jacobian else None
         self._add_line_forces(sols, fair, x, body, dbody, buoy_force, dbuoy)
         if self.scenario.line_drag == 'current' or (self.scenario.line_drag == 'motion'
-                                                      and not static):
+                                                    and not static):
             self._add_line_drag(sols, x, body, dbody, buoy_force, dbuoy)
             if jacobian:
                 self._add_line_drag_shape_partials(x, dbody, dbuoy, self._line_drag_moves(x))

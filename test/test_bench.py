@@ -16,11 +16,10 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from moor_ros.ros.bag import BagReader, BagWriter
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.bench import KEYS, scaled_raw, scaling_cases
+import pytest
 
 HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
@@ -157,9 +156,9 @@ def test_scaling_systems_follow_the_generator():
         theta = math.radians(360.0 * (k + 0.5) / 8)
         assert line['orientation'] == pytest.approx(math.degrees(theta))
         assert line['fairlead'][:2] == pytest.approx([0.45 * length * math.cos(theta),
-                                                       0.45 * beam * math.sin(theta)])
+                                                      0.45 * beam * math.sin(theta)])
         assert line['anchor'] == base['lines'][0]['anchor']
-    two = dict((c[0], c[3]) for c in scaling_cases())['8 lines x 2 buoys']
+    two = {c[0]: c[3] for c in scaling_cases()}['8 lines x 2 buoys']
     buoys = two['lines'][0]['buoys']
     assert [(b['distance_from_fairlead'], b['diameter']) for b in buoys] == \
         [(450.0, 6.0), (950.0, 6.0)]

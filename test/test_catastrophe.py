@@ -19,11 +19,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-import psutil
-import pytest
-from scipy.optimize import linear_sum_assignment
-
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, CatastropheError, PlaneSolver, PlaneSpec
 from moor_ros.model.catastrophe_plan import compute_set
@@ -34,6 +29,10 @@ from moor_ros.model.stability import bialternate, hopf_test, static_test, unstab
 from moor_ros.tools import cli
 from moor_ros.tools.catastrophe_cli import Progress
 from moor_ros.tools.sensitivity import edit, KNOBS, variants
+import numpy as np
+import psutil
+import pytest
+from scipy.optimize import linear_sum_assignment
 
 DIAMETER = Axis('buoy_diameter', 5.0, 7.0, 5)
 LENGTH = Axis('suspended_length', 600.0, 750.0, 4)
@@ -268,7 +267,7 @@ def test_across_the_static_boundary_the_vessel_settles_on_a_mirror_equilibrium(
 
 @pytest.mark.parametrize('diameter, unstable', [(5.0, True), (6.75, False)])
 def test_across_the_dynamic_boundary_the_forward_buoys_oscillation_grows(hopf_set, diameter,
-                                                                          unstable):
+                                                                         unstable):
     """Region III is the forward buoys' heave doublet: kicked 1 cm in heave, the forward buoy
     oscillates with the pair's period and grows; on the stable side it decays."""
     system, eq, state = _start(hopf_set.spec, diameter, 650.0, {'line1.buoy1.z': 0.01})

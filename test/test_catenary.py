@@ -4,12 +4,11 @@
 
 import math
 
+from moor_ros.model.catenary import solve_segment
+from moor_ros.model.errors import LineSolveError
 import numpy as np
 import pytest
 from scipy.integrate import quad
-
-from moor_ros.model.catenary import solve_segment
-from moor_ros.model.errors import LineSolveError
 
 pytestmark = pytest.mark.model
 

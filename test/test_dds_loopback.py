@@ -15,9 +15,8 @@ import tempfile
 import time
 import uuid
 
-import pytest
-
 from moor_ros.ros import dds
+import pytest
 
 PROCESS_LIFETIME_S = 60.0
 RECEIVE_TIMEOUT_S = 20.0

@@ -12,6 +12,8 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
+from moor_ros.model import equilibrium, scenario, system
+from moor_ros.ros.dds import loopback_environment
 from nav_msgs.msg import Odometry
 import pytest
 import rclpy
@@ -20,9 +22,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
-
-from moor_ros.model import equilibrium, scenario, system
-from moor_ros.ros.dds import loopback_environment
 
 TOPICS = {
     '/moor/vessel/odom': Odometry, '/moor/buoys': PoseArray, '/moor/state': Float64MultiArray,
@@ -138,7 +137,7 @@ class _Counter:
         self.node = rclpy.create_node('moor_test_demo_counter', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.counts = {name: 0 for name in TOPICS}
+        self.counts = dict.fromkeys(TOPICS, 0)
         self.lock = threading.Lock()
         keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                               reliability=ReliabilityPolicy.RELIABLE)

@@ -8,14 +8,13 @@ from pathlib import Path
 import subprocess
 import sys
 
-import pytest
-
 from moor_ros.model.conditions import Condition
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.scenario import load
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.cli import main
 from moor_ros.tools.demo_field import integrity_summary, integrity_text, parse_failures
+import pytest
 
 LINE3 = Condition(failed_lines=('line3',))
 BOTH = Condition(failed_lines=('line3',), lost_buoys=('line1',))

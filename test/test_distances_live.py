@@ -11,8 +11,6 @@ current, and the margin keeps its rate while the distances are being computed.
 import math
 
 from diagnostic_msgs.msg import DiagnosticStatus
-import pytest
-
 from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model.distances import distances
 from moor_ros.model.equilibrium import find_equilibrium
@@ -20,6 +18,7 @@ from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert
 from moor_ros.ros.convert import KIND_CODES
+import pytest
 
 pytestmark = pytest.mark.timeout(600)
 

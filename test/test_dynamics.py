@@ -4,11 +4,10 @@
 
 from dataclasses import replace
 
-import numpy as np
-import pytest
-
 from moor_ros.model import equilibrium, integrate, scenario, system
 from moor_ros.model.errors import ModelError
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 

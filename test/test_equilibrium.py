@@ -4,11 +4,10 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.model.lines_report import line_report
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 

@@ -4,15 +4,14 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model.conditions import Condition, INTACT
 from moor_ros.model.errors import ModelError as Refused, ScenarioError
 from moor_ros.model.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
                                   SensorNoise, truth_raw)
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 

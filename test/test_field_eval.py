@@ -4,11 +4,10 @@
 
 import json
 
-import pytest
-
 from moor_ros.model.errors import ScenarioError
 from moor_ros.tools.cli import main
 from moor_ros.tools.field_eval import parse_model_error
+import pytest
 
 ERROR_A = 'hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0'
 

@@ -7,14 +7,13 @@ import itertools
 import math
 import re
 
-import numpy as np
-import pytest
-from scipy import integrate
-
 from moor_ros.model.hull import cross_flow_integrals
 from moor_ros.model.hull import hull_forces
 from moor_ros.model.hull import hull_forces_jacobian
 from moor_ros.model.hull import HullCoefficients
+import numpy as np
+import pytest
+from scipy import integrate
 
 pytestmark = pytest.mark.model
 

@@ -11,11 +11,10 @@ samples.
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model.identify import Identifier, IdentifySettings, LowPass
 from moor_ros.model.signatures import ConditionSummary, Signature, Signatures
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 

@@ -3,13 +3,12 @@
 """The named layouts of the tuples that cross module boundaries on the fast path: a catenary
 solution (catenary -> system) and a segment's drag input (system -> drag)."""
 
-import pytest
-
-from moor_ros.model.catenary import _make_solution, SegmentRaw, segment_raw
+from moor_ros.model.catenary import _make_solution, segment_raw, SegmentRaw
 from moor_ros.model.drag import DragSegment, GeometricDragSegment
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem, Segment
+import pytest
 
 pytestmark = pytest.mark.model
 

@@ -14,16 +14,15 @@ from dataclasses import replace
 import math
 import random
 
-import numpy as np
-import pytest
-
 from moor_ros.model import equilibrium, integrate, scenario
 from moor_ros.model.catenary import solve_segment
 from moor_ros.model.drag import segment_drag, segments_drag
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.line import Chain
-from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
+from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 
 pytestmark = pytest.mark.model
 

@@ -19,12 +19,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
-from nav_msgs.msg import Odometry
-import numpy as np
-import pytest
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from std_msgs.msg import Float64MultiArray, String
-
 from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model.assess import assess_near, state_from_pose
 from moor_ros.model.conditions import analyse_condition, Condition, fairlead_tensions
@@ -34,6 +28,11 @@ from moor_ros.model.scenario import load
 from moor_ros.model.signatures import with_current
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from std_msgs.msg import Float64MultiArray, String
 
 NS = topics.NAMESPACE
 LINES = ('line1', 'line2', 'line3', 'line4')

@@ -2,10 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Simulator and monitor as separate processes on loopback DDS, against the offline model."""
 
-import pytest
-
 from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model import equilibrium, scenario, system
+import pytest
 
 
 def offline(name, **overrides):

@@ -11,14 +11,13 @@ import math
 from pathlib import Path
 import re
 
-import pytest
-
 from moor_ros.model.distances import _Continuation
 from moor_ros.model.parameters import CANONICAL, markdown_table, PARAMETERS, read_values
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse, ScenarioError
 from moor_ros.model.signatures import with_current
 from moor_ros.ros import params
 from moor_ros.tools.cli import build_parser
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 INTERFACE = (ROOT / 'docs' / 'interface.md').read_text(encoding='utf-8')
@@ -68,7 +67,7 @@ def test_the_docs_table_is_the_generated_one():
 def test_the_readme_lists_the_names_and_units_in_the_registry_order():
     names = ', '.join(f'`{name}`' for name in CANONICAL)
     units = ', '.join(p.unit for p in PARAMETERS.values())
-    assert f'| {names} | the scenario\'s | the canonical overrides [{units}];' in README
+    assert f"| {names} | the scenario's | the canonical overrides [{units}];" in README
     assert '`moor_ros/model/parameters.py`' in README
     speed = PARAMETERS['current_speed']
     assert f'| `distance_warn.current_speed` | {speed.warn:g} |' in README

@@ -19,6 +19,11 @@ import warnings
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
+from moor_ros.ros import topics
+from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
+                              message_definition, qos_profiles_from_yaml, read_mcap_records,
+                              SEPARATOR, topic_matches)
+from moor_ros.ros.dds import loopback_environment
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -26,12 +31,6 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 import yaml
-
-from moor_ros.ros import topics
-from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
-                              message_definition, qos_profiles_from_yaml, read_mcap_records,
-                              SEPARATOR, topic_matches)
-from moor_ros.ros.dds import loopback_environment
 
 with warnings.catch_warnings():
     # mcap_ros2.reader warns about itself on import; read_ros2_messages is what we test.
@@ -270,7 +269,7 @@ def test_sigkill_loses_at_most_about_one_second(publisher, tmp_path):
     # The partial metadata.yaml is usable and never claims more than is on disk.
     meta = _load_metadata(bag)
     assert meta['version'] == 8 and meta['relative_file_paths'] == [mcap_path.name]
-    on_disk = {name: 0 for name in EXPECTED_TOPICS}
+    on_disk = dict.fromkeys(EXPECTED_TOPICS, 0)
     records, error = read_mcap_records(mcap_path)
     assert error is not None
     by_id = {r.id: r.topic for r in records if isinstance(r, Channel)}

@@ -19,15 +19,14 @@ import subprocess
 import sys
 
 from hypothesis import given, HealthCheck, settings, strategies as st
-import pytest
-from rclpy.serialization import serialize_message
-from std_msgs.msg import Float64, String
-
 from moor_ros.model.scenario import load, load_raw
 from moor_ros.ros import topics
 from moor_ros.ros.bag import BagWriter
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.outputs import OutputError, write_atomic, write_csv
+import pytest
+from rclpy.serialization import serialize_message
+from std_msgs.msg import Float64, String
 
 REPO = Path(__file__).resolve().parents[1]
 MOOR = [sys.executable, '-m', 'moor_ros.tools.cli']
@@ -338,7 +337,7 @@ def test_report_of_a_truncated_bag_reads_what_is_readable_and_says_where_it_stop
 
 # --- scenario loading: a safe loader, nothing written ----------------------------------------
 
-AUDIT = r'''
+AUDIT = r"""
 import json, os, sys
 from moor_ros.model.scenario import load, load_raw
 from moor_ros.model.system import MooringSystem
@@ -364,7 +363,7 @@ for name in sys.argv[1:]:
     except ValueError as err:
         results[name] = f'{type(err).__name__}: {err}'
 print(json.dumps({'writes': writes, 'results': results}))
-'''
+"""
 
 
 def test_loading_scenarios_writes_nothing_and_runs_no_python_tag(workdir, tmp_path):
@@ -413,7 +412,7 @@ ODD_VALUES = st.one_of(
     st.none(), st.booleans(), st.integers(-10 ** 30, 10 ** 30), st.just(10 ** 400),
     st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
     st.lists(st.integers(-5, 5), max_size=4), st.dictionaries(st.text(max_size=3),
-                                                               st.integers(), max_size=2))
+                                                              st.integers(), max_size=2))
 RAW_G2 = load_raw('paper-g2')
 PATHS = list(_leaves(RAW_G2))[1:]
 

@@ -14,6 +14,9 @@ import signal
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_helpers import closing, node_process, spin_until, stop
+from moor_ros.model import equilibrium, scenario, system
+from moor_ros.ros import convert, topics
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -23,10 +26,6 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray, String
 import yaml
-
-from graph_helpers import closing, node_process, spin_until, stop
-from moor_ros.model import equilibrium, scenario, system
-from moor_ros.ros import convert, topics
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'moor_ros' / 'model' / 'scenarios'
 NS = topics.NAMESPACE
@@ -132,7 +131,7 @@ class Listener:
         assert self.spin_until(client.service_is_ready, START_S)
         return client
 
-    def set(self, node, **values):
+    def set_parameters(self, node, **values):
         """Set parameters atomically (all or none); returns [SetParametersResult]."""
         request = SetParametersAtomically.Request(parameters=[
             ParameterMsg(name=k, value=_value(v)) for k, v in values.items()])
@@ -228,7 +227,7 @@ def test_bad_live_parameters_are_refused_and_change_nothing(listener, tmp_path):
             ({'current_speed': 0.5, 'water_depth': 3000.0}, 'cannot reach the seabed'),
         ] + [({'scenario': value}, text) for value, text in _bad_scenarios(files)]
         for values, text in simulator_bad:
-            results = listener.set('moor_simulator', **values)
+            results = listener.set_parameters('moor_simulator', **values)
             assert not any(r.successful for r in results), values
             reasons = ' '.join(r.reason for r in results)
             assert reasons and text in reasons, (values, reasons)
@@ -246,7 +245,7 @@ def test_bad_live_parameters_are_refused_and_change_nothing(listener, tmp_path):
             ({'stale_timeout': 0.0}, 'out of range'), ({'scenario': 5}, ''),
         ] + [({'scenario': value}, text) for value, text in _bad_scenarios(files)]
         for values, text in monitor_bad:
-            results = listener.set('moor_monitor', **values)
+            results = listener.set_parameters('moor_monitor', **values)
             assert not any(r.successful for r in results), values
             reasons = ' '.join(r.reason for r in results)
             assert reasons and text in reasons, (values, reasons)
@@ -260,10 +259,11 @@ def test_bad_live_parameters_are_refused_and_change_nothing(listener, tmp_path):
         raw = scenario.load_raw('paper-g2')
         raw['current']['speed'] = 0.5
         own.write_text(yaml.safe_dump(raw))
-        assert all(r.successful for r in listener.set('moor_monitor', scenario=str(own)))
+        assert all(r.successful
+                   for r in listener.set_parameters('moor_monitor', scenario=str(own)))
         assert listener.spin_until(lambda: listener.margins and listener.margins[-1] ==
                                    pytest.approx(slow.stability.margin, rel=1e-4), WAIT_S)
-        assert all(r.successful for r in listener.set('moor_monitor', scenario=''))
+        assert all(r.successful for r in listener.set_parameters('moor_monitor', scenario=''))
         assert listener.spin_until(lambda: listener.margins[-1] == pytest.approx(
             g2.stability.margin, rel=1e-4), WAIT_S)
         assert sim.poll() is None and mon.poll() is None
@@ -337,7 +337,8 @@ def test_simulator_stops_rather_than_publish_a_bad_state_and_resumes(listener):
         assert listener.spin_until(lambda: len(listener.states) >= 5, START_S)
         # a 10 m/s beam current is within the parameter ranges, but no chain holds the hull
         # in it: the lines go taut about 40 simulated seconds later
-        results = listener.set('moor_simulator', current_speed=10.0, current_direction=90.0)
+        results = listener.set_parameters('moor_simulator', current_speed=10.0,
+                                          current_direction=90.0)
         assert all(r.successful for r in results)
         assert listener.spin_until(lambda: any(d[1] == 'ERROR' for d in log), 120.0)
         first = next(k for k, d in enumerate(log) if d[1] == 'ERROR')
@@ -350,7 +351,8 @@ def test_simulator_stops_rather_than_publish_a_bad_state_and_resumes(listener):
         assert all(ok for _, ok in listener.states)  # none was ever non-finite
         assert sim.poll() is None
         # a sensible current again: it continues from the last good state
-        results = listener.set('moor_simulator', current_speed=1.0289, current_direction=180.0)
+        results = listener.set_parameters('moor_simulator', current_speed=1.0289,
+                                          current_direction=180.0)
         assert all(r.successful for r in results), [r.reason for r in results]
         assert listener.spin_until(lambda: len(listener.states) >= n_states + 10, WAIT_S)
         assert log[-1][1] == 'OK' and all(ok for _, ok in listener.states)

@@ -14,13 +14,12 @@ import math
 from unittest import mock
 
 from hypothesis import event, given, HealthCheck, settings, strategies as st
-import numpy as np
-import pytest
-
 from moor_ros.model import equilibrium, scenario, statics, system
 from moor_ros.model.catenary import MAX_ITERATIONS, solve_segment
 from moor_ros.model.errors import LineSolveError, ModelError
 from moor_ros.model.line import Buoy, Chain, Line
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 
@@ -206,7 +205,7 @@ def test_buoyed_line_statics_converge_or_raise_within_the_iteration_bound(case):
     for seg in sol.segments:
         event(seg.regime)
         assert all(math.isfinite(v) for v in (seg.horizontal_tension, seg.vertical_a,
-                                                seg.vertical_b))
+                                              seg.vertical_b))
 
 
 @pytest.fixture(scope='module')
@@ -224,7 +223,7 @@ def test_system_rates_and_jacobian_are_finite_or_a_domain_error(g2, unit, scale)
     ms, eq = g2
     # up to 400 m / 0.5 rad off for the vessel, 150 m for the buoys, 3 m/s of motion
     spread = np.array([3.0, 3.0, 0.05, 400.0, 400.0, 0.5] + [3.0, 3.0, 3.0, 150.0, 150.0,
-                                                            150.0] * ms.n_buoys)
+                                                             150.0] * ms.n_buoys)
     x = eq + scale * spread * np.array(unit)
     try:
         ev = ms.evaluate(x)

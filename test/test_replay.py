@@ -15,6 +15,10 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from mcap.records import Channel, Message
+from moor_ros.ros import topics
+from moor_ros.ros.bag import BagReader, BagWriter, read_mcap_records
+from moor_ros.ros.dds import loopback_environment
+from moor_ros.ros.replay import replay_bag
 from nav_msgs.msg import Odometry
 import pytest
 import rclpy
@@ -23,11 +27,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
-
-from moor_ros.ros import topics
-from moor_ros.ros.bag import BagReader, BagWriter, read_mcap_records
-from moor_ros.ros.dds import loopback_environment
-from moor_ros.ros.replay import replay_bag
 
 T0 = 1_750_000_000_000_000_000
 STATE_HZ = 100
@@ -48,7 +47,7 @@ pytestmark = pytest.mark.timeout(120)
 
 def _write_bag(path):
     """A 3 s bag: state at 100 Hz, odom at 10 Hz, diagnostics at 1 Hz, two latched topics."""
-    expected = {name: 0 for name in TYPES}
+    expected = dict.fromkeys(TYPES, 0)
     last = T0
     with BagWriter(path, chunk_size=4096) as writer:
         for name, cls in TYPES.items():
@@ -95,7 +94,7 @@ class _Counter:
         self.node = rclpy.create_node('moor_test_replay_counter', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.counts = {name: 0 for name in list(TYPES) + ['/clock']}
+        self.counts = dict.fromkeys(list(TYPES) + ['/clock'], 0)
         self.state_seq = []
         self.last_clock = None
         self._lock = threading.Lock()

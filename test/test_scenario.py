@@ -6,11 +6,10 @@ import math
 import subprocess
 import sys
 
-import pytest
-import yaml
-
 from moor_ros.model import scenario
 from moor_ros.model.errors import ScenarioError
+import pytest
+import yaml
 
 pytestmark = pytest.mark.model
 

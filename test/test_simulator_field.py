@@ -5,16 +5,15 @@ DDS: only sensor topics carry data, the scenario stays the nominal intact one af
 failure, a bad line name is refused, and the odometry shows the vessel leaving."""
 
 from geometry_msgs.msg import PoseArray, Vector3Stamped
+from graph_helpers import closing, Listener, node_process, processes
+from moor_ros.model.scenario import load_raw
+from moor_ros.ros import convert, topics
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 import yaml
-
-from graph_helpers import closing, Listener, node_process, processes
-from moor_ros.model.scenario import load_raw
-from moor_ros.ros import convert, topics
 
 NS = topics.NAMESPACE
 FORBIDDEN = (f'{NS}/{topics.STATE}', f'{NS}/{topics.BUOYS}', f'{NS}/{topics.MARKERS}')

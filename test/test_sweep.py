@@ -19,14 +19,13 @@ import sys
 import time
 
 import dask
-import psutil
-import pytest
-
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, PlaneSpec
 from moor_ros.tools.catastrophe_cli import run_sets
 from moor_ros.tools.sweep import (choose_cluster, machine_workers, ONE_BLAS_THREAD,
                                   SCHEDULER_VARIABLE, sweep_client, SweepError)
+import psutil
+import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 DASK = [sys.executable, '-m', 'dask']
@@ -106,7 +105,7 @@ def test_the_sets_cover_both_kinds_of_trace(reference):
 
 
 def test_the_default_local_cluster_gives_the_in_process_sets_bit_for_bit(specs, reference,
-                                                                          local):
+                                                                         local):
     results = _sweep(local, specs)
     for got, want in zip(results, reference):
         assert digest(got) == digest(want)
@@ -215,7 +214,7 @@ def external(tmp_path_factory):
 
 
 def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(specs, reference,
-                                                                             external, local):
+                                                                            external, local):
     client, procs = external
     results = _sweep(client, specs)
     for got, want in zip(results, reference):
@@ -271,7 +270,7 @@ def test_cluster_options_are_checked_before_anything_starts():
             (0, None, {}, 'must lie in 1..64'), (65, None, {}, 'must lie in 1..64'),
             (None, 'tcp://10.0.0.5', {}, 'expected PROTOCOL://HOST:PORT'),
             (None, 'http://h:1', {}, 'expected PROTOCOL://HOST:PORT'),
-            (None, None, {SCHEDULER_VARIABLE: 'nope'}, f'{SCHEDULER_VARIABLE} \'nope\''),
+            (None, None, {SCHEDULER_VARIABLE: 'nope'}, f"{SCHEDULER_VARIABLE} 'nope'"),
             (2, 'tcp://h:1', {}, '--workers sizes the local cluster'),
             (2, None, {SCHEDULER_VARIABLE: 'h:1'}, SCHEDULER_VARIABLE)):
         with pytest.raises(SweepError, match=message):

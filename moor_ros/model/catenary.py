@@ -591,5 +591,6 @@ def _log_sinhc(t):
         return (t2 / 6.0 - t2 * t2 / 180.0 + t2 * t2 * t2 / 2835.0,
                 t / 3.0 - t2 * t / 45.0 + 2.0 * t2 * t2 * t / 945.0)
     if t > 20.0:
-        return t - math.log(2.0 * t) + math.log1p(-math.exp(-2.0 * t)), 1.0 / math.tanh(t) - 1.0 / t
+        return (t - math.log(2.0 * t) + math.log1p(-math.exp(-2.0 * t)),
+                1.0 / math.tanh(t) - 1.0 / t)
     return math.log(math.sinh(t) / t), 1.0 / math.tanh(t) - 1.0 / t

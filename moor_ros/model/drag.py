@@ -123,7 +123,6 @@ def _morison(rel, tangent, kn, kt, derivative=True):
     return force, d_n + d_t
 
 
-
 class DragSegment(NamedTuple):
     """The layout of one segment's input to :func:`segments_drag`. The system's fast path
     passes plain tuples in this order (no object per segment and evaluation); the kernels
@@ -176,8 +175,9 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
 
     Args:
         segments: sequence of tuples in :class:`DragSegment` order ``(free, H, V_a, V_b,
-            e_x, e_y, length, weight, k_n, k_t, v_a, v_b)``: whether the segment is in the ``free`` regime, its
-            horizontal tension [N], end vertical tensions [N], horizontal direction,
+            e_x, e_y, length, weight, k_n, k_t, v_a, v_b)``: whether the segment is in the
+            ``free`` regime, its horizontal tension [N], end vertical tensions [N], horizontal
+            direction,
             unstretched length [m], weight in water [N/m], ``rho C_D d / 2`` normal and
             tangential [kg/m^2], and the end velocities (3 floats each) [m/s].
         current: current velocity (3,) [m/s].

@@ -60,7 +60,7 @@ def _tables(system: MooringSystem):
         tol = np.full(len(rows), FORCE_TOL)
         tol[2] = MOMENT_TOL
         tables = system.__dict__['_static_balance'] = (cols, rows, masses, tol,
-                                                        np.ix_(rows, cols))
+                                                       np.ix_(rows, cols))
     return tables
 
 

@@ -141,7 +141,7 @@ class Simulation:
         return True
 
     def advance(self, t_target: float, max_steps: int = 1000) -> np.ndarray:
-        """Step until ``t_target`` [s] or ``max_steps`` steps; return the state at the time reached.
+        """Step to ``t_target`` [s] or ``max_steps`` steps; return the state at the time reached.
 
         The state returned is interpolated exactly at ``t_target`` when it was reached.
         """

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .catenary import SegmentSolution, _make_solution, segment_raw, stiffness_rows
+from .catenary import _make_solution, segment_raw, SegmentSolution, stiffness_rows
 from .errors import LineSolveError
 
 

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .catenary import segment_raw, _make_solution
+from .catenary import _make_solution, segment_raw
 from .errors import LineSolveError
 from .line import Chain
 from .hull import hull_forces, hull_jacobian_values
@@ -757,7 +757,6 @@ class MooringSystem:
             plus = sums.get((col, 1.0))
             if plus is not None:
                 forces[:, col] += (np.array(plus) - np.array(sums[(col, -1.0)])) / (2.0 * step)
-
 
     def _drag_heading_column(self, xl, forces, drag_rows):
         """The line drag's heading column when nothing moves relative to the ground.

@@ -16,15 +16,14 @@ import math
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
+from moor_ros.model.lines_report import line_report
+from moor_ros.model.signatures import REGION_CODES
 from nav_msgs.msg import Odometry
 import numpy as np
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
-
-from moor_ros.model.lines_report import line_report
-from moor_ros.model.signatures import REGION_CODES
 
 ODOM_FRAME = 'odom'
 BODY_FRAME = 'base_link'

@@ -12,9 +12,9 @@ were computed for, but never while an event is being identified), and holds the 
 import math
 import threading
 
+from moor_ros.model import identify
 from moor_ros.model import signatures
 from moor_ros.model.conditions import Condition, INTACT, SAFETY_FACTORS
-from moor_ros.model import identify
 from moor_ros.model.identify import Identifier, IdentifySettings
 from moor_ros.ros.worker import ModelWorker
 

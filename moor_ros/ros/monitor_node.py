@@ -71,7 +71,7 @@ INTEGRITY_SETTINGS = {  # parameter: (IdentifySettings field, description)
     'integrity.baseline_lag': ('baseline_lag', 'the baseline is the filtered pose this long '
                                                'ago [s]'),
     'integrity.confirm_time': ('confirm_time', 'a verdict must hold this long [s]'),
-    'integrity.model_allowance': ('model_allowance', 'tolerated error of a predicted shift\'s '
+    'integrity.model_allowance': ('model_allowance', "tolerated error of a predicted shift's "
                                                      'size, relative [-]'),
 }
 
@@ -209,7 +209,7 @@ class MonitorNode(Node):
             'safety factor on the breaking strength, one line damaged [-]', 1.0, 10.0,
             read_only=True))
         self.declare_parameter('utilisation_warn', 0.9, double(
-            'WARN when a line\'s utilisation exceeds this share of the allowed [-]', 0.0, 1.0))
+            "WARN when a line's utilisation exceeds this share of the allowed [-]", 0.0, 1.0))
         defaults = IdentifySettings()
         for name, (field, what) in INTEGRITY_SETTINGS.items():
             self.declare_parameter(name, float(getattr(defaults, field)),
@@ -504,7 +504,7 @@ class MonitorNode(Node):
             model = {}
         names = [spec.name for spec in self.system.scenario.lines]
         failed = set(condition.failed_lines) if damaged else set()
-        model.update({name: 0.0 for name in failed})  # a broken line carries nothing
+        model.update(dict.fromkeys(failed, 0.0))  # a broken line carries nothing
         strength = {spec.name: spec.chain.breaking_strength
                     for spec in self.system.scenario.lines}
         measured = {}

@@ -4,10 +4,9 @@
 
 import math
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
-
 from moor_ros.model.field import ModelMismatch, SensorNoise
 from moor_ros.model.parameters import CANONICAL, PARAMETERS, read_values
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
 # simulator in sensors_only mode, name: (SensorNoise field, description with unit, highest)
 NOISE_PARAMETERS = {
@@ -16,7 +15,7 @@ NOISE_PARAMETERS = {
     'noise.heading': ('heading', 'heading noise, standard deviation [deg]', 10.0),
     'noise.current': ('current', 'current meter noise per component, standard deviation '
                                  '[m/s]', 5.0),
-    'noise.tension': ('tension', 'load cell noise, standard deviation relative to the line\'s '
+    'noise.tension': ('tension', "load cell noise, standard deviation relative to the line's "
                                  'intact fairlead tension [-]', 1.0),
     'noise.velocity': ('velocity', 'velocity-over-ground noise per axis, standard deviation '
                                    '[m/s]', 5.0),
@@ -28,9 +27,9 @@ MODEL_ERROR_PARAMETERS = {
     'model_error.chain_weight_scale': ('real / nominal chain weight in water [-]', 1.0, 0.01,
                                        100.0),
     'model_error.external_load_surge': ("steady surge load added to the scenario's, body "
-                                        "frame [N]", 0.0, -1e9, 1e9),
+                                        'frame [N]', 0.0, -1e9, 1e9),
     'model_error.external_load_sway': ("steady sway load added to the scenario's, body "
-                                       "frame [N]", 0.0, -1e9, 1e9),
+                                       'frame [N]', 0.0, -1e9, 1e9),
     'model_error.external_load_yaw': ("steady yaw moment added to the scenario's [N m]", 0.0,
                                       -1e12, 1e12),
 }
@@ -86,5 +85,5 @@ def changed_overrides(values: dict, defaults: dict) -> dict:
     """The canonical overrides whose value differs from the scenario's own."""
     return {k: v for k, v in values.items()
             if k in CANONICAL and (k not in defaults or not math.isclose(v, defaults[k],
-                                                                        rel_tol=1e-12,
-                                                                        abs_tol=1e-12))}
+                                                                         rel_tol=1e-12,
+                                                                         abs_tol=1e-12))}

@@ -20,6 +20,9 @@ import threading
 import time
 from typing import Callable, Dict, Optional, Sequence, Union
 
+from moor_ros.ros import topics as moor_topics
+from moor_ros.ros.bag import BagError, BagReader, topic_matches, TopicInfo
+from moor_ros.ros.recorder import import_message_class
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
@@ -28,10 +31,6 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
-
-from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import BagError, BagReader, topic_matches, TopicInfo
-from moor_ros.ros.recorder import import_message_class
 
 NODE_NAME = 'moor_replay'
 DEFAULT_CLOCK_FREQUENCY = 40.0
@@ -154,7 +153,7 @@ def replay_bag(node: Node, bag: Union[str, BagReader], *, rate: float = 1.0, loo
             QoSProfile(depth=REPLAY_DEPTH if fast else 10,
                        reliability=ReliabilityPolicy.RELIABLE))
     all_publishers = list(publishers.values()) + ([clock_publisher] if clock_publisher else [])
-    result = ReplayResult(counts={name: 0 for name in publishers})
+    result = ReplayResult(counts=dict.fromkeys(publishers, 0))
 
     def stopped() -> bool:
         if not node.context.ok():
@@ -291,7 +290,7 @@ def _replay_once(reader: BagReader, publishers, clock_publisher, rate: float,
             raise
         result.counts[message.topic] += 1
         last_stamp = message.log_time if last_stamp is None else max(last_stamp,
-                                                                      message.log_time)
+                                                                     message.log_time)
     if last_stamp is not None:
         tick_clock(last_stamp, force=state['clock'] != last_stamp)
     return True

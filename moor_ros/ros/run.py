@@ -4,11 +4,10 @@
 
 import sys
 
+from moor_ros.model.errors import ModelError
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
-
-from moor_ros.model.errors import ModelError
 
 
 def run_node(factory, label: str, args=None, errors=()) -> int:

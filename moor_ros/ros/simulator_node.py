@@ -21,15 +21,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
-from nav_msgs.msg import Odometry
-import numpy as np
-from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray, String
-from visualization_msgs.msg import MarkerArray
-
 from moor_ros.model.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
@@ -39,10 +30,18 @@ from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
-from moor_ros.ros.run import run_node
 from moor_ros.ros.params import (canonical_descriptor, changed_overrides, double,
                                  field_settings, MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS,
                                  scenario_defaults, text, text_array)
+from moor_ros.ros.run import run_node
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, String
+from visualization_msgs.msg import MarkerArray
 
 TICK = 0.02  # [s] wall period of the integration timer
 TICK_BUDGET = 0.6 * TICK  # [s] wall time one tick may spend, so other callbacks get their turn
@@ -120,7 +119,7 @@ class SimulatorNode(Node):
 
     def _declare_field_parameters(self):
         self.declare_parameter('sensors_only', False, ParameterDescriptor(
-            description='publish only what a real vessel\'s sensors give (noisy odometry, '
+            description="publish only what a real vessel's sensors give (noisy odometry, "
                         'current, fairlead tensions), never the state or the buoys',
             type=ParameterType.PARAMETER_BOOL, read_only=True))
         for name, (field, desc, high) in NOISE_PARAMETERS.items():

@@ -114,10 +114,10 @@ def add_parser(sub):
     p = sub.add_parser(
         'bench', help='performance table (monitor update vs MoorPy, simulation, Figure 4, '
                       'recorder, scaling, memory)',
-        description='Measure, on this machine, the live monitor update against MoorPy\'s '
+        description="Measure, on this machine, the live monitor update against MoorPy's "
                     're-equilibrate + stiffness, the simulation speed, the Figure 4 '
-                    'catastrophe sets, the recorder\'s throughput, how the monitor scales '
-                    'with system size and the demo\'s memory; medians after warm-up. Takes a '
+                    "catastrophe sets, the recorder's throughput, how the monitor scales "
+                    "with system size and the demo's memory; medians after warm-up. Takes a "
                     'few minutes (--quick: about a minute).')
     p.add_argument('--json', action='store_true', help='print results as JSON')
     p.add_argument('--quick', action='store_true',
@@ -521,7 +521,7 @@ _CHILD_STEPS = ('monitor_update', 'simulation', 'sweep', 'scaling')
 def _step_in_child(key: str, quick: bool, progress):
     """Run one step in ``python -m moor_ros.tools.bench --step KEY`` with BLAS threads = 1."""
     env = dict(os.environ)
-    env.update({name: '1' for name in BLAS_THREADS})
+    env.update(dict.fromkeys(BLAS_THREADS, '1'))
     cmd = [sys.executable, '-m', 'moor_ros.tools.bench', '--step', key,
            '--elapsed', f'{time.monotonic() - progress.started:.3f}']
     proc = subprocess.Popen(cmd + (['--quick'] if quick else []), stdout=subprocess.PIPE,

@@ -2,9 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """The catastrophe-set chart in the style of the paper's Figure 4 (matplotlib, Agg)."""
 
-import numpy as np
-
 from moor_ros.model.parameters import PARAMETERS
+import numpy as np
 
 STYLES = ('-', '--', '-.', ':')
 MARKERS = {'static': None, 'dynamic': 'o'}

@@ -210,7 +210,7 @@ def cmd_simulate(args) -> int:
         print(json.dumps(summary, indent=2))
     else:
         print(f"{args.output}: {summary['samples']} samples over {summary['simulated_s']:g} s "
-              f"({result.message}; {result.n_steps} steps)")
+              f'({result.message}; {result.n_steps} steps)')
     if not result.success:
         print(f'moor simulate: {result.message}', file=sys.stderr)
         return 1

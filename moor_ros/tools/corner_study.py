@@ -15,14 +15,13 @@ import argparse
 import copy
 import sys
 
-import numpy as np
-
 from moor_ros.model import scenario
 from moor_ros.model.diagnostics import participation
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
+import numpy as np
 
 
 def _scale_buoy_weight(factor):

@@ -17,7 +17,7 @@ def add_parser(sub):
     from moor_ros.tools.arguments import add_common
     p = sub.add_parser(
         'field-eval', help='offline evaluation of the failure identification (no ROS)',
-        description='Run the monitor\'s failure identification on the simulated sensor stream '
+        description="Run the monitor's failure identification on the simulated sensor stream "
                     'of a real vessel (noise, model error, injected failures), without the ROS '
                     'graph, and report what it identified and when.')
     add_common(p)
@@ -31,7 +31,7 @@ def add_parser(sub):
     p.add_argument('--duration', type=float, default=2400.0, help='simulated time per run [s]')
     p.add_argument('--rate', type=float, default=10.0,
                    help='sensor samples per simulated second [Hz] (default 10, as the '
-                        'simulator publishes; 1 is faster but filters the current meter\'s '
+                        "simulator publishes; 1 is faster but filters the current meter's "
                         'noise less, which the current correction can turn into a false event)')
     p.add_argument('--model-error', default='none', metavar='none|hull=H,weight=W,...',
                    help='how the real vessel differs from the model: hull=factor, '

@@ -17,9 +17,8 @@ The functions here take the :class:`moor_ros.tools.report.Run` series (lists of
 
 import math
 
-import numpy as np
-
 from moor_ros.model.conditions import Condition, INTACT
+import numpy as np
 
 STATUS_NAME = 'moor_monitor: integrity'
 PLOTS = ('integrity_timeline.png', 'integrity_plan.png')

@@ -14,12 +14,11 @@ from dataclasses import dataclass, field
 import math
 from pathlib import Path
 
-import numpy as np
-
 from moor_ros.model.errors import BagError
 from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
+import numpy as np
 
 NS = '/moor'
 PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.png',
@@ -264,7 +263,7 @@ def summary_text(doc: dict) -> str:
                     f"y {v['y_range'][0]:.2f}..{v['y_range'][1]:.2f} m, yaw "
                     f"{v['yaw_range_deg'][0]:.3f}..{v['yaw_range_deg'][1]:.3f} deg")
     for line, values in doc.get('lines', {}).items():
-        rows.append(f"{line}: max fairlead tension "
+        rows.append(f'{line}: max fairlead tension '
                     f"{values.get('max_tension_fairlead', float('nan')) / 1e3:.1f} kN, max anchor "
                     f"tension {values.get('max_tension_anchor', float('nan')) / 1e3:.1f} kN")
     if 'integrity' in doc:
@@ -320,9 +319,9 @@ def plot(run: Run, folder: Path, force: bool = False) -> list:
             tm, m = zip(*run.margin)
             ax1.plot(tm, m, '.-')
         ax1.axhline(0.0, color='k', lw=0.8)
-        ax1.set(ylabel='margin [1/s]', title='Stability margin, distances to the boundary, '
-                                              'region' if parameters else
-                'Stability margin and region')
+        ax1.set(ylabel='margin [1/s]',
+                title=('Stability margin, distances to the boundary, region' if parameters
+                       else 'Stability margin and region'))
         ax1.grid(True, alpha=0.3)
         for ax, parameter in zip(axes[1:-1], parameters):
             nothing = []

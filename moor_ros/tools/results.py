@@ -4,8 +4,6 @@
 
 import math
 
-import numpy as np
-
 from moor_ros.model.conditions import ConditionResult, line_utilisations
 from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.equilibrium import Equilibrium
@@ -13,6 +11,7 @@ from moor_ros.model.errors import LineSolveError
 from moor_ros.model.lines_report import line_report
 from moor_ros.model.stability import Stability
 from moor_ros.model.system import MooringSystem
+import numpy as np
 
 
 def stability_dict(st: Stability) -> dict:
@@ -117,13 +116,13 @@ def equilibrium_text(doc: dict) -> str:
     if st is not None:
         lam = st['eigenvalues'][0]
         rows.append(f"stability: region {st['region']}, margin {st['margin']:.4e} 1/s "
-                    f"(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)")
+                    f'(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)')
         dis = st.get('dissipativity')
         if dis is not None:
             verdict = 'dissipative' if dis['dissipative'] else 'can inject energy'
-            rows.append(f"drag dissipativity: smallest eigenvalue of sym(C) "
+            rows.append(f'drag dissipativity: smallest eigenvalue of sym(C) '
                         f"{dis['minimum']:.4g} kg/s ({dis['relative']:+.3g} of the largest): "
-                        f"{verdict}")
+                        f'{verdict}')
     rows.append(f"{'line':8} {'h1 [m]':>9} {'h2A [m]':>9} {'h2B [m]':>9} {'T_F [kN]':>10} "
                 f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10} {'util.':>6}")
     for line in doc['lines']:

@@ -14,9 +14,9 @@ Last it searches how far a few knobs must go for a Hopf point at three nodes of 
 
 The hull ranges are the spread of the sources docs/model.md §8 names, evaluated for this hull
 where they are regressions: Clarke et al. 1983 and Kijima et al. 1990 (linear derivatives from
-L, B, T, C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the drag crisis
-(Re = U D / nu ~ 5e6 here) have C_D ~ 0.2 (Achenbach 1972), subcritical or fouled ~ 0.5; chain
-C_Dn / C_Dt 2.4 / 1.15 studless, 2.6 / 1.4 studlink (DNV-OS-E301).
+L, B, T, C_B), and the KVLCC2 MMG set (Yasukawa & Yoshimura 2015). Drag: spheres beyond the
+drag crisis (Re = U D / nu ~ 5e6 here) have C_D ~ 0.2 (Achenbach 1972), subcritical or fouled
+~ 0.5; chain C_Dn / C_Dt 2.4 / 1.15 studless, 2.6 / 1.4 studlink (DNV-OS-E301).
 """
 
 import copy
@@ -27,9 +27,8 @@ from pathlib import Path
 import sys
 import time
 
-import numpy as np
-
 from moor_ros.model.scenario import apply_overrides, load_raw, parse, parse_override
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -70,7 +69,7 @@ KNOBS = (
          'DNV-OS-E301: studless 2.4 / 1.15, studlink 2.6 / 1.4'),
     Knob('drag.lines', 'line drag mode', 'current', 'off',
          "docs/model.md §3: 'current' = full Morison drag; 'off' = no line drag (a limit, not "
-         "physics)"),
+         'physics)'),
 )
 
 
