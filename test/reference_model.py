@@ -591,7 +591,7 @@ class ReferenceSystem(MooringSystem):
                             dbuoy[start + end - 1] += d
 
     def _line_drag_moves(self, x):
-        """False in ``motion`` mode when no node moves relative to the ground."""
+        """Return False in ``motion`` mode when no node moves relative to the ground."""
         if self.scenario.line_drag == 'current':
             return True
         return bool(np.any(x[0:3] != self._still_velocity(x)) or

@@ -70,7 +70,7 @@ def test_bialternate_eigenvalues_are_the_pair_sums(n):
 
 
 def _matrix(real, pair, seed=3):
-    """A 6x6 matrix with eigenvalues -1, -2, -3, ``real`` and ``pair`` +- 0.5i, disguised."""
+    """Return a 6x6 matrix with eigenvalues -1, -2, -3, ``real``, ``pair`` +- 0.5i, disguised."""
     block = np.diag([-1.0, -2.0, -3.0, real, 0.0, 0.0])
     block[4:, 4:] = [[pair, 0.5], [-0.5, pair]]
     basis = np.random.default_rng(seed).normal(size=(6, 6)) + 3.0 * np.eye(6)
@@ -141,8 +141,11 @@ def _classify_beside(solver, point, ds, dt):
 
 @pytest.mark.parametrize('name', ['g1_set', 'hopf_set'])
 def test_located_boundaries_separate_the_regions_within_a_centimetre(name, request):
-    """Just either side (+-0.01 m in D_B, +-1 m in l_w2) the classification differs as the
-    boundary's kind says, and only in that respect."""
+    """Just either side of a boundary the classification differs as its kind says.
+
+    Just either side (+-0.01 m in D_B, +-1 m in l_w2) the classification differs as the
+    boundary's kind says, and only in that respect.
+    """
     result = request.getfixturevalue(name)
     spec = result.spec
     solver = PlaneSolver(spec)
@@ -214,8 +217,11 @@ def test_g2_has_no_dynamic_loss_with_the_published_coefficients():
 
 
 def test_g2_has_a_closed_hopf_island_in_strong_current_at_700_m():
-    """With the published coefficients G2 does lose dynamic stability, but only in currents of
-    about 2 to 2.9 m/s (the paper's is 1.03 m/s) and only at 700 m: a closed boundary."""
+    """With the published coefficients G2 loses dynamic stability only in strong current.
+
+    With the published coefficients G2 does lose dynamic stability, but only in currents of
+    about 2 to 2.9 m/s (the paper's is 1.03 m/s) and only at 700 m: a closed boundary.
+    """
     spec = PlaneSpec('paper-g2', scenario.load_raw('paper-g2'), 700.0, DIAMETER,
                      Axis('current_speed', 1.5, 3.0, 4))
     result = compute_set(spec)
@@ -243,8 +249,11 @@ def _start(spec, x, y, perturb):
 @pytest.mark.parametrize('diameter, unstable', [(5.0, True), (7.0, False)])
 def test_across_the_static_boundary_the_vessel_settles_on_a_mirror_equilibrium(
         g1_set, diameter, unstable):
-    """Region II: the symmetric equilibrium is left for a yawed mirror one (slow: the mirror's
-    own margin is ~2.5e-4 1/s, so the last metres are checked as a converging approach)."""
+    """Region II: the symmetric equilibrium is left for a yawed mirror one.
+
+    Region II: the symmetric equilibrium is left for a yawed mirror one (slow: the mirror's
+    own margin is ~2.5e-4 1/s, so the last metres are checked as a converging approach).
+    """
     system, eq, state = _start(g1_set.spec, diameter, 650.0, {'vessel.y': 50.0})
     assert eq.stability.static_loss == unstable
     run = simulate(system, state, 20000.0 if unstable else 15000.0, 50.0, rtol=1e-5)
@@ -268,8 +277,11 @@ def test_across_the_static_boundary_the_vessel_settles_on_a_mirror_equilibrium(
 @pytest.mark.parametrize('diameter, unstable', [(5.0, True), (6.75, False)])
 def test_across_the_dynamic_boundary_the_forward_buoys_oscillation_grows(hopf_set, diameter,
                                                                          unstable):
-    """Region III is the forward buoys' heave doublet: kicked 1 cm in heave, the forward buoy
-    oscillates with the pair's period and grows; on the stable side it decays."""
+    """Region III: the forward buoy's heave oscillation grows; on the stable side it decays.
+
+    Region III is the forward buoys' heave doublet: kicked 1 cm in heave, the forward buoy
+    oscillates with the pair's period and grows; on the stable side it decays.
+    """
     system, eq, state = _start(hopf_set.spec, diameter, 650.0, {'line1.buoy1.z': 0.01})
     assert eq.stability.dynamic_loss == unstable
     labels = system.labels()
@@ -352,9 +364,12 @@ def test_cli_writes_csv_json_and_figure(tmp_path):
 
 
 def test_ctrl_c_keeps_the_finished_sets(tmp_path):
-    """SIGINT to `moor catastrophe` during a four-set sweep on its local Dask cluster (the
+    """SIGINT to `moor catastrophe` during a sweep keeps the finished sets.
+
+    SIGINT to `moor catastrophe` during a four-set sweep on its local Dask cluster (the
     quick paper-g2 sets first, then paper-g1's with their boundaries): the outstanding tasks
-    are cancelled, the finished sets kept, and the worker processes stop."""
+    are cancelled, the finished sets kept, and the worker processes stop.
+    """
     out = tmp_path / 'run'
     proc = subprocess.Popen(MOOR + ['--scenario', 'paper-g2,paper-g1', '--depths', '700,750',
                                     '--resolution', '6x6', '--workers', '2', '--out', str(out),

@@ -48,7 +48,7 @@ def _status(diag_msg):
 
 
 def _answer_at(listener, speed, after):
-    """The first distances answer received after ``after`` computed at current ``speed``."""
+    """Return the first distances answer received after ``after`` computed at current ``speed``."""
     for when, msg in listener.distances:
         values = convert.labelled_values(msg)
         if when > after and values['current_speed.present'] == pytest.approx(speed, abs=1e-9):

@@ -1,7 +1,10 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""One error hierarchy: every error moor_ros raises on purpose derives from MoorError, and the
-`moor` command line ends every one of them with one line and exit status 2."""
+"""One error hierarchy, and one line with exit status 2 for each error of `moor`.
+
+One error hierarchy: every error moor_ros raises on purpose derives from MoorError, and the
+`moor` command line ends every one of them with one line and exit status 2.
+"""
 
 import importlib
 import inspect
@@ -13,7 +16,7 @@ from moor_ros.tools import cli
 
 
 def _exception_classes():
-    """(module, class) of every public exception class defined in the package."""
+    """Return (module, class) of every public exception class defined in the package."""
     out = []
     for info in pkgutil.walk_packages(moor_ros.__path__, 'moor_ros.'):
         module = importlib.import_module(info.name)

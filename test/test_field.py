@@ -20,7 +20,7 @@ RAW = load_raw('paper-g2')
 
 @pytest.fixture(scope='module')
 def quiet():
-    """A noiseless vessel 300 s after line3 failed at 60 s, with its states along the way."""
+    """Return a noiseless vessel 300 s after line3 failed at 60 s, with its states on the way."""
     vessel = FieldVessel(RAW, noise=NO_NOISE)
     vessel.advance(60.0)
     before = vessel.state

@@ -35,7 +35,7 @@ def _summary(key, label, failed=()):
 
 
 def _line2_response(lag):
-    """The made-up transient of line2 failing, ``lag`` [s] after the failure (0 before)."""
+    """Return the made-up transient of line2 failing, ``lag`` [s] after the failure (0 before)."""
     share = np.where(lag > 0.0, 1.0 - np.exp(-np.maximum(lag, 0.0) / DRIFT_TAU), 0.0)
     pose = share[:, None] * DRIFT[None, :]
     tension = np.stack([LINE1_CHANGE * share, -share], axis=-1)
@@ -152,10 +152,13 @@ def test_bad_samples_are_refused_with_a_reason():
 
 
 def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
-    """On paper-g2, a failed aft line and the lost buoy of the same line move the vessel the
+    """On paper-g2, a failed aft line and its lost buoy look alike without load cells.
+
+    On paper-g2, a failed aft line and the lost buoy of the same line move the vessel the
     same way, by 91 m and 56 m: without load cells the buoy loss's transient is fitted by the
     line failure within the tolerance (an exact model already leaves them apart by less than a
-    verdict needs), with load cells (the failed line reads zero) nothing is confusable."""
+    verdict needs), with load cells (the failed line reads zero) nothing is confusable.
+    """
     from moor_ros.model.scenario import load
     from moor_ros.model.signatures import compute
 
@@ -178,9 +181,12 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
 
 
 def test_low_pass_knows_its_own_uncertainty():
-    """White noise of 0.05 m/s at 10 Hz through a 300 s filter: the standard error of the
+    """The low-pass filter's standard error matches the scatter of white noise through it.
+
+    White noise of 0.05 m/s at 10 Hz through a 300 s filter: the standard error of the
     mean is 0.05 / sqrt(n) while it is the plain mean, then 0.05 / sqrt(2 tau / dt) (6000
-    samples); measured against the scatter of 400 independent components within 15 %."""
+    samples); measured against the scatter of 400 independent components within 15 %.
+    """
     rng = np.random.default_rng(3)
     tau, dt, sigma, components = 300.0, 0.1, 0.05, 400
     lowpass = LowPass(tau)

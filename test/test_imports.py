@@ -13,8 +13,11 @@ PACKAGE = Path(__file__).resolve().parents[1] / 'moor_ros'
 
 
 def import_graph() -> dict:
-    """``{module: {modules of the package it imports}}``, every import counted (also those
-    inside functions: a late import still ties the two modules together)."""
+    """Return ``{module: {modules of the package it imports}}``.
+
+    ``{module: {modules of the package it imports}}``, every import counted (also those
+    inside functions: a late import still ties the two modules together).
+    """
     modules = {}
     for path in PACKAGE.rglob('*.py'):
         parts = path.relative_to(PACKAGE.parent).with_suffix('').parts
@@ -43,7 +46,7 @@ def import_graph() -> dict:
 
 
 def cycles(graph: dict) -> list:
-    """The strongly connected groups of more than one module (Tarjan, iterative)."""
+    """Return the strongly connected groups of more than one module (Tarjan, iterative)."""
     index, low, on_stack, stack, out, counter = {}, {}, set(), [], [], [0]
     for root in sorted(graph):
         if root in index:

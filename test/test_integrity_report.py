@@ -47,14 +47,14 @@ def _type_name(cls):
 
 
 def _pose(t):
-    """The vessel: at the intact equilibrium, then settling at line3 failed's [m, m, rad]."""
+    """Return the vessel pose [m, m, rad]: intact equilibrium, then settling at line3 failed's."""
     (x0, y0), (x1, y1) = PREDICTED['intact'], PREDICTED['line3_failed']
     share = 0.0 if t < FAILURE_S else 1.0 - math.exp(-(t - FAILURE_S) / 60.0)
     return x0 + share * (x1 - x0), y0 + share * (y1 - y0), share * 0.0876
 
 
 def _status(t):
-    """The monitor's integrity verdict at t [s]: (condition, state, first_reached_s)."""
+    """Return the monitor's integrity verdict at t [s]: (condition, state, first_reached_s)."""
     if t < LEARNING_END_S:
         return 'unknown', 'learning', math.nan
     if t < FAILURE_S:
@@ -74,7 +74,7 @@ def _residual(key, t):
 
 
 def write_integrity_bag(path):
-    """A 600 s recording at 1 Hz (odom at 2 Hz) with integrity data; returns the path."""
+    """Return a 600 s recording at 1 Hz (odom at 2 Hz) with integrity data; returns the path."""
     with BagWriter(path, chunk_size=1 << 16) as writer:
         for name, cls in TYPES.items():
             qos = topics.LATCHED if name == '/moor/integrity/condition' else topics.RELIABLE_10

@@ -131,8 +131,11 @@ def _many_lines(count):
 
 
 def _buoys_per_line(name, buoys):
-    """The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
-    (None: no buoy on the first two lines)."""
+    """Return the scenario with the same ``buoys`` on every line.
+
+    The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
+    (None: no buoy on the first two lines).
+    """
     raw = scenario.load_raw(name)
     for k, line in enumerate(raw['lines']):
         if buoys is None and k >= 2:

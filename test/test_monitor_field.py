@@ -52,8 +52,11 @@ pytestmark = pytest.mark.timeout(400)
 
 
 class FieldListener(Listener):
-    """The test listener, also recording the integrity condition and the line utilisation,
-    and publishing sensor samples of its own."""
+    """The test listener, also recording integrity and utilisation, publishing sensor samples.
+
+    The test listener, also recording the integrity condition and the line utilisation,
+    and publishing sensor samples of its own.
+    """
 
     def __init__(self):
         super().__init__()
@@ -116,7 +119,7 @@ def _offline(name, speed, direction_deg, condition=None):
 
 
 def _history(statuses, failed_at):
-    """What the integrity statuses said, for an assertion message."""
+    """Return what the integrity statuses said, for an assertion message."""
     keep = ('state', 'event_s', 'residual.intact', 'residual.line3_failed', 'shift_x_m',
             'shift_y_m', 'signatures_current_speed', 'rejected.tension')
     return f'failed at {failed_at:.1f} s: ' + '; '.join(
@@ -128,9 +131,12 @@ def _history(statuses, failed_at):
 @pytest.mark.parametrize('name', ['paper-g1', 'paper-g2'])
 @pytest.mark.parametrize('depth', [700.0, 750.0, 800.0])
 def test_sensors_only_equals_full_state_at_model_level(name, depth):
-    """The vessel 8 m and 1 deg off its equilibrium and moving: from the pose alone (buoys from
+    """From the pose alone, the same equilibrium, region and margin as from the full state.
+
+    The vessel 8 m and 1 deg off its equilibrium and moving: from the pose alone (buoys from
     the model, the monitor's path) the same equilibrium, region and margin as from the full
-    state."""
+    state.
+    """
     system = MooringSystem(load(name, {'water_depth': depth}))
     eq = find_equilibrium(system)
     assert eq.converged
@@ -150,8 +156,11 @@ def test_sensors_only_equals_full_state_at_model_level(name, depth):
 
 
 def test_sensors_only_monitor_equals_the_offline_equilibrium(listener):
-    """Noiseless sensors_only simulator (paper-g1) + monitor: odometry and current alone give the
-    offline equilibrium's region and margin under the current the monitor reports."""
+    """A noiseless sensors_only simulator and the monitor give the offline equilibrium.
+
+    Noiseless sensors_only simulator (paper-g1) + monitor: odometry and current alone give the
+    offline equilibrium's region and margin under the current the monitor reports.
+    """
     sim = node_process('moor_ros.ros.simulator_node', '-p', 'scenario:=paper-g1',
                        '-p', 'sensors_only:=true', '-p', 'time_scale:=10.0',
                        '-p', 'publish_rate:=2.0', *sum((['-p', p] for p in NO_NOISE), []))
@@ -307,8 +316,11 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
 # --- 4. no verdict from bad data ---------------------------------------------------------------
 
 class Feeder:
-    """A plausible sensor stream around paper-g2's equilibrium, published by the test at
-    10 Hz sensor time (five times faster than the wall clock), with faults on request."""
+    """A plausible sensor stream around paper-g2's equilibrium, with faults on request.
+
+    A plausible sensor stream around paper-g2's equilibrium, published by the test at
+    10 Hz sensor time (five times faster than the wall clock), with faults on request.
+    """
 
     RATE = 10.0  # [Hz] sensor time
     SPEED_UP = 5.0

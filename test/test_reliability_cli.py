@@ -68,7 +68,7 @@ def _scenario_files(folder: Path):
 
 
 def _bags(folder: Path):
-    """A good bag, and broken copies of it, in ``folder``."""
+    """Return a good bag, and broken copies of it, in ``folder``."""
     good = folder / 'good_bag'
     with BagWriter(good, chunk_size=4096) as writer:
         writer.add_topic('/moor/stability/margin', 'std_msgs/msg/Float64', [topics.RELIABLE_10])

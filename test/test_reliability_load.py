@@ -244,7 +244,9 @@ def test_recorder_at_5000_messages_per_second_for_60_s_loses_nothing(tmp_path):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, signal.SIGKILL],
                          ids=['SIGINT', 'SIGTERM', 'SIGKILL'])
 def test_a_stopped_recorder_keeps_what_it_received(tmp_path, sig):
-    """Stopped while 2,000 msg/s arrive: SIGINT/SIGTERM keep every message published before the
+    """A recorder stopped under load keeps what it received before the signal.
+
+    Stopped while 2,000 msg/s arrive: SIGINT/SIGTERM keep every message published before the
     signal, SIGKILL loses at most the last ``MAX_KILL_LOSS_S``.
 
     Messages published after the signal (or within the loopback delivery time before it,

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Faults at the nodes: bad live parameters, bad states and scenarios, failing integration,
+"""Faults at the nodes.
+
+Faults at the nodes: bad live parameters, bad states and scenarios, failing integration,
 a simulator that crashes and restarts.
 
 The simulator and the monitor run as separate processes on loopback DDS; a listener node in
@@ -145,7 +147,7 @@ class Listener:
         return dict(zip(names, (_python(v) for v in future.result().values)))
 
     def monitor_status(self, since, level, text='', timeout=WAIT_S):
-        """The first monitor diagnostic after ``since`` (a count) with this level and text."""
+        """Return the first monitor diagnostic after ``since`` (a count) with this level, text."""
         found = []
 
         def seen():

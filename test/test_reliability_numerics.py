@@ -152,7 +152,7 @@ def test_segment_solves_or_raises_the_domain_error(case):
 
 @st.composite
 def buoyed_lines(draw):
-    """A line from an anchor on the seabed to a fairlead at the surface, with 0-2 buoys."""
+    """Return a line from an anchor on the seabed to a fairlead at the surface, with 0-2 buoys."""
     depth = draw(st.floats(100.0, 1500.0))
     length = depth * draw(st.floats(1.2, 3.0))
     reach = math.sqrt(length * length - depth * depth)

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""moor_replay: every message republished, /clock from the recorded time, truncated and
+"""moor_replay: republishing, /clock, truncated and missing bags.
+
+moor_replay: every message republished, /clock from the recorded time, truncated and
 missing bags.
 
 Bags are synthesised with BagWriter (deterministic content and counts); the replay runs as a
@@ -46,7 +48,7 @@ pytestmark = pytest.mark.timeout(120)
 
 
 def _write_bag(path):
-    """A 3 s bag: state at 100 Hz, odom at 10 Hz, diagnostics at 1 Hz, two latched topics."""
+    """Write a 3 s bag: state at 100 Hz, odom at 10 Hz, diagnostics at 1 Hz, two latched topics."""
     expected = dict.fromkeys(TYPES, 0)
     last = T0
     with BagWriter(path, chunk_size=4096) as writer:

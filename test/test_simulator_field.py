@@ -1,8 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The simulator playing a real vessel (``sensors_only``), as a separate process on loopback
+"""The simulator playing a real vessel (``sensors_only``) on loopback DDS.
+
+The simulator playing a real vessel (``sensors_only``), as a separate process on loopback
 DDS: only sensor topics carry data, the scenario stays the nominal intact one after a live line
-failure, a bad line name is refused, and the odometry shows the vessel leaving."""
+failure, a bad line name is refused, and the odometry shows the vessel leaving.
+"""
 
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from graph_helpers import closing, Listener, node_process, processes

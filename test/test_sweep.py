@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Sweeps on Dask distributed: the same catastrophe sets, bit for bit, in process, on the default
+"""Sweeps on Dask distributed: the same catastrophe sets, bit for bit, everywhere.
+
+Sweeps on Dask distributed: the same catastrophe sets, bit for bit, in process, on the default
 LocalCluster and on a separately started `dask scheduler` + `dask worker` on 127.0.0.1; a worker
 killed mid-sweep; a task that raises; the cluster options; nothing listens beyond loopback.
 
@@ -47,9 +49,12 @@ def specs():
 
 @pytest.fixture(scope='module')
 def reference(specs, tmp_path_factory):
-    """The sets by the plain in-process loop (:func:`compute_set`, no Dask), run in a fresh
+    """Return the sets by the plain in-process loop, in a fresh interpreter.
+
+    The sets by the plain in-process loop (:func:`compute_set`, no Dask), run in a fresh
     interpreter with one BLAS thread like the workers (this process's BLAS may have more, which
-    only makes it slower: the bits are the same)."""
+    only makes it slower: the bits are the same).
+    """
     path = tmp_path_factory.mktemp('reference') / 'sets.pickle'
     code = ('import pickle, sys\n'
             'from moor_ros.model.catastrophe_plan import compute_set\n'
@@ -117,8 +122,11 @@ def test_the_default_local_cluster_gives_the_in_process_sets_bit_for_bit(specs, 
 
 
 def _assert_loopback_only(client, pids):
-    """The scheduler, every nanny and worker listen on 127.0.0.1 and nothing else does in the
-    worker processes (psutil, as `ss -tlnp` shows it)."""
+    """Assert that the cluster's processes listen on 127.0.0.1 only.
+
+    The scheduler, every nanny and worker listen on 127.0.0.1 and nothing else does in the
+    worker processes (psutil, as `ss -tlnp` shows it).
+    """
     info = client.scheduler_info()
     addresses = [info['address']] + [w['nanny'] for w in info['workers'].values()
                                      if w.get('nanny')] + list(info['workers'])
@@ -185,8 +193,11 @@ def _stop(procs):
 
 @pytest.fixture(scope='module')
 def external(tmp_path_factory):
-    """`dask scheduler` and `dask worker` (two worker processes of one thread) on 127.0.0.1,
-    started here and stopped by PID."""
+    """Start `dask scheduler` and `dask worker` on 127.0.0.1; stop them by PID.
+
+    `dask scheduler` and `dask worker` (two worker processes of one thread) on 127.0.0.1,
+    started here and stopped by PID.
+    """
     folder = tmp_path_factory.mktemp('cluster')
     env = dict(os.environ, PYTHONPATH=str(REPO))
     env.pop(SCHEDULER_VARIABLE, None)
@@ -225,8 +236,11 @@ def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(spec
 
 
 class _KillOnce:
-    """A progress bar that kills, by PID, a worker busy with a task of the unfinished set as
-    soon as the first set is finished."""
+    """A progress bar that kills a busy worker once the first set is finished.
+
+    A progress bar that kills, by PID, a worker busy with a task of the unfinished set as
+    soon as the first set is finished.
+    """
 
     def __init__(self, client):
         self.client = client

@@ -110,7 +110,7 @@ def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN
 
 def state_from_pose(system: MooringSystem, pose, velocity=(0.0, 0.0, 0.0),
                     previous=None) -> np.ndarray:
-    """A full state from what a vessel's navigation gives, with the buoys from the model.
+    """Return a full state from what a vessel's navigation gives, with the buoys from the model.
 
     Nobody measures subsurface buoys: each line's buoys are put where the line holds them
     statically with its fairlead at the measured pose (chain pulls and net buoyancy; no drag),

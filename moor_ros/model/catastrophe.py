@@ -83,7 +83,7 @@ class Axis:
         return self.minimum + scaled * (self.maximum - self.minimum)
 
     def grid(self) -> np.ndarray:
-        """The scaled grid coordinates, shape (count,)."""
+        """Return the scaled grid coordinates, shape (count,)."""
         return np.linspace(0.0, 1.0, self.count)
 
 
@@ -131,7 +131,7 @@ class PlaneSpec:
         return self.x.value(s), self.y.value(t)
 
     def system(self, s: float, t: float) -> MooringSystem:
-        """The moored system at scaled coordinates (s, t)."""
+        """Return the moored system at scaled coordinates (s, t)."""
         return MooringSystem(parse(apply_overrides(self.raw, self.overrides(s, t))))
 
 
@@ -243,7 +243,7 @@ class PlaneSolver:
     # --- one point ----------------------------------------------------------------------------
 
     def point(self, s: float, t: float, start=None) -> PlanePoint:
-        """The principal equilibrium at (s, t).
+        """Return the principal equilibrium at (s, t).
 
         Args:
             s: scaled x coordinate [-].
@@ -282,7 +282,7 @@ class PlaneSolver:
     # --- locating a crossing ------------------------------------------------------------------
 
     def locate(self, a, b, kind: str, edge=None):
-        """The boundary point of ``kind`` on the segment between points ``a`` and ``b``.
+        """Return the boundary point of ``kind`` on the segment between points ``a`` and ``b``.
 
         Regula falsi with the Illinois modification on the test function, continuing each
         equilibrium from the nearer bracket end, until the bracket is shorter than the
@@ -440,7 +440,7 @@ class PlaneSolver:
         return None
 
     def _turn(self, here, tangent, behind, radius, kind, start, slope):
-        """The curve on a circle around ``here``: the crossing most nearly ahead.
+        """Return the curve on a circle around ``here``: the crossing most nearly ahead.
 
         Of the crossings on the circle, the one nearest the previous curve point ``behind``
         (or straight back) is where the curve came from; the sharp tip of a narrow region
@@ -467,7 +467,7 @@ class PlaneSolver:
         return None if found is None else (found, slope, ahead[1])
 
     def _border_point(self, p, tangent, h, kind, start):
-        """The curve's end on the border of the unit square, near the exit of the chord."""
+        """Return the curve's end on the border of the unit square, near the exit of the chord."""
         limits = []
         for k in range(2):
             if tangent[k] > 0.0:
@@ -512,7 +512,7 @@ def segment_distance(point, a, b) -> float:
 
 
 def _critical(eigenvalues, kind):
-    """The eigenvalue that makes a test function vanish, or None (neutral saddle)."""
+    """Return the eigenvalue that makes a test function vanish, or None (neutral saddle)."""
     values = np.asarray(eigenvalues)
     real = np.array([is_real(v) for v in values])
     if kind == 'static':

@@ -81,8 +81,11 @@ class Task:
 
 
 def describe(task: Task) -> str:
-    """Which set and which part of its grid a task covers, e.g. ``paper-g1 750 m, grid row 3
-    (suspended_length = 650 m)``."""
+    """Say which set and which part of its grid a task covers.
+
+    Which set and which part of its grid a task covers, e.g. ``paper-g1 750 m, grid row 3
+    (suspended_length = 650 m)``.
+    """
     spec = task.spec
     where = spec.label if spec.depth is None else f'{spec.label} {spec.depth:g} m'
     if task.kind == 'row':
@@ -212,7 +215,7 @@ class SetPlanner:
         return tasks
 
     def speculative(self) -> list:
-        """A task that may turn out not to be needed (the backward trace), handed out once."""
+        """Return a task that may turn out not to be needed (the backward trace), once."""
         if self.tracing is None or self.tracing[3] is None:
             return []
         task, self.tracing[3] = self.tracing[3], None
@@ -223,8 +226,11 @@ class SetPlanner:
         return Task(self.set_index, self.spec, kind, payload)
 
     def stale(self, task: Task) -> bool:
-        """Whether a task handed out earlier is no longer needed (a backward trace of a curve
-        that closed without it); its result would be ignored."""
+        """Tell whether a task handed out earlier is no longer needed.
+
+        Whether a task handed out earlier is no longer needed (a backward trace of a curve
+        that closed without it); its result would be ignored.
+        """
         return task.kind == 'trace' and (self.tracing is None
                                          or task.payload[3] != len(self.curves))
 
@@ -267,8 +273,11 @@ class SetPlanner:
         self.compute_s += seconds
 
     def _accept_trace(self, task, result, counts):
-        """A trace's result; a backward trace counts only if the curve needs it (so the counts
-        do not depend on whether it was started speculatively)."""
+        """Accept a trace's result when the curve needs it.
+
+        A trace's result; a backward trace counts only if the curve needs it (so the counts
+        do not depend on whether it was started speculatively).
+        """
         forward = task.payload[1] == 1
         self.tracing[1 if forward else 2] = (result, counts)
         if forward and result[1] == 'closed':
@@ -312,7 +321,7 @@ class SetPlanner:
                 yield group
 
     def result(self) -> CatastropheSet:
-        """The set as computed so far (complete once :attr:`done`)."""
+        """Return the set as computed so far (complete once :attr:`done`)."""
         grid = tuple(tuple(row) for row in self.grid)
         complete = all(p is not None for row in grid for p in row)
         return CatastropheSet(self.spec, grid, tuple(self.seeds), tuple(self.curves),

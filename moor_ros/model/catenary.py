@@ -38,10 +38,13 @@ _ON_SEABED = 1e-6  # [m] an end this close to the seabed rests on it
 
 
 class SegmentRaw(NamedTuple):
-    """The layout of :func:`segment_raw`'s solution: the fields of :class:`SegmentSolution`,
+    """The layout of :func:`segment_raw`'s solution, a plain tuple on the fast path.
+
+    The layout of :func:`segment_raw`'s solution: the fields of :class:`SegmentSolution`,
     the direction split and the partials flat. The fast path returns a plain tuple in this
     order (building a named tuple per solve costs 3 % of a monitor update);
-    ``SegmentRaw(*raw)`` names it, and consumers unpack it in this order."""
+    ``SegmentRaw(*raw)`` names it, and consumers unpack it in this order.
+    """
 
     regime: str  # 'free', 'seabed' or 'slack'
     horizontal_tension: float  # H [N]
@@ -150,7 +153,7 @@ class SegmentSolution:
 
 
 def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
-    """The rows of :meth:`SegmentSolution.stiffness` from plain floats (6 lists of 6).
+    """Return the rows of :meth:`SegmentSolution.stiffness` from plain floats (6 lists of 6).
 
     ``h0..h2``, ``a0..a2``, ``b0..b2``: the rows d(H, V_a, V_b)/d(X, z_a, z_b) of the partials.
     """
@@ -172,8 +175,11 @@ def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
 
 
 def _make_solution(raw) -> SegmentSolution:
-    """A :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`
-    (without __init__)."""
+    """Build a :class:`SegmentSolution` from a :class:`SegmentRaw`.
+
+    A :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`
+    (without __init__).
+    """
     regime, h, v_a, v_b, grounded, ex, ey, span, p, iterations = raw
     sol = object.__new__(SegmentSolution)
     sol.__dict__.update(regime=regime, horizontal_tension=h, vertical_a=v_a, vertical_b=v_b,
@@ -213,7 +219,7 @@ def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
 
 
 def segment_raw(ax, ay, az, bx, by, bz, length, w, seabed_z, c):
-    """The kernel of :func:`solve_segment` on plain Python floats.
+    """Return the kernel of :func:`solve_segment` on plain Python floats.
 
     Args:
         ax, ay, az, bx, by, bz: the end points [m].

@@ -55,8 +55,11 @@ class Condition:
 
     @property
     def label(self) -> str:
-        """For people and ``/moor/integrity/condition``: ``intact``, ``line3 failed``,
-        ``buoy on line1 lost`` (several joined by ``, ``)."""
+        """Return the condition's name for people and ``/moor/integrity/condition``.
+
+        For people and ``/moor/integrity/condition``: ``intact``, ``line3 failed``,
+        ``buoy on line1 lost`` (several joined by ``, ``).
+        """
         parts = [f'{name} failed' for name in self.failed_lines]
         parts += [f'buoy on {name} lost' for name in self.lost_buoys]
         return ', '.join(parts) if parts else 'intact'
@@ -82,8 +85,11 @@ def single_conditions(scenario: Scenario) -> tuple:
 
 
 def check_condition(scenario: Scenario, condition: Condition) -> None:
-    """Raise :class:`ScenarioError` when the condition names an unknown line, a line without
-    buoys among the lost buoys, or fails every line."""
+    """Check that the condition fits the scenario.
+
+    Raise :class:`ScenarioError` when the condition names an unknown line, a line without
+    buoys among the lost buoys, or fails every line.
+    """
     names = [spec.name for spec in scenario.lines]
     with_buoys = {spec.name for spec in scenario.lines if spec.buoys}
     for name in condition.failed_lines + condition.lost_buoys:
@@ -99,7 +105,7 @@ def check_condition(scenario: Scenario, condition: Condition) -> None:
 
 
 def damaged_raw(raw: dict, condition: Condition) -> dict:
-    """A copy of the raw scenario with the condition's lines removed and buoys taken off.
+    """Return a copy of the raw scenario with the condition's lines removed and buoys taken off.
 
     The buoys a pretension was given for are kept as the anchors' reference design, so the
     anchors stay where the intact design placed them.
@@ -118,7 +124,7 @@ def damaged_raw(raw: dict, condition: Condition) -> dict:
 
 
 def damaged_scenario(scenario: Scenario, condition: Condition) -> Scenario:
-    """The scenario in the given condition (the scenario itself when intact)."""
+    """Return the scenario in the given condition (the scenario itself when intact)."""
     if not condition.damaged:
         return scenario
     check_condition(scenario, condition)
@@ -126,16 +132,22 @@ def damaged_scenario(scenario: Scenario, condition: Condition) -> Scenario:
 
 
 def map_state(labels_from, labels_to, state) -> np.ndarray:
-    """Carry a state vector over to another layout by label (entries the target lacks are
-    dropped; entries the source lacks are zero)."""
+    """Carry a state vector over to another layout by label.
+
+    Carry a state vector over to another layout by label (entries the target lacks are
+    dropped; entries the source lacks are zero).
+    """
     index = {name: k for k, name in enumerate(labels_from)}
     state = np.asarray(state, dtype=float)
     return np.array([state[index[name]] if name in index else 0.0 for name in labels_to])
 
 
 def line_utilisations(system: MooringSystem, state) -> dict:
-    """``{line: largest tension along the line / breaking strength}`` at a state (NaN for a
-    chain without a breaking strength); raises LineSolveError without a line solution."""
+    """Return each line's largest tension over its breaking strength at a state.
+
+    ``{line: largest tension along the line / breaking strength}`` at a state (NaN for a
+    chain without a breaking strength); raises LineSolveError without a line solution.
+    """
     sols, _ = system.solve_lines(state)
     out = {}
     for line, sol in zip(system.lines, sols):
@@ -146,8 +158,11 @@ def line_utilisations(system: MooringSystem, state) -> dict:
 
 
 def most_loaded(utilisation: dict) -> tuple:
-    """(line, utilisation) of the most loaded line of ``{line: utilisation}``; (None, NaN) when
-    none is known."""
+    """Return the most loaded line and its utilisation.
+
+    (line, utilisation) of the most loaded line of ``{line: utilisation}``; (None, NaN) when
+    none is known.
+    """
     known = {k: v for k, v in utilisation.items() if not math.isnan(v)}
     if not known:
         return None, math.nan
@@ -243,8 +258,11 @@ def analyse_condition(scenario: Scenario, condition: Condition, intact: Equilibr
 
 def analyse_conditions(scenario: Scenario, conditions=None,
                        safety_factors=SAFETY_FACTORS) -> tuple:
-    """:func:`analyse_condition` for intact and each condition (default
-    :func:`single_conditions`); the intact result comes first."""
+    """Analyse the intact mooring and each condition.
+
+    :func:`analyse_condition` for intact and each condition (default
+    :func:`single_conditions`); the intact result comes first.
+    """
     conditions = single_conditions(scenario) if conditions is None else tuple(conditions)
     intact = analyse_condition(scenario, INTACT, safety_factors=safety_factors)
     labels = intact.system.labels()

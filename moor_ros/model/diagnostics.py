@@ -40,7 +40,7 @@ class Dissipativity:
 
 
 def _without_drag(system: MooringSystem) -> MooringSystem:
-    """The same system with no line and no buoy drag (kept on the system)."""
+    """Return the same system with no line and no buoy drag (kept on the system)."""
     bare = system.__dict__.get('_without_drag')
     if bare is None:
         sc = replace(system.scenario, line_drag='off', line_drag_options=(), buoy_drag=False)
@@ -78,7 +78,9 @@ def drag_damping(system: MooringSystem, state, jacobian=None) -> np.ndarray:
 
 def dissipativity(system: MooringSystem, state, tolerance: float = 1e-9,
                   jacobian=None) -> Dissipativity:
-    """The drag dissipativity at a state (:class:`Dissipativity`); the monitor's entry point.
+    """Return the drag dissipativity at a state (the monitor's entry point).
+
+    The drag dissipativity at a state (:class:`Dissipativity`); the monitor's entry point.
 
     Args:
         system: the moored system.
@@ -111,7 +113,7 @@ class Participation:
 
 
 def participation(system: MooringSystem, vector) -> Participation:
-    """The displacement shares of an eigenvector (positions only; yaw times L/2)."""
+    """Return the displacement shares of an eigenvector (positions only; yaw times L/2)."""
     v = np.asarray(vector)
     vessel = np.abs(v[3:6]) ** 2
     vessel[2] *= (0.5 * system.hull.length) ** 2

@@ -99,7 +99,7 @@ class _Point:
 
 
 def parameter_range(raw_scenario: dict, parameter: str) -> tuple:
-    """The physical range (lower, upper) of a parameter for a scenario.
+    """Return the physical range (lower, upper) of a parameter for a scenario.
 
     Args:
         raw_scenario: raw scenario dictionary (overrides applied).
@@ -121,7 +121,7 @@ def parameter_range(raw_scenario: dict, parameter: str) -> tuple:
 
 
 def present_value(raw_scenario: dict, parameter: str) -> float:
-    """The parameter's value in a scenario [unit of the parameter].
+    """Return the parameter's value in a scenario [unit of the parameter].
 
     Raises:
         DistanceError: a buoy parameter that differs between the buoys (the override would
@@ -214,7 +214,7 @@ class _Continuation:
         self._unit = PARAMETERS[name].unit
 
     def system(self, value):
-        """The system at a parameter value (ModelError when the scenario refuses it)."""
+        """Return the system at a parameter value (ModelError when the scenario refuses it)."""
         if self.name == 'current_direction':
             value = math.remainder(value, 360.0)
         if self._base is None:
@@ -222,8 +222,11 @@ class _Continuation:
         return MooringSystem(self._base.with_values(**{self.name: value}))
 
     def point(self, value, near, guess=None):
-        """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
-        on the branch through ``near``; (point, reason)."""
+        """Return the equilibrium at ``value`` on the branch through ``near``.
+
+        The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
+        on the branch through ``near``; (point, reason).
+        """
         if self.stop is not None and self.stop():
             raise DistanceCancelled('distances: cancelled')
         try:

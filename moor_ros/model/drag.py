@@ -124,9 +124,11 @@ def _morison(rel, tangent, kn, kt, derivative=True):
 
 
 class DragSegment(NamedTuple):
-    """The layout of one segment's input to :func:`segments_drag`. The system's fast path
-    passes plain tuples in this order (no object per segment and evaluation); the kernels
-    unpack them in this order."""
+    """The layout of one segment's input to :func:`segments_drag`.
+
+    The system's fast path passes plain tuples in this order (no object per segment and
+    evaluation); the kernels unpack them in this order.
+    """
 
     free: bool  # the segment is in the ``free`` regime (no seabed contact)
     h: float  # horizontal tension [N]
@@ -143,8 +145,11 @@ class DragSegment(NamedTuple):
 
 
 class GeometricDragSegment(NamedTuple):
-    """The layout of a :class:`DragSegment` with the geometry the published formulation needs
-    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`."""
+    """The layout of a drag segment with the geometry of the published formulation.
+
+    The layout of a :class:`DragSegment` with the geometry the published formulation needs
+    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`.
+    """
 
     free: bool
     h: float
@@ -199,7 +204,7 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
 
 
 def segments_drag_rows(segments, current, motion: bool, derivative: bool = True):
-    """The sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
+    """Return the sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
 
     Returns:
         Per segment a list: F_a (3), F_b (3) and, with ``derivative``, the three symmetric

@@ -50,8 +50,11 @@ _END_B = np.eye(3, 6, 3)  # [0, I]: the velocity of end b
 
 @dataclass(frozen=True)
 class PublishedDrag(LineDrag):
-    """``published``: the paper's drag formulation, docs/model.md §10 (options: see the module
-    docstring)."""
+    """The paper's drag formulation, ``published`` (docs/model.md §10).
+
+    ``published``: the paper's drag formulation, docs/model.md §10 (options: see the module
+    docstring).
+    """
 
     horizontal: bool = True
     sag_split: bool = True
@@ -196,7 +199,9 @@ class PublishedDrag(LineDrag):
 
 
 def _lowest_point_map(h, v_end, at_a, ex, ey, span, weight, partials):
-    """d(lowest point - end)/d(p_a, p_b): the velocity of the lowest point next to an end
+    """Return the lowest point's velocity relative to an end, per end velocity.
+
+    d(lowest point - end)/d(p_a, p_b): the velocity of the lowest point next to an end
     (sag point, or touchdown point) relative to that end, per end velocity, (3, 6) [-], from the
     catenary partials (inextensible geometry).
 

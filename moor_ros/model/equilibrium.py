@@ -172,7 +172,7 @@ def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON,
 
 
 def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equilibrium:
-    """The principal equilibrium (or the one near ``start``), with its stability.
+    """Return the principal equilibrium (or the one near ``start``), with its stability.
 
     Args:
         system: the moored system.
@@ -210,7 +210,7 @@ def find_equilibrium(system: MooringSystem, start=None, steps: int = 8) -> Equil
 
 def mirror_equilibria(system: MooringSystem, principal: Equilibrium,
                       amplitudes=(10.0, 30.0, 100.0, 200.0, 400.0)) -> list:
-    """The two equilibria that branch off a statically unstable principal one (pitchfork).
+    """Return the two equilibria that branch off a statically unstable principal one (pitchfork).
 
     Newton is started from the principal equilibrium displaced along the unstable real mode,
     both ways, with growing amplitude [m of the largest displacement], until it lands on an

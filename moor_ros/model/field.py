@@ -111,7 +111,9 @@ def _mapping(data, key):
 
 
 def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
-    """The raw scenario of the real vessel: a copy of ``raw`` with every anchor pinned at the
+    """Return the raw scenario of the real vessel.
+
+    The raw scenario of the real vessel: a copy of ``raw`` with every anchor pinned at the
     nominal intact position (``anchor.position``), the hull coefficients times
     ``hull_scale``, the chain weights times ``chain_weight_scale`` and the external load
     added to the vessel's.
@@ -143,7 +145,7 @@ def combined(condition: Condition, more: Condition) -> Condition:
 
 
 def next_condition(scenario, present: Condition, failed_lines, lost_buoys) -> Condition:
-    """The condition that live ``failed_lines`` / ``lost_buoys`` lists ask for.
+    """Return the condition that live ``failed_lines`` / ``lost_buoys`` lists ask for.
 
     Raises:
         ScenarioError: an unknown line, a line without buoys, every line failed, or a name
@@ -286,7 +288,9 @@ class FieldVessel:
     # --- failures and live changes -------------------------------------------------------
 
     def prepare(self, condition: Condition = None, raw: dict = None) -> Restart:
-        """Check a change and build its integration from the present state (mapped by
+        """Check a change and build its integration from the present state.
+
+        Check a change and build its integration from the present state (mapped by
         label): the total ``condition`` (default: as now) and a new nominal ``raw``
         (default: as now, e.g. a changed current). Nothing changes until :meth:`apply`.
 
@@ -325,8 +329,11 @@ class FieldVessel:
     # --- sensors -------------------------------------------------------------------------
 
     def sample(self, tensions: bool = True) -> SensorSample:
-        """The sensors' readings at :attr:`t` (seeded Gaussian noise; the same number of
-        draws with or without ``tensions``, so the sequence does not depend on it)."""
+        """Return the sensors' readings at :attr:`t`.
+
+        The sensors' readings at :attr:`t` (seeded Gaussian noise; the same number of
+        draws with or without ``tensions``, so the sequence does not depend on it).
+        """
         n = self.noise
         e = self._rng.standard_normal(8 + len(self.line_names))
         x = self._state

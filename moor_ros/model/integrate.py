@@ -118,7 +118,7 @@ class Simulation:
 
     @property
     def state(self) -> np.ndarray:
-        """Current state (a copy)."""
+        """Current state, a copy."""
         return self._last_x.copy()
 
     def step(self) -> bool:

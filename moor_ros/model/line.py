@@ -65,7 +65,7 @@ class Buoy:
         return self.weight / g
 
     def added_mass(self, rho: float) -> float:
-        """A = rho V / 2 [kg], the same in every direction (sphere)."""
+        """Return the added mass A = rho V / 2 [kg], the same in every direction (sphere)."""
         return 0.5 * rho * self.volume
 
 

@@ -53,8 +53,11 @@ class NoLineDrag(LineDrag):
 
 
 class CurrentDrag(LineDrag):
-    """``current``: Morison drag from the full relative velocity, linear lumping
-    (docs/model.md §3)."""
+    """Morison drag from the full relative velocity, ``current`` (docs/model.md §3).
+
+    ``current``: Morison drag from the full relative velocity, linear lumping
+    (docs/model.md §3).
+    """
 
     name = 'current'
 
@@ -85,7 +88,7 @@ def _formulation_class(name):
 
 
 def make_line_drag(name: str, options=()) -> LineDrag:
-    """The formulation ``name`` with its options (pairs ``(key, value)``).
+    """Return the formulation ``name`` with its options (pairs ``(key, value)``).
 
     Raises:
         ScenarioError: unknown name, unknown option or option value out of range.

@@ -25,7 +25,7 @@ class LineDrag:
         return (aa, ab), (ab, bb)
 
     def options(self) -> dict:
-        """The formulation's options, for reports (empty for the plain ones)."""
+        """Return the formulation's options, for reports (empty for the plain ones)."""
         return {}
 
 

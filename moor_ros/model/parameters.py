@@ -59,11 +59,11 @@ class Parameter:
     moves_buoys: bool = False
 
     def ros_description(self) -> str:
-        """The ROS parameter descriptor text: description and unit."""
+        """Return the ROS parameter descriptor text: description and unit."""
         return f'{self.description} [{self.unit}]'
 
     def warn_description(self) -> str:
-        """The ROS descriptor text of ``distance_warn.<name>``."""
+        """Return the ROS descriptor text of ``distance_warn.<name>``."""
         note = f' ({self.warn_note})' if self.warn_note else ''
         return (f'WARN on /diagnostics when a region change is nearer than this in '
                 f'{self.title} [{self.unit}]{note}')
@@ -73,7 +73,7 @@ class Parameter:
         return f'{self.label} [{self.unit}]'
 
     def range_text(self) -> str:
-        """The physical range as the docs table gives it (``low … high``)."""
+        """Return the physical range as the docs table gives it (``low … high``)."""
         return f'{_number_text(self.low)} … {_number_text(self.high)}'
 
 
@@ -81,7 +81,7 @@ _SUPERSCRIPTS = str.maketrans('0123456789', '⁰¹²³⁴⁵⁶⁷⁸⁹')
 
 
 def _number_text(value: float) -> str:
-    """A range bound as the docs write it: ``10``, ``0.01``, ``10⁵``, ``−360``."""
+    """Return a range bound as the docs write it: ``10``, ``0.01``, ``10⁵``, ``−360``."""
     if value and abs(value) >= 1e5 and math.log10(abs(value)).is_integer():
         sign = '−' if value < 0 else ''
         power = str(int(math.log10(abs(value)))).translate(_SUPERSCRIPTS)
@@ -100,7 +100,7 @@ def _section(data: dict, name: str) -> dict:
 
 
 def _first_buoy(raw: dict):
-    """The fairlead-nearest buoy of the first line that has buoys, or None."""
+    """Return the fairlead-nearest buoy of the first line that has buoys, or None."""
     for line in raw.get('lines') or []:
         buoys = line.get('buoys') if isinstance(line, dict) else None
         if isinstance(buoys, list) and buoys:
@@ -143,8 +143,11 @@ def _write_diameter(data, value):
 
 
 def _write_suspended_length(data, value):
-    """The fairlead-nearest buoy of every line to ``value``; the line's other buoys move with
-    it."""
+    """Move the fairlead-nearest buoy of every line to ``value``.
+
+    The fairlead-nearest buoy of every line to ``value``; the line's other buoys move with
+    it.
+    """
     for buoys in _buoy_lists(data):
         if not isinstance(buoys[0], dict):
             continue
@@ -211,8 +214,11 @@ CURRENT = ('current_speed', 'current_direction')
 
 
 def read_values(raw: dict) -> dict:
-    """Values of the canonical parameters as a raw scenario gives them (first line/buoy);
-    a parameter the scenario does not give as a number is left out."""
+    """Return the values of the canonical parameters as a raw scenario gives them.
+
+    Values of the canonical parameters as a raw scenario gives them (first line/buoy);
+    a parameter the scenario does not give as a number is left out.
+    """
     out = {}
     for name, parameter in PARAMETERS.items():
         value = parameter.read(raw)
@@ -222,12 +228,12 @@ def read_values(raw: dict) -> dict:
 
 
 def keys_text() -> str:
-    """The canonical names with their units, for the help of ``--set``."""
+    """Return the canonical names with their units, for the help of ``--set``."""
     return ', '.join(f'{p.name} [{p.unit}]' for p in PARAMETERS.values())
 
 
 def markdown_table() -> str:
-    """The docs table of the canonical parameters (docs/interface.md §4)."""
+    """Return the docs table of the canonical parameters (docs/interface.md §4)."""
     rows = ['| name | meaning | unit | ROS range | YAML path | distance WARN |',
             '|---|---|---|---|---|---|']
     rows += [f'| `{p.name}` | {p.meaning} | {p.unit} | {p.range_text()} | `{p.yaml_path}` | '

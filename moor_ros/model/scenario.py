@@ -81,7 +81,9 @@ class Scenario:
     current_profile: str = 'uniform'  # or 'linear': U_c (1 + z/h), zero at the seabed
 
     def with_values(self, **values) -> 'Scenario':
-        """The scenario with other canonical values (:mod:`.parameters`, in their units),
+        """Return the scenario with other canonical values.
+
+        The scenario with other canonical values (:mod:`.parameters`, in their units),
         re-derived from :attr:`source`: the same as ``parse(apply_overrides(source,
         values))``, whose ``source`` it carries. A change of the current alone is not parsed
         again (the current enters nothing else of the scenario).
@@ -161,8 +163,11 @@ MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 
 
 def _read_capped(path: Path) -> str:
-    """The text of a regular file of at most :data:`MAX_SCENARIO_BYTES` (devices and FIFOs
-    are refused, never read)."""
+    """Return the text of a regular file of at most :data:`MAX_SCENARIO_BYTES`.
+
+    The text of a regular file of at most :data:`MAX_SCENARIO_BYTES` (devices and FIFOs
+    are refused, never read).
+    """
     mode = path.stat().st_mode
     if not stat.S_ISREG(mode):
         raise ScenarioError(f'cannot read scenario file {path}: not a regular file')
@@ -216,9 +221,12 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
 
 
 def freeze_reference_design(raw: dict) -> dict:
-    """A copy of the raw scenario in which every pretension-placed anchor names the buoys it
+    """Return a copy of the raw scenario whose anchors name the buoys they were placed for.
+
+    A copy of the raw scenario in which every pretension-placed anchor names the buoys it
     was placed for (``anchor.reference_buoys``), so that changing or removing the line's buoys
-    leaves the anchor where it is."""
+    leaves the anchor where it is.
+    """
     data = copy.deepcopy(raw)
     _freeze_reference_design(data)
     return data

@@ -139,7 +139,7 @@ class Signatures:
         return self.items[0].summary
 
     def by_key(self, key: str) -> Signature:
-        """The signature of a condition key; KeyError when unknown."""
+        """Return the signature of a condition key; KeyError when unknown."""
         for item in self.items:
             if item.summary.key == key:
                 return item
@@ -147,7 +147,7 @@ class Signatures:
 
 
 def summarise(result) -> ConditionSummary:
-    """A :class:`ConditionSummary` of a :class:`~moor_ros.model.conditions.ConditionResult`."""
+    """Summarise a :class:`~moor_ros.model.conditions.ConditionResult`."""
     st = result.stability
     c = result.condition
     return ConditionSummary(
@@ -161,7 +161,7 @@ def summarise(result) -> ConditionSummary:
 
 
 def with_current(scenario: Scenario, speed: float, direction: float) -> Scenario:
-    """The scenario under another current (speed [m/s], direction [rad], flowing toward)."""
+    """Return the scenario under another current (speed [m/s], direction [rad], flowing toward)."""
     return scenario.with_values(current_speed=float(speed),
                                 current_direction=math.degrees(direction))
 
@@ -201,7 +201,7 @@ def transient(result, intact, names, intact_tensions, duration: float, interval:
 
 def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0,
             safety_factors=SAFETY_FACTORS, conditions=None) -> Signatures:
-    """The signatures of every single-failure condition under the scenario's current.
+    """Return the signatures of every single-failure condition under the scenario's current.
 
     Args:
         scenario: the intact scenario, with the current to predict for.

@@ -55,7 +55,7 @@ class Stability:
 
 
 def is_real(value: complex, scale: float = 1.0) -> bool:
-    """True for an eigenvalue LAPACK returned as real (no conjugate partner)."""
+    """Return True for an eigenvalue LAPACK returned as real (no conjugate partner)."""
     return abs(value.imag) <= 1e-12 * max(scale, abs(value))
 
 
@@ -115,7 +115,7 @@ def _bialternate_pattern(n: int):
 
 
 def bialternate(matrix: np.ndarray) -> np.ndarray:
-    """The bialternate product 2A (.) I, of size n(n-1)/2 (Govaerts 2000, section 4.4).
+    """Return the bialternate product 2A (.) I, of size n(n-1)/2 (Govaerts 2000, section 4.4).
 
     Its eigenvalues are lambda_i + lambda_j (i < j) for the eigenvalues lambda of A, so it is
     singular exactly where a complex pair of A sits on the imaginary axis (Hopf) or two real

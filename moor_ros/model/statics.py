@@ -13,7 +13,7 @@ MAX_NEWTON = 100
 
 
 def initial_attachments(line: Line, fairlead_position, seabed_z: float) -> np.ndarray:
-    """A feasible first guess of the buoy attachment points [m], anchor to fairlead.
+    """Return a feasible first guess of the buoy attachment points [m], anchor to fairlead.
 
     Each buoy is put on the straight anchor-fairlead chord at the fraction of the line's length
     it sits at: every segment's chord is then that fraction of the whole chord, so no segment
@@ -27,7 +27,7 @@ def initial_attachments(line: Line, fairlead_position, seabed_z: float) -> np.nd
 
 def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: float,
                 guess=None, tol: float = 1e-6):
-    """Static buoy attachment points of one line with the fairlead held [m].
+    """Return static buoy attachment points of one line with the fairlead held [m].
 
     Newton on the buoys' force balance (chain pulls and net buoyancy) with the analytic segment
     stiffness, the step halved whenever a trial position makes a segment taut.

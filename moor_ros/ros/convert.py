@@ -110,8 +110,11 @@ def odometry(system, x, t: float) -> Odometry:
 
 
 def sensed_odometry(sample) -> Odometry:
-    """/moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample` (the same frames:
-    pose in odom, velocity over ground in base_link)."""
+    """Build /moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample`.
+
+    /moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample` (the same frames:
+    pose in odom, velocity over ground in base_link).
+    """
     return _odometry(sample.pose, sample.velocity, sample.t)
 
 
@@ -130,7 +133,7 @@ def buoys(system, x, t: float) -> PoseArray:
 
 
 def state_from_odometry(system, odom: Odometry, poses: PoseArray) -> np.ndarray:
-    """A state vector from odometry and buoy poses (buoy velocities taken as zero)."""
+    """Return a state vector from odometry and buoy poses (buoy velocities taken as zero)."""
     x = np.zeros(system.dimension)
     p, q = odom.pose.pose.position, odom.pose.pose.orientation
     yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
@@ -343,9 +346,12 @@ class MooringFrame:
 
 
 def sensor_pose(odom: Odometry, frame: MooringFrame):
-    """(t [s], (x, y, heading) in the mooring frame [m, m, rad], (u, v, r) over ground in
+    """Return the time, pose and velocity of an odometry message.
+
+    (t [s], (x, y, heading) in the mooring frame [m, m, rad], (u, v, r) over ground in
     base_link [m/s, m/s, rad/s]) of an odometry message; ValueError for a wrong frame or a
-    non-finite value."""
+    non-finite value.
+    """
     frame.check(odom.header.frame_id, 'odometry')
     p, q = odom.pose.pose.position, odom.pose.pose.orientation
     yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
@@ -358,8 +364,11 @@ def sensor_pose(odom: Odometry, frame: MooringFrame):
 
 
 def sensor_current(msg: Vector3Stamped, frame: MooringFrame):
-    """(t [s], (cx, cy) in the mooring frame [m/s]) of a current message; ValueError for a
-    wrong frame or a non-finite value."""
+    """Return the time and current of a current message.
+
+    (t [s], (cx, cy) in the mooring frame [m/s]) of a current message; ValueError for a
+    wrong frame or a non-finite value.
+    """
     frame.check(msg.header.frame_id, 'current')
     values = frame._rotate(msg.vector.x, msg.vector.y)
     if not all(math.isfinite(v) for v in values):
@@ -370,8 +379,11 @@ def sensor_current(msg: Vector3Stamped, frame: MooringFrame):
 
 
 def fairlead_tensions(msg: Float64MultiArray) -> dict:
-    """``{line: fairlead tension [N]}`` of a ``/moor/lines/tension`` message (entries
-    ``L.tension_fairlead``); ValueError when it carries none."""
+    """Return the fairlead tensions of a ``/moor/lines/tension`` message.
+
+    ``{line: fairlead tension [N]}`` of a ``/moor/lines/tension`` message (entries
+    ``L.tension_fairlead``); ValueError when it carries none.
+    """
     values = labelled_values(msg)
     out = {label[:-len('.tension_fairlead')]: value for label, value in values.items()
            if label.endswith('.tension_fairlead')}
@@ -381,8 +393,11 @@ def fairlead_tensions(msg: Float64MultiArray) -> dict:
 
 
 def utilisation(names, model: dict, measured: dict, allowed: float) -> Float64MultiArray:
-    """/moor/lines/utilisation: per line ``L.model``, ``L.measured`` (NaN without a load cell)
-    and ``L.allowed``."""
+    """Build /moor/lines/utilisation.
+
+    /moor/lines/utilisation: per line ``L.model``, ``L.measured`` (NaN without a load cell)
+    and ``L.allowed``.
+    """
     labels, values = [], []
     nan = float('nan')
     for name in names:
@@ -395,8 +410,11 @@ CONDITION_FIELDS = ('offset', 'utilisation', 'margin', 'region', 'residual', 'x'
 
 
 def integrity_conditions(summaries, residuals: dict) -> Float64MultiArray:
-    """/moor/integrity/conditions: per condition key K the fields of
-    :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0 unknown)."""
+    """Build /moor/integrity/conditions.
+
+    /moor/integrity/conditions: per condition key K the fields of
+    :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0 unknown).
+    """
     labels, values = [], []
     nan = float('nan')
     for s in summaries:

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's integrity part: which condition is the mooring in (no ROS here
+"""The stability monitor's integrity part: which condition is the mooring in.
+
+The stability monitor's integrity part: which condition is the mooring in (no ROS here
 except the logger it is given).
 
 It feeds the identifier (:mod:`moor_ros.model.identify`) with the sensor samples, keeps the
@@ -53,8 +55,11 @@ class Integrity:
         self._worker.close()
 
     def use(self, system, settings: IdentifySettings = None):
-        """Watch a new intact system (None: nothing); the identification starts anew (with
-        ``settings`` when given)."""
+        """Watch a new intact system (None: nothing).
+
+        Watch a new intact system (None: nothing); the identification starts anew (with
+        ``settings`` when given).
+        """
         with self._lock:
             if settings is not None:
                 self.settings = settings
@@ -68,7 +73,7 @@ class Integrity:
 
     @property
     def condition(self) -> Condition:
-        """The identified condition (intact until a damaged one is identified)."""
+        """The identified condition: intact until a damaged one is identified."""
         v = self.verdict
         if v is None or v.state != 'identified' or self.signatures is None:
             return INTACT
@@ -81,14 +86,14 @@ class Integrity:
     # --- samples -------------------------------------------------------------------------------
 
     def add_pose(self, t, pose) -> str:
-        """A navigation sample; returns None or why it was rejected."""
+        """Add a navigation sample; return None or why it was rejected."""
         with self._lock:
             if self.identifier is None:
                 return None
             return self.identifier.add_pose(t, *pose)
 
     def add_current(self, t, current):
-        """The filtered current the analysis uses [m/s], mooring frame."""
+        """Add the filtered current the analysis uses [m/s], mooring frame."""
         with self._lock:
             if self.identifier is not None:
                 self.identifier.add_current(t, *current)
@@ -103,9 +108,12 @@ class Integrity:
     # --- signatures ----------------------------------------------------------------------------
 
     def request(self, scenario, speed: float, direction: float):
-        """Ask for signatures of ``scenario`` under the current (speed [m/s], direction [rad])
+        """Ask for signatures of ``scenario`` under the current when they are needed.
+
+        Ask for signatures of ``scenario`` under the current (speed [m/s], direction [rad])
         when there are none for it yet, or they are far from it, and no event is being
-        identified."""
+        identified.
+        """
         with self._lock:
             if self.base is None or self._worker.busy:
                 return
@@ -143,7 +151,7 @@ class Integrity:
     # --- verdict -------------------------------------------------------------------------------
 
     def update(self, t):
-        """The verdict at sensor time ``t`` (None when nothing is watched or no sample yet)."""
+        """Return the verdict at sensor time ``t`` (None: nothing watched or no sample yet)."""
         with self._lock:
             if self.identifier is None:
                 return None

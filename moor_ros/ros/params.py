@@ -82,7 +82,7 @@ def scenario_defaults(raw: dict) -> dict:
 
 
 def changed_overrides(values: dict, defaults: dict) -> dict:
-    """The canonical overrides whose value differs from the scenario's own."""
+    """Return the canonical overrides whose value differs from the scenario's own."""
     return {k: v for k, v in values.items()
             if k in CANONICAL and (k not in defaults or not math.isclose(v, defaults[k],
                                                                          rel_tol=1e-12,

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""What the stability monitor keeps of a vessel's sensors (no ROS here but the messages it is
+"""What the stability monitor keeps of a vessel's sensors.
+
+What the stability monitor keeps of a vessel's sensors (no ROS here but the messages it is
 handed through :mod:`moor_ros.ros.convert`).
 
 - Odometry: the newest accepted sample (mooring frame) and its wall receive time.
@@ -58,8 +60,11 @@ class SensorInputs:
         return t, pose
 
     def add_current(self, msg):
-        """Accept a current message into the filter; returns the filtered (cx, cy) and its
-        standard error [m/s], or None."""
+        """Accept a current message into the filter.
+
+        Accept a current message into the filter; returns the filtered (cx, cy) and its
+        standard error [m/s], or None.
+        """
         try:
             t, value = convert.sensor_current(msg, self.frame)
         except ValueError as err:
@@ -104,13 +109,13 @@ class SensorInputs:
         return math.inf if self.current is None else time.monotonic() - self.current[0]
 
     def filtered_current(self):
-        """The filtered current (cx, cy) [m/s] in the mooring frame, or None."""
+        """Return the filtered current (cx, cy) [m/s] in the mooring frame, or None."""
         if self.current_filter.value is None:
             return None
         return tuple(float(v) for v in self.current_filter.value)
 
     def fresh_tensions(self, timeout: float):
-        """The newest tensions when younger than ``timeout`` wall seconds, else None."""
+        """Return the newest tensions when younger than ``timeout`` wall seconds, else None."""
         if self.tensions is None or time.monotonic() - self.tensions[0] > timeout:
             return None
         return self.tensions[2]

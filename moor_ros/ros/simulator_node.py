@@ -114,7 +114,7 @@ class SimulatorNode(Node):
 
     @property
     def publishers(self) -> list:
-        """The node's publishers (to check that a recorder has subscribed to all)."""
+        """The node's publishers, to check that a recorder has subscribed to all."""
         return list(self._pub.values())
 
     def _declare_field_parameters(self):
@@ -180,10 +180,13 @@ class SimulatorNode(Node):
         return state
 
     def _engine(self, nominal, condition, state, t0):
-        """(published system, state, integration) of the nominal system in a condition,
+        """Return the published system, state and integration of a condition.
+
+        (published system, state, integration) of the nominal system in a condition,
         from ``state`` (None: the equilibrium plus the perturbation) at ``t0`` [s]; in
         sensors_only mode the integration is a :class:`FieldVessel` or a :class:`Restart` of
-        the present one, and the published system the nominal one."""
+        the present one, and the published system the nominal one.
+        """
         if self.sensors_only:
             if state is not None:
                 restart = self.sim.prepare(condition, nominal.scenario.source)
@@ -207,7 +210,7 @@ class SimulatorNode(Node):
 
     @staticmethod
     def _simulation(system, state, t0):
-        """A :class:`Simulation` from ``state``; ModelError when it cannot start there."""
+        """Return a :class:`Simulation` from ``state``; ModelError when it cannot start there."""
         try:
             system.solve_lines(state)
             return Simulation(system, state, t0)
@@ -336,8 +339,11 @@ class SimulatorNode(Node):
         self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
 
     def _messages(self, t, state) -> list:
-        """(publisher, message) of one sample: the sensors' readings in sensors_only mode,
-        else the full state (markers at their own rate)."""
+        """Return the (publisher, message) pairs of one sample.
+
+        (publisher, message) of one sample: the sensors' readings in sensors_only mode,
+        else the full state (markers at their own rate).
+        """
         if self.sensors_only:
             sample = self.sim.sample()
             return [('odom', convert.sensed_odometry(sample)),

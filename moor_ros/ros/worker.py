@@ -7,7 +7,9 @@ import threading
 
 
 class ModelWorker:
-    """Runs model jobs in a process of its own (no contention with the node for Python's
+    """Runs model jobs in a process of its own, the newest job only.
+
+    Runs model jobs in a process of its own (no contention with the node for Python's
     lock): one job at a time, the newest job only.
 
     A thread of the node hands each job to the process over a pipe and waits for the answer
@@ -48,8 +50,11 @@ class ModelWorker:
             return self._busy or self._job is not None
 
     def submit(self, context, job):
-        """Queue ``job`` (what ``serve`` receives) with a ``context`` handed back to ``done``;
-        replaces a job not yet started."""
+        """Queue ``job`` with a ``context`` handed back to ``done``.
+
+        Queue ``job`` (what ``serve`` receives) with a ``context`` handed back to ``done``;
+        replaces a job not yet started.
+        """
         with self._lock:
             self._job = (context, job)
         self._wake.set()

@@ -128,7 +128,7 @@ def parse_depths(text):
 
 
 def scenario_names(items) -> list:
-    """The scenarios of repeated/comma-separated ``--scenario`` options."""
+    """Return the scenarios of repeated/comma-separated ``--scenario`` options."""
     names = [n.strip() for item in (items or [DEFAULT_SCENARIO]) for n in item.split(',')]
     if not all(names):
         raise CatastropheUsageError('--scenario: empty name')
@@ -212,7 +212,9 @@ class Progress:
 
 
 def run_sets(specs, client, on_done, progress: Progress = None, boundaries: str = 'curves'):
-    """Compute every set on a Dask cluster; ``on_done(index, CatastropheSet)`` is called here as
+    """Compute every set on a Dask cluster.
+
+    Compute every set on a Dask cluster; ``on_done(index, CatastropheSet)`` is called here as
     each one finishes.
 
     Args:
@@ -256,13 +258,13 @@ def run_sets(specs, client, on_done, progress: Progress = None, boundaries: str 
 # --- outputs --------------------------------------------------------------------------------
 
 def set_files(out: Path, spec) -> tuple:
-    """The per-set files: boundary points and grid classification."""
+    """Return the per-set files: boundary points and grid classification."""
     key = set_key(spec)
     return out / f'{key}_boundaries.csv', out / f'{key}_grid.csv'
 
 
 def summary_files(out: Path, plot: bool) -> tuple:
-    """The run's summary files."""
+    """Return the run's summary files."""
     return (out / 'fractions.csv', out / 'catastrophe.json') + (
         (out / 'catastrophe.png',) if plot else ())
 

@@ -59,7 +59,7 @@ CANDIDATES = (
 
 
 def corner_raw(name, depth, diameter, length, edit=None):
-    """The raw scenario at a design point, with one candidate applied."""
+    """Return the raw scenario at a design point, with one candidate applied."""
     raw = scenario.load_raw(name)
     if edit == 'replace':  # the pretension rule applied at this design point itself
         raw = scenario.apply_overrides(raw, {'water_depth': depth})
@@ -76,8 +76,11 @@ def corner_raw(name, depth, diameter, length, edit=None):
 
 
 def measure(raw):
-    """(s* forward [m], s* aft [m], region, unstable pairs, Re of the forward buoys' least
-    stable oscillation [1/s]) at the principal equilibrium."""
+    """Measure a design point at the principal equilibrium.
+
+    (s* forward [m], s* aft [m], region, unstable pairs, Re of the forward buoys' least
+    stable oscillation [1/s]) at the principal equilibrium.
+    """
     system = MooringSystem(scenario.parse(raw))
     eq = find_equilibrium(system)
     if not eq.converged:

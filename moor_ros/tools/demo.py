@@ -71,22 +71,28 @@ def _spin(executor, stop):
 
 
 def _pause_at(pending, duration):
-    """The simulator's ``end_time``: it pauses at its first sample at or after the next
-    injection time (> 0), else it stops at the duration."""
+    """Return the simulator's ``end_time``.
+
+    The simulator's ``end_time``: it pauses at its first sample at or after the next
+    injection time (> 0), else it stops at the duration.
+    """
     times = [math.ceil(i.at_s * PUBLISH_RATE - 1e-9) / PUBLISH_RATE for i in pending]
     return min([t for t in times if t > 0.0] + [float(duration)])
 
 
 def _damage(condition) -> list:
-    """The simulator's damage parameters for a condition."""
+    """Return the simulator's damage parameters for a condition."""
     from rclpy.parameter import Parameter
     return [Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
             Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])]
 
 
 def _inject(simulator, injection, end_time):
-    """Set the simulator's damage parameters to the injection's condition and its next
-    ``end_time``; '' when accepted, else the reason."""
+    """Set the simulator's damage parameters to the injection's condition.
+
+    Set the simulator's damage parameters to the injection's condition and its next
+    ``end_time``; '' when accepted, else the reason.
+    """
     from rclpy.parameter import Parameter
     result = simulator.set_parameters_atomically(
         _damage(injection.condition) + [Parameter('end_time', value=float(end_time))])

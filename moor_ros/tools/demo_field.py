@@ -36,7 +36,9 @@ class Injection:
 
 
 def parse_failures(items, scenario, duration: float) -> tuple:
-    """The ``--fail`` values as :class:`Injection` objects in time order (several at the same
+    """Return the ``--fail`` values as :class:`Injection` objects in time order.
+
+    The ``--fail`` values as :class:`Injection` objects in time order (several at the same
     time become one).
 
     Raises:
@@ -83,7 +85,7 @@ def _number(text) -> float:
 
 
 def integrity_summary(injected, statuses) -> dict:
-    """What was injected and what the monitor identified.
+    """Return what was injected and what the monitor identified.
 
     Args:
         injected: ``[(at_s [s], Condition the mooring is in from then on)]`` in time order.
@@ -131,8 +133,11 @@ def integrity_summary(injected, statuses) -> dict:
 
 
 def read_integrity_statuses(bag) -> list:
-    """``[(t [s], {key: value})]`` of the recorded ``moor_monitor: integrity`` statuses (t:
-    the message stamp, the sensors' time), in recording order."""
+    """Return the recorded ``moor_monitor: integrity`` statuses.
+
+    ``[(t [s], {key: value})]`` of the recorded ``moor_monitor: integrity`` statuses (t:
+    the message stamp, the sensors' time), in recording order.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
 

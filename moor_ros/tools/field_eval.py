@@ -33,7 +33,9 @@ MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
 
 
 def parse_model_error(text: str) -> ModelMismatch:
-    """``none`` or ``hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0`` (any subset; hull and
+    """Parse the ``--model-error`` value.
+
+    ``none`` or ``hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0`` (any subset; hull and
     weight are factors [-], surge/sway [N] and yaw [N m] a steady body-frame load).
 
     Raises:
@@ -61,7 +63,7 @@ def parse_model_error(text: str) -> ModelMismatch:
 
 
 def model_error_text(error: ModelMismatch) -> str:
-    """The ``--model-error`` spelling of a model error."""
+    """Return the ``--model-error`` spelling of a model error."""
     if error.none:
         return 'none'
     surge, sway, yaw = error.external_load
@@ -183,8 +185,11 @@ class _Signatures:
 
 
 def _samples(vessel, injections, settings, current_filter):
-    """The field vessel's samples at ``settings.rate`` with the FILTERED current, failing
-    each injection at the first sample at or after its time."""
+    """Yield the field vessel's samples, failing each injection at its time.
+
+    The field vessel's samples at ``settings.rate`` with the FILTERED current, failing
+    each injection at the first sample at or after its time.
+    """
     pending = list(injections)
     n = int(math.floor(settings.duration * settings.rate + 1e-9))
     for k in range(n + 1):
@@ -201,11 +206,14 @@ def _samples(vessel, injections, settings, current_filter):
 
 
 def _verdicts(identifier, samples):
-    """As :func:`~moor_ros.model.identify.identify_stream`: feed the samples, ``(t, Verdict)``
+    """Yield ``(t, Verdict)`` as :func:`~moor_ros.model.identify.identify_stream` does.
+
+    As :func:`~moor_ros.model.identify.identify_stream`: feed the samples, ``(t, Verdict)``
     every :data:`UPDATE_INTERVAL` of sensor time; except that once the state is
     ``identified`` only the last sample's update is made (a verdict is never revised, and an
     update then changes nothing but the residuals it reports, whose fits are most of a run's
-    time)."""
+    time).
+    """
     next_update, identified, last, reported = -math.inf, False, None, None
     for sample in samples:
         identifier.add_current(sample.t, *sample.current)  # filtered, with its uncertainty
@@ -224,7 +232,9 @@ def _verdicts(identifier, samples):
 
 
 def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
-    """One run: the field vessel with ``injections`` (:class:`Injection` in time order),
+    """Run the field vessel with ``injections`` and identify it from its sensors.
+
+    One run: the field vessel with ``injections`` (:class:`Injection` in time order),
     identified from its sensors.
 
     Raises:
@@ -289,7 +299,7 @@ def _num(value):
 
 
 def result_dict(result: RunResult) -> dict:
-    """A run as plain JSON types (NaN as null)."""
+    """Return a run as plain JSON types (NaN as null)."""
     doc = dataclasses.asdict(result)
     doc['injected'] = [{'at_s': at, 'condition': c} for at, c in result.injected]
     doc['runner_up'] = {'key': result.runner_up[0], 'residual': _num(result.runner_up[1])}
@@ -321,7 +331,7 @@ TABLE_HEADER = (f'{"injected":<26} {"identified":<20} {"ok":<3} {"first":>6} {"d
 
 
 def summary_text(results, settings: RunSettings, scenario_name: str) -> str:
-    """The summary table of finished runs, for people."""
+    """Return the summary table of finished runs, for people."""
     lines = [f'moor field-eval: {scenario_name}, {settings.duration:g} s at {settings.rate:g} Hz,'
              f' model error {model_error_text(settings.model_error)}, load cells '
              f'{"on" if settings.load_cells else "off"}, seed {settings.seed}', TABLE_HEADER]

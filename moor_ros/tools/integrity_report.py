@@ -27,8 +27,11 @@ STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
 
 
 def condition_label(key: str) -> str:
-    """Label of a condition key: ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` ->
-    ``buoy on line1 lost``, ``intact`` -> ``intact`` (an unrecognised key is returned as is)."""
+    """Return the label of a condition key.
+
+    Label of a condition key: ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` ->
+    ``buoy on line1 lost``, ``intact`` -> ``intact`` (an unrecognised key is returned as is).
+    """
     if key == INTACT.key:
         return INTACT.label
     failed, lost = [], []
@@ -43,7 +46,7 @@ def condition_label(key: str) -> str:
 
 
 def number(text) -> float:
-    """A diagnostic value as a float (NaN when it is not a number)."""
+    """Return a diagnostic value as a float (NaN when it is not a number)."""
     try:
         return float(text)
     except (TypeError, ValueError):
@@ -51,15 +54,21 @@ def number(text) -> float:
 
 
 def has_integrity(run) -> bool:
-    """The recording shows the monitor identifying: condition signatures, or a status past
-    ``learning`` (with a full-state input it only says the identification does not run)."""
+    """Tell whether the recording shows the monitor identifying.
+
+    The recording shows the monitor identifying: condition signatures, or a status past
+    ``learning`` (with a full-state input it only says the identification does not run).
+    """
     return bool(run.integrity_conditions) or any(values.get('state') not in (None, 'learning')
                                                  for _, values in run.integrity_status)
 
 
 def condition_timeline(run) -> list:
-    """``[(t [s], label)]``: the monitor's condition over time, from its status where recorded,
-    else from ``/moor/integrity/condition``."""
+    """Return the monitor's condition over time.
+
+    ``[(t [s], label)]``: the monitor's condition over time, from its status where recorded,
+    else from ``/moor/integrity/condition``.
+    """
     if run.integrity_status:
         return [(t, values['condition']) for t, values in run.integrity_status
                 if 'condition' in values]
@@ -72,8 +81,11 @@ def state_timeline(run) -> list:
 
 
 def condition_keys(run) -> list:
-    """Condition keys in the monitor's order (``/moor/integrity/conditions``, else the
-    status's ``residual.<key>`` values)."""
+    """Return the condition keys in the monitor's order.
+
+    Condition keys in the monitor's order (``/moor/integrity/conditions``, else the
+    status's ``residual.<key>`` values).
+    """
     keys = {}
     for _, values in run.integrity_conditions:
         for label in values:
@@ -89,8 +101,11 @@ def condition_keys(run) -> list:
 
 
 def residual_series(run) -> dict:
-    """``{key: (times [s], residuals)}`` (NaN before an event), from
-    ``/moor/integrity/conditions`` where recorded, else from the status."""
+    """Return each condition's residuals over time.
+
+    ``{key: (times [s], residuals)}`` (NaN before an event), from
+    ``/moor/integrity/conditions`` where recorded, else from the status.
+    """
     keys = condition_keys(run)
     if run.integrity_conditions:
         source = [(t, {k: values.get(f'{k}.residual', math.nan) for k in keys})
@@ -115,9 +130,12 @@ def predicted_positions(run) -> dict:
 
 
 def integrity_summary(run) -> dict:
-    """``{conditions_seen: [{condition, first_s}], final_condition, final_state,
+    """Summarise the conditions seen and identified.
+
+    ``{conditions_seen: [{condition, first_s}], final_condition, final_state,
     identified: [{condition, at_s}]}``; ``at_s`` [s] is the status's ``first_reached_s`` when the
-    condition changed to a damaged one (the status time when that is NaN or not recorded)."""
+    condition changed to a damaged one (the status time when that is NaN or not recorded).
+    """
     timeline = condition_timeline(run)
     seen = {}
     for t, label in timeline:
@@ -157,8 +175,11 @@ def _colours(labels) -> dict:
 
 
 def _labels(run, keys) -> list:
-    """Every condition label to show: unknown, intact, the monitor's conditions, then others
-    seen."""
+    """Return the condition labels to show, in order.
+
+    Every condition label to show: unknown, intact, the monitor's conditions, then others
+    seen.
+    """
     labels = [condition_label(k) for k in keys]
     labels = ([INTACT.label] if INTACT.label not in labels else []) + labels
     for _, label in condition_timeline(run):
@@ -223,9 +244,12 @@ def plot_timeline(run, plt):
 
 
 def _zoom_window(track, predicted, pad=0.12, least=20.0, reach=3.0):
-    """(x_min, x_max, y_min, y_max) [m]: a square around the track [m] and the predicted
+    """Return the plot window around the track and the equilibria near it.
+
+    (x_min, x_max, y_min, y_max) [m]: a square around the track [m] and the predicted
     equilibria [m] within ``reach`` track spans of its centre, with a margin, at least
-    ``least`` m wide."""
+    ``least`` m wide.
+    """
     points = np.asarray(track, dtype=float).reshape(-1, 2)
     if len(points):
         centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
@@ -241,8 +265,11 @@ def _zoom_window(track, predicted, pad=0.12, least=20.0, reach=3.0):
 
 
 def plot_plan(run, plt):
-    """Figure: plan view of the vessel track with each condition's predicted equilibrium; the
-    whole set on the left, the track and the equilibria near it on the right."""
+    """Plot the plan view of the vessel track with each condition's predicted equilibrium.
+
+    Figure: plan view of the vessel track with each condition's predicted equilibrium; the
+    whole set on the left, the track and the equilibria near it on the right.
+    """
     labels = _labels(run, condition_keys(run))
     colours = _colours(labels[1:])
     final = integrity_summary(run)['final_condition']

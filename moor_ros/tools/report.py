@@ -236,7 +236,7 @@ def _distance_summary(distances) -> dict:
 
 
 def summary_text(doc: dict) -> str:
-    """A readable version of :func:`summary`."""
+    """Return a readable version of :func:`summary`."""
     rows = []
     if not doc['complete']:
         rows.append(f"WARNING: bag read only up to a fault ({doc['problem']})")

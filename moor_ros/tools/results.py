@@ -15,14 +15,17 @@ import numpy as np
 
 
 def stability_dict(st: Stability) -> dict:
-    """The ``stability`` object of the JSON output."""
+    """Return the ``stability`` object of the JSON output."""
     return {'region': st.region, 'margin': st.margin, 'static_loss': st.static_loss,
             'dynamic_loss': st.dynamic_loss,
             'eigenvalues': [[float(v.real), float(v.imag)] for v in st.eigenvalues]}
 
 
 def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict:
-    """The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it)."""
+    """Return the JSON document of ``moor equilibrium``.
+
+    The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it).
+    """
     sc = system.scenario
     out = {'scenario': sc.name, 'converged': eq.converged, 'message': eq.message,
            'g': sc.g, 'water_depth': sc.water_depth, 'rho': sc.rho,
@@ -103,7 +106,7 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
 
 
 def equilibrium_text(doc: dict) -> str:
-    """A readable report of :func:`equilibrium_dict`."""
+    """Return a readable report of :func:`equilibrium_dict`."""
     v = doc['vessel']
     rows = [f"scenario {doc['scenario']}: water depth {doc['water_depth']:g} m, current "
             f"{doc['current']['speed']:.4g} m/s toward {doc['current']['direction_deg']:g} deg, "
@@ -151,7 +154,7 @@ def equilibrium_text(doc: dict) -> str:
 
 
 def _finite(value):
-    """A finite float, or None (JSON has no NaN)."""
+    """Return a finite float, or None (JSON has no NaN)."""
     return float(value) if value is not None and math.isfinite(value) else None
 
 
@@ -186,8 +189,11 @@ def condition_dict(result: ConditionResult) -> dict:
 
 
 def damaged_text(entries, safety_factors) -> str:
-    """The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
-    :func:`condition_dict` entry)."""
+    """Return the one-line-damaged check of ``moor equilibrium --damaged`` as a table.
+
+    The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
+    :func:`condition_dict` entry).
+    """
     intact, damaged = safety_factors
     rows = ['one-line-damaged check (utilisation = largest tension along the line / breaking '
             'strength;',

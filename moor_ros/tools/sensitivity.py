@@ -74,7 +74,7 @@ KNOBS = (
 
 
 def edit(raw: dict, key: str, value) -> dict:
-    """A copy of the raw scenario with one coefficient set (see :class:`Knob`)."""
+    """Return a copy of the raw scenario with one coefficient set (see :class:`Knob`)."""
     out = copy.deepcopy(raw)
     group, _, name = key.partition('.')
     if group == 'hull':
@@ -158,7 +158,7 @@ def _searched(raw: dict, key: str, value: float) -> dict:
 
 
 def hopf_threshold(job) -> dict:
-    """The knob value of the first Hopf point at the nodes (one search, picklable job).
+    """Return the knob value of the first Hopf point at the nodes (one search, picklable job).
 
     The knob is stepped 8 times from its baseline value to the search's end at every node of
     :data:`NODES` (each equilibrium continued from the previous step's); at the first value
@@ -195,8 +195,11 @@ def hopf_threshold(job) -> dict:
 
 
 def cmd_sensitivity(args, workers, scheduler) -> int:
-    """Run the study on a Dask cluster (a local one of ``workers`` processes, or the one at
-    ``scheduler``: see :func:`moor_ros.tools.sweep.choose_cluster`); returns the exit status."""
+    """Run the study on a Dask cluster and return the exit status.
+
+    Run the study on a Dask cluster (a local one of ``workers`` processes, or the one at
+    ``scheduler``: see :func:`moor_ros.tools.sweep.choose_cluster`); returns the exit status.
+    """
     from moor_ros.model.catastrophe import PlaneSpec
     from moor_ros.tools.catastrophe_cli import (CatastropheUsageError, parse_axis, parse_depths,
                                                 parse_resolution, prepare_output, Progress,
@@ -289,8 +292,11 @@ def _worst_ends(rows, names, bases) -> dict:
 
 
 def _thresholds(client, name, raw, x, y, depths) -> list:
-    """How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
-    per depth and search)."""
+    """Find how far the knobs of :data:`SEARCHES` must go for a Hopf point.
+
+    How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
+    per depth and search).
+    """
     from moor_ros.model.catastrophe import PlaneSpec
     from moor_ros.tools.sweep import map_ordered
     start = {'nr_scale': 1.0, 'nr_scale_no_line_drag': 1.0,

@@ -46,8 +46,11 @@ class SweepError(ModelError):
 
 
 def machine_workers() -> int:
-    """The CPUs this process may run on (a default local cluster has as many workers, at most
-    :data:`MAX_WORKERS`)."""
+    """Return the CPUs this process may run on.
+
+    The CPUs this process may run on (a default local cluster has as many workers, at most
+    :data:`MAX_WORKERS`).
+    """
     if hasattr(os, 'sched_getaffinity'):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
@@ -84,15 +87,18 @@ def choose_cluster(workers, scheduler, environ=None) -> tuple:
 
 
 def dask_setup(worker):
-    """Dask preload hook of the local workers: Ctrl-C belongs to the client, which cancels the
-    tasks and stops the cluster (``worker``: the Dask worker, unused)."""
+    """Set up a local Dask worker: Ctrl-C belongs to the client.
+
+    Dask preload hook of the local workers: Ctrl-C belongs to the client, which cancels the
+    tasks and stops the cluster (``worker``: the Dask worker, unused).
+    """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
 def sweep_client(workers: int = None, scheduler: str = None):
-    """A :class:`distributed.Client` for sweeps; a local cluster is stopped on leaving.
+    """Return a :class:`distributed.Client` for sweeps; a local cluster is stopped on leaving.
 
     Args:
         workers: worker processes of a new local cluster (when ``scheduler`` is None).
@@ -249,8 +255,11 @@ class _Threads:
 
 
 def _failure(task, error) -> str:
-    """One line for a failed task: its own message (it names the grid point) or the cluster's
-    (a worker that died too often, a worker without moor_ros), prefixed with the task."""
+    """Return one line for a failed task.
+
+    One line for a failed task: its own message (it names the grid point) or the cluster's
+    (a worker that died too often, a worker without moor_ros), prefixed with the task.
+    """
     from moor_ros.model.catastrophe_plan import describe, TaskError
     exc = error[1] if isinstance(error, tuple) else error
     if isinstance(exc, TaskError):
