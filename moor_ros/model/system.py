@@ -65,7 +65,7 @@ def _anchor_by_rule(name, fairlead, orientation, length, chain, buoys, distances
 
 
 def build_lines(scenario: Scenario) -> tuple:
-    """The scenario's lines with their anchors resolved (docs/model.md §8 pretension rule)."""
+    """Return the scenario's lines, anchors resolved (docs/model.md §8 pretension rule)."""
     lines = []
     for spec in scenario.lines:
         if spec.anchor is not None:
@@ -93,7 +93,7 @@ class _LazyEvaluation(Evaluation):
 
     @property
     def lines(self):
-        """LineSolution per line."""
+        """One LineSolution per line."""
         return self._solved.solutions(self._system)
 
 
@@ -147,13 +147,13 @@ class _Lines:
         self._fair = None
 
     def fair_array(self):
-        """The fairlead positions as a new array (n_lines, 3)."""
+        """Return the fairlead positions as a new array (n_lines, 3)."""
         if self._fair is None:
             self._fair = np.array(self.fair, dtype=float).reshape(-1, 3)
         return self._fair.copy()
 
     def solutions(self, system):
-        """The LineSolution per line."""
+        """Return the LineSolution per line."""
         if self._objects is None:
             objects = []
             for i, segs in enumerate(system._line_segments):
@@ -381,7 +381,7 @@ class MooringSystem:
         self._solved(x, x.tolist())
 
     def _solved(self, x, xl):
-        """The :class:`_Lines` at the node positions of state x (``xl``: x as a list)."""
+        """Return the :class:`_Lines` at the node positions of state x (``xl``: x as a list)."""
         key = x[self._position_columns].tobytes()
         solved = self._line_cache.get(key)
         if solved is None:
@@ -477,7 +477,7 @@ class MooringSystem:
         return fair_velocity[j] if kind == _FAIRLEAD else (0.0, 0.0, 0.0)
 
     def _drag_input(self, index, raw, xl, fair_velocity):
-        """A segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
+        """Return a segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
         end_a, end_b = self._segment_ends[index]
         length, weight, kn, kt = self._drag_constants[index]
         kind_a, j_a = end_a
@@ -498,13 +498,13 @@ class MooringSystem:
         return item + (partials, span, z_a, self.seabed_z, self._linear_profile)
 
     def _profile(self, z):
-        """The current's share at height z [m]: 1, or U(z)/U_c of the linear profile."""
+        """Return the current's share at height z [m]: 1, or U(z)/U_c of the linear profile."""
         if not self._linear_profile:
             return 1.0
         return min(1.0, max(0.0, 1.0 + z / -self.seabed_z))
 
     def _line_drag_moves(self, xl):
-        """False in ``motion`` mode when no node moves relative to the ground."""
+        """Return False in ``motion`` mode when no node moves relative to the ground."""
         if not self._drag.moves_only:
             return True
         a = self.scenario.current_direction - xl[5]
@@ -619,7 +619,7 @@ class MooringSystem:
         return f, jac
 
     def _jacobian_values(self, raw, at_fair, c, s, u, v, r, buoy_drag, drag_rows, dfair):
-        """The Jacobian's force entries, in the order of the scatter tables of _build_tables.
+        """Return the Jacobian's force entries in the order of _build_tables' scatter tables.
 
         Each segment block (force on one end, motion of another) is 3x3; a fairlead's rows go
         to the vessel's (X, Y, N) through the body map B, its position columns to (x, y, psi)
@@ -759,7 +759,7 @@ class MooringSystem:
                 forces[:, col] += (np.array(plus) - np.array(sums[(col, -1.0)])) / (2.0 * step)
 
     def _drag_heading_column(self, xl, forces, drag_rows):
-        """The line drag's heading column when nothing moves relative to the ground.
+        """Return the line drag's heading column when nothing moves relative to the ground.
 
         In ``motion`` mode the drag is then zero for every shape, so its shape dependence
         vanishes, and turning the vessel (u, v fixed) only gives the fairleads the velocity
@@ -791,7 +791,7 @@ class MooringSystem:
 
 
 def _transformed(m, row_fair, col_map, c, s, line):
-    """A 3x3 block (rows of 3) as 9 values, its rows and columns mapped for a fairlead end.
+    """Return a 3x3 block (rows of 3) as 9 values, its rows and columns mapped for a fairlead end.
 
     Args:
         m: the block, force on one end by motion of another.

@@ -191,7 +191,7 @@ def _moorpy_version():
 
 
 def _moorpy_case(doc, system, state):
-    """The MoorPy case at ``state``: fairleads at the vessel pose, buoys at their positions."""
+    """Return the MoorPy case at ``state``: fairleads at the vessel pose, buoys where they are."""
     fair = system.fairlead_positions(state)
     attach = system.attachments(state)
     lines = []
@@ -207,7 +207,7 @@ def _moorpy_case(doc, system, state):
 
 
 def _moorpy_times(doc, system, states, warm_up):
-    """MoorPy solveEquilibrium + getSystemStiffnessA per state: (times [s], converged)."""
+    """Time MoorPy solveEquilibrium + getSystemStiffnessA per state: (times [s], converged)."""
     import numpy as np
 
     from moor_ros.tools import moorpy_case as mc
@@ -230,7 +230,7 @@ def _moorpy_times(doc, system, states, warm_up):
 
 
 def bench_monitor(quick: bool, progress) -> dict:
-    """The ``monitor_update`` entry."""
+    """Return the ``monitor_update`` entry."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.scenario import load
     from moor_ros.model.system import MooringSystem
@@ -278,7 +278,7 @@ def bench_monitor(quick: bool, progress) -> dict:
 # --- simulation -----------------------------------------------------------------------------
 
 def bench_simulation(quick: bool, progress) -> dict:
-    """The ``simulation`` entry."""
+    """Return the ``simulation`` entry."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.integrate import simulate
     from moor_ros.model.scenario import load
@@ -312,7 +312,7 @@ def bench_simulation(quick: bool, progress) -> dict:
 # --- catastrophe (Figure 4) -----------------------------------------------------------------
 
 def bench_catastrophe(quick: bool, progress) -> dict:
-    """The ``catastrophe`` entry."""
+    """Return the ``catastrophe`` entry."""
     from moor_ros.tools.catastrophe_cli import (build_specs, DEFAULT_RESOLUTION, DEFAULT_X,
                                                 DEFAULT_Y, run_sets)
     from moor_ros.tools.sweep import sweep_client
@@ -347,7 +347,7 @@ def bench_catastrophe(quick: bool, progress) -> dict:
 # --- scaling --------------------------------------------------------------------------------
 
 def scaled_raw(template_raw: dict, n_lines: int, buoys=None) -> dict:
-    """A scenario of ``n_lines`` copies of the template's first line (see the docstring).
+    """Return a scenario of ``n_lines`` copies of the template's first line (see the docstring).
 
     Args:
         template_raw: The template scenario (``load_raw`` output); not modified.
@@ -394,7 +394,7 @@ def scaling_cases():
 
 
 def bench_scaling(quick: bool, progress) -> list:
-    """The ``scaling`` entries."""
+    """Return the ``scaling`` entries."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.scenario import parse
     from moor_ros.model.system import MooringSystem
@@ -440,7 +440,7 @@ def stop_process(proc, timeout: float = 20.0) -> None:
 
 
 def bench_memory(quick: bool, progress) -> dict:
-    """The ``memory`` entry: peak RSS of a `moor demo` process."""
+    """Return the ``memory`` entry: peak RSS of a `moor demo` process."""
     duration = DEMO_DURATION_S
     with tempfile.TemporaryDirectory(prefix='moor_bench_') as folder:
         bag = os.path.join(folder, 'demo_bag')
@@ -481,7 +481,7 @@ def bench_memory(quick: bool, progress) -> dict:
 # --- machine --------------------------------------------------------------------------------
 
 def machine() -> dict:
-    """The ``machine`` entry."""
+    """Return the ``machine`` entry."""
     import numpy
     import scipy
     cpu = None
@@ -567,7 +567,7 @@ def _fmt(value, spec='.3g', none='-'):
 
 
 def bench_text(doc: dict) -> str:
-    """The readable table."""
+    """Return the readable table."""
     m = doc['machine']
     rows = [('measure', 'ours', 'MoorPy', 'ratio', 'target')]
     mon = doc['monitor_update']

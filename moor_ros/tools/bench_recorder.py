@@ -180,7 +180,7 @@ def _describe(trial) -> str:
 
 
 def bench_recorder(quick: bool, progress) -> dict:
-    """The ``recorder`` entry of `moor bench`."""
+    """Return the ``recorder`` entry of `moor bench`."""
     from moor_ros.ros.dds import child_environment
     trials = []
     with tempfile.TemporaryDirectory(prefix='moor_bench_rec_') as tmp:

@@ -45,7 +45,7 @@ QUICK_RUNS = 1
 
 
 def sweep_specs(scenarios, depths, resolution: str) -> list:
-    """The planes over the default axes."""
+    """Return the planes over the default axes."""
     from moor_ros.tools.catastrophe_cli import build_specs, DEFAULT_X, DEFAULT_Y
     args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y, set=[],
                               scenario=list(scenarios), depths=','.join(f'{d:g}' for d in depths))
@@ -63,7 +63,7 @@ def _same(a, b) -> bool:
 
 
 def bench_sweep(quick: bool, progress) -> dict:
-    """The ``sweep`` entry (see the module docstring)."""
+    """Return the ``sweep`` entry (see the module docstring)."""
     from moor_ros.model.catastrophe_plan import compute_set
     from moor_ros.tools.catastrophe_cli import run_sets
     from moor_ros.tools.sweep import sweep_client

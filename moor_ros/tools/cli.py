@@ -172,7 +172,7 @@ def _perturbation(system, items):
 
 
 def _equilibrium_start(system, perturbation):
-    """The principal equilibrium plus the ``--perturb`` offsets; ModelError if there is none."""
+    """Return the principal equilibrium plus the ``--perturb`` offsets; ModelError if none."""
     import numpy as np
 
     from moor_ros.model.equilibrium import find_equilibrium
