@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor bench`: the quick run prints every key with sane values; bad flags; Ctrl-C; the bag
+"""`moor bench`: the quick run, bad flags, Ctrl-C, the bag writer's fast path.
+
+`moor bench`: the quick run prints every key with sane values; bad flags; Ctrl-C; the bag
 writer's fast path writes exactly what mcap's ``add_message`` writes.
 
 No timing is asserted (the machine may be busy); only that each number exists and is sane.
@@ -158,9 +160,9 @@ def test_scaling_systems_follow_the_generator():
         theta = math.radians(360.0 * (k + 0.5) / 8)
         assert line['orientation'] == pytest.approx(math.degrees(theta))
         assert line['fairlead'][:2] == pytest.approx([0.45 * length * math.cos(theta),
-                                                       0.45 * beam * math.sin(theta)])
+                                                      0.45 * beam * math.sin(theta)])
         assert line['anchor'] == base['lines'][0]['anchor']
-    two = dict((c[0], c[3]) for c in scaling_cases())['8 lines x 2 buoys']
+    two = {c[0]: c[3] for c in scaling_cases()}['8 lines x 2 buoys']
     buoys = two['lines'][0]['buoys']
     assert [(b['distance_from_fairlead'], b['diameter']) for b in buoys] == \
         [(450.0, 6.0), (950.0, 6.0)]

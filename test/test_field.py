@@ -4,15 +4,14 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model.conditions import Condition, INTACT
 from moor_ros.model.errors import ModelError as Refused, ScenarioError
 from moor_ros.model.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
                                   SensorNoise, truth_raw)
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 
@@ -21,7 +20,7 @@ RAW = load_raw('paper-g2')
 
 @pytest.fixture(scope='module')
 def quiet():
-    """A noiseless vessel 300 s after line3 failed at 60 s, with its states along the way."""
+    """Return a noiseless vessel 300 s after line3 failed at 60 s, with its states on the way."""
     vessel = FieldVessel(RAW, noise=NO_NOISE)
     vessel.advance(60.0)
     before = vessel.state

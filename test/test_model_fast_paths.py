@@ -14,16 +14,15 @@ from dataclasses import replace
 import math
 import random
 
-import numpy as np
-import pytest
-
 from moor_ros.model import equilibrium, integrate, scenario
 from moor_ros.model.catenary import solve_segment
 from moor_ros.model.drag import segment_drag, segments_drag
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.line import Chain
-from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
+from reference_model import ReferenceSystem, solve_segment_reference, stiffness_reference
 
 pytestmark = pytest.mark.model
 
@@ -132,8 +131,11 @@ def _many_lines(count):
 
 
 def _buoys_per_line(name, buoys):
-    """The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
-    (None: no buoy on the first two lines)."""
+    """Return the scenario with the same ``buoys`` on every line.
+
+    The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
+    (None: no buoy on the first two lines).
+    """
     raw = scenario.load_raw(name)
     for k, line in enumerate(raw['lines']):
         if buoys is None and k >= 2:

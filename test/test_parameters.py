@@ -68,15 +68,18 @@ def test_the_docs_table_is_the_generated_one():
 def test_the_readme_lists_the_names_and_units_in_the_registry_order():
     names = ', '.join(f'`{name}`' for name in CANONICAL)
     units = ', '.join(p.unit for p in PARAMETERS.values())
-    assert f'| {names} | the scenario\'s | the canonical overrides [{units}];' in README
+    assert f"| {names} | the scenario's | the canonical overrides [{units}];" in README
     assert '`moor_ros/model/parameters.py`' in README
     speed = PARAMETERS['current_speed']
     assert f'| `distance_warn.current_speed` | {speed.warn:g} |' in README
 
 
 def test_no_other_module_spells_out_a_canonical_parameter():
-    """No dictionary keyed by a canonical name to a unit, range or description outside the
-    registry (the six copies of issue 13 were such dictionaries)."""
+    """No dictionary of canonical parameters outside the registry.
+
+    No dictionary keyed by a canonical name to a unit, range or description outside the
+    registry (the six copies of issue 13 were such dictionaries).
+    """
     pattern = re.compile(r"""['"](%s)['"]: *[('"]""" % '|'.join(CANONICAL))
     found = []
     for path in sorted((ROOT / 'moor_ros').rglob('*.py')):

@@ -3,7 +3,7 @@
 """MCAP recorder: bag layout, readers (rosbags, mcap-ros2), signals, SIGKILL loss, in-process.
 
 The recorder runs as a separate process (``python -m moor_ros.ros.recorder``) against a
-publisher process (``test/_publisher.py``) that numbers its messages, so that losses can be
+publisher process (``test/fixtures/publisher.py``) that numbers its messages, so that losses can be
 counted. Every process is stopped by the test; every wait is bounded.
 """
 
@@ -19,6 +19,11 @@ import warnings
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
+from moor_ros.ros import topics
+from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
+                              message_definition, qos_profiles_from_yaml, read_mcap_records,
+                              SEPARATOR, topic_matches)
+from moor_ros.ros.dds import loopback_environment
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -39,7 +44,7 @@ with warnings.catch_warnings():
     from mcap_ros2.reader import read_ros2_messages
 
 HERE = Path(__file__).resolve().parent
-PUBLISHER = HERE / '_publisher.py'
+PUBLISHER = HERE / 'fixtures' / 'publisher.py'
 STATE_HZ = 200.0
 PUBLISHER_LIFETIME_S = 60.0
 START_TIMEOUT_S = 25.0
@@ -270,7 +275,7 @@ def test_sigkill_loses_at_most_about_one_second(publisher, tmp_path):
     # The partial metadata.yaml is usable and never claims more than is on disk.
     meta = _load_metadata(bag)
     assert meta['version'] == 8 and meta['relative_file_paths'] == [mcap_path.name]
-    on_disk = {name: 0 for name in EXPECTED_TOPICS}
+    on_disk = dict.fromkeys(EXPECTED_TOPICS, 0)
     records, error = read_mcap_records(mcap_path)
     assert error is not None
     by_id = {r.id: r.topic for r in records if isinstance(r, Channel)}

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Load: the monitor under a 1 kHz state stream for 30 s, the recorder at 5,000 msg/s for 60 s.
 
-The load comes from a separate publisher process (``test/_load_publisher.py``) on loopback
+The load comes from a separate publisher process (``test/fixtures/load_publisher.py``) on loopback
 DDS. The monitor must keep its own output rate, keep its memory flat (VmRSS from
 ``/proc/<pid>/status`` at the start and the end of the run) and always report on the newest
 state; the recorder must record every message published (published vs recorded counts, and
@@ -20,6 +20,11 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_helpers import stop
+from moor_ros.model import equilibrium, scenario, system
+from moor_ros.ros import convert, topics
+from moor_ros.ros.bag import BagReader
+from moor_ros.ros.dds import loopback_environment
 import numpy as np
 import pytest
 import rclpy
@@ -34,8 +39,8 @@ from moor_ros.ros import convert, topics
 from moor_ros.ros.dds import loopback_environment
 
 HERE = Path(__file__).resolve().parent
-LOAD_PUBLISHER = HERE / '_load_publisher.py'
-STEP_M = 1e-3  # [m] the publisher's vessel.x step per message (see _load_publisher.py)
+LOAD_PUBLISHER = HERE / 'fixtures' / 'load_publisher.py'
+STEP_M = 1e-3  # [m] the publisher's vessel.x step per message (see fixtures/load_publisher.py)
 MONITOR_HZ, MONITOR_LOAD_HZ, MONITOR_LOAD_S = 5.0, 1000.0, 30.0
 RECORDER_LOAD_HZ, RECORDER_LOAD_S = 5000.0, 60.0
 WARM_UP_S = 3.0  # [s] of load before the first memory sample
@@ -245,7 +250,9 @@ def test_recorder_at_5000_messages_per_second_for_60_s_loses_nothing(tmp_path):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, signal.SIGKILL],
                          ids=['SIGINT', 'SIGTERM', 'SIGKILL'])
 def test_a_stopped_recorder_keeps_what_it_received(tmp_path, sig):
-    """Stopped while 2,000 msg/s arrive: SIGINT/SIGTERM keep every message published before the
+    """A recorder stopped under load keeps what it received before the signal.
+
+    Stopped while 2,000 msg/s arrive: SIGINT/SIGTERM keep every message published before the
     signal, SIGKILL loses at most the last ``MAX_KILL_LOSS_S``.
 
     Messages published after the signal (or within the loopback delivery time before it,

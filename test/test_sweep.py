@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Sweeps on Dask distributed: the same catastrophe sets, bit for bit, in process, on the default
+"""Sweeps on Dask distributed: the same catastrophe sets, bit for bit, everywhere.
+
+Sweeps on Dask distributed: the same catastrophe sets, bit for bit, in process, on the default
 LocalCluster and on a separately started `dask scheduler` + `dask worker` on 127.0.0.1; a worker
 killed mid-sweep; a task that raises; the cluster options; nothing listens beyond loopback.
 
@@ -20,14 +22,13 @@ import sys
 import time
 
 import dask
-import psutil
-import pytest
-
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, PlaneSpec
 from moor_ros.tools.catastrophe_run import run_sets
 from moor_ros.tools.sweep import (choose_cluster, machine_workers, ONE_BLAS_THREAD,
                                   SCHEDULER_VARIABLE, sweep_client, SweepError)
+import psutil
+import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 DASK = [sys.executable, '-m', 'dask']
@@ -49,9 +50,12 @@ def specs():
 
 @pytest.fixture(scope='module')
 def reference(specs, tmp_path_factory):
-    """The sets by the plain in-process loop (:func:`compute_set`, no Dask), run in a fresh
+    """Return the sets by the plain in-process loop, in a fresh interpreter.
+
+    The sets by the plain in-process loop (:func:`compute_set`, no Dask), run in a fresh
     interpreter with one BLAS thread like the workers (this process's BLAS may have more, which
-    only makes it slower: the bits are the same)."""
+    only makes it slower: the bits are the same).
+    """
     path = tmp_path_factory.mktemp('reference') / 'sets.pickle'
     code = ('import pickle, sys\n'
             'from moor_ros.model.catastrophe_plan import compute_set\n'
@@ -107,7 +111,7 @@ def test_the_sets_cover_both_kinds_of_trace(reference):
 
 
 def test_the_default_local_cluster_gives_the_in_process_sets_bit_for_bit(specs, reference,
-                                                                          local):
+                                                                         local):
     results = _sweep(local, specs)
     for got, want in zip(results, reference):
         assert digest(got) == digest(want)
@@ -119,8 +123,11 @@ def test_the_default_local_cluster_gives_the_in_process_sets_bit_for_bit(specs, 
 
 
 def _assert_loopback_only(client, pids):
-    """The scheduler, every nanny and worker listen on 127.0.0.1 and nothing else does in the
-    worker processes (psutil, as `ss -tlnp` shows it)."""
+    """Assert that the cluster's processes listen on 127.0.0.1 only.
+
+    The scheduler, every nanny and worker listen on 127.0.0.1 and nothing else does in the
+    worker processes (psutil, as `ss -tlnp` shows it).
+    """
     info = client.scheduler_info()
     addresses = [info['address']] + [w['nanny'] for w in info['workers'].values()
                                      if w.get('nanny')] + list(info['workers'])
@@ -187,8 +194,11 @@ def _stop(procs):
 
 @pytest.fixture(scope='module')
 def external(tmp_path_factory):
-    """`dask scheduler` and `dask worker` (two worker processes of one thread) on 127.0.0.1,
-    started here and stopped by PID."""
+    """Start `dask scheduler` and `dask worker` on 127.0.0.1; stop them by PID.
+
+    `dask scheduler` and `dask worker` (two worker processes of one thread) on 127.0.0.1,
+    started here and stopped by PID.
+    """
     folder = tmp_path_factory.mktemp('cluster')
     env = dict(os.environ, PYTHONPATH=str(REPO))
     env.pop(SCHEDULER_VARIABLE, None)
@@ -216,7 +226,7 @@ def external(tmp_path_factory):
 
 
 def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(specs, reference,
-                                                                             external, local):
+                                                                            external, local):
     client, procs = external
     results = _sweep(client, specs)
     for got, want in zip(results, reference):
@@ -227,8 +237,11 @@ def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(spec
 
 
 class _KillOnce:
-    """A progress bar that kills, by PID, a worker busy with a task of the unfinished set as
-    soon as the first set is finished."""
+    """A progress bar that kills a busy worker once the first set is finished.
+
+    A progress bar that kills, by PID, a worker busy with a task of the unfinished set as
+    soon as the first set is finished.
+    """
 
     def __init__(self, client):
         self.client = client
@@ -272,7 +285,7 @@ def test_cluster_options_are_checked_before_anything_starts():
             (0, None, {}, 'must lie in 1..64'), (65, None, {}, 'must lie in 1..64'),
             (None, 'tcp://10.0.0.5', {}, 'expected PROTOCOL://HOST:PORT'),
             (None, 'http://h:1', {}, 'expected PROTOCOL://HOST:PORT'),
-            (None, None, {SCHEDULER_VARIABLE: 'nope'}, f'{SCHEDULER_VARIABLE} \'nope\''),
+            (None, None, {SCHEDULER_VARIABLE: 'nope'}, f"{SCHEDULER_VARIABLE} 'nope'"),
             (2, 'tcp://h:1', {}, '--workers sizes the local cluster'),
             (2, None, {SCHEDULER_VARIABLE: 'h:1'}, SCHEDULER_VARIABLE)):
         with pytest.raises(SweepError, match=message):

@@ -63,7 +63,7 @@ def _same(a, b) -> bool:
 
 
 def bench_sweep(quick: bool, progress) -> dict:
-    """The ``sweep`` entry (see the module docstring)."""
+    """Return the ``sweep`` entry (see the module docstring)."""
     from moor_ros.model.catastrophe_plan import compute_set
     from moor_ros.tools.catastrophe_run import run_sets
     from moor_ros.tools.sweep import sweep_client

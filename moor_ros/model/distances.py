@@ -213,14 +213,17 @@ class _Continuation:
         self._unit = PARAMETERS[name].unit
 
     def system(self, value):
-        """The system at a parameter value (ModelError when the scenario refuses it)."""
+        """Return the system at a parameter value (ModelError when the scenario refuses it)."""
         if self.name == 'current_direction':
             value = math.remainder(value, 360.0)
         return MooringSystem(self.scenario.with_values(**{self.name: value}))
 
     def point(self, value, near, guess=None):
-        """The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
-        on the branch through ``near``; (point, reason)."""
+        """Return the equilibrium at ``value`` on the branch through ``near``.
+
+        The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
+        on the branch through ``near``; (point, reason).
+        """
         if self.stop is not None and self.stop():
             raise DistanceCancelled('distances: cancelled')
         try:

@@ -123,11 +123,12 @@ def _morison(rel, tangent, kn, kt, derivative=True):
     return force, d_n + d_t
 
 
-
 class DragSegment(NamedTuple):
-    """The layout of one segment's input to :func:`segments_drag`. The system's fast path
-    passes plain tuples in this order (no object per segment and evaluation); the kernels
-    unpack them in this order."""
+    """The layout of one segment's input to :func:`segments_drag`.
+
+    The system's fast path passes plain tuples in this order (no object per segment and
+    evaluation); the kernels unpack them in this order.
+    """
 
     free: bool  # the segment is in the ``free`` regime (no seabed contact)
     h: float  # horizontal tension [N]
@@ -144,8 +145,11 @@ class DragSegment(NamedTuple):
 
 
 class GeometricDragSegment(NamedTuple):
-    """The layout of a :class:`DragSegment` with the geometry the published formulation needs
-    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`."""
+    """The layout of a drag segment with the geometry of the published formulation.
+
+    The layout of a :class:`DragSegment` with the geometry the published formulation needs
+    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`.
+    """
 
     free: bool
     h: float
@@ -176,8 +180,9 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
 
     Args:
         segments: sequence of tuples in :class:`DragSegment` order ``(free, H, V_a, V_b,
-            e_x, e_y, length, weight, k_n, k_t, v_a, v_b)``: whether the segment is in the ``free`` regime, its
-            horizontal tension [N], end vertical tensions [N], horizontal direction,
+            e_x, e_y, length, weight, k_n, k_t, v_a, v_b)``: whether the segment is in the
+            ``free`` regime, its horizontal tension [N], end vertical tensions [N], horizontal
+            direction,
             unstretched length [m], weight in water [N/m], ``rho C_D d / 2`` normal and
             tangential [kg/m^2], and the end velocities (3 floats each) [m/s].
         current: current velocity (3,) [m/s].
@@ -199,7 +204,7 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
 
 
 def segments_drag_rows(segments, current, motion: bool, derivative: bool = True):
-    """The sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
+    """Return the sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
 
     Returns:
         Per segment a list: F_a (3), F_b (3) and, with ``derivative``, the three symmetric

@@ -21,15 +21,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
-from nav_msgs.msg import Odometry
-import numpy as np
-from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray, String
-from visualization_msgs.msg import MarkerArray
-
 from moor_ros.model.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
@@ -39,10 +30,18 @@ from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
-from moor_ros.ros.run import run_node
 from moor_ros.ros.params import (canonical_descriptor, changed_overrides, double,
                                  field_settings, MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS,
                                  scenario_defaults, text, text_array)
+from moor_ros.ros.run import run_node
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import (IntegerRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, String
+from visualization_msgs.msg import MarkerArray
 
 TICK = 0.02  # [s] wall period of the integration timer
 TICK_BUDGET = 0.6 * TICK  # [s] wall time one tick may spend, so other callbacks get their turn
@@ -115,12 +114,12 @@ class SimulatorNode(Node):
 
     @property
     def publishers(self) -> list:
-        """The node's publishers (to check that a recorder has subscribed to all)."""
+        """The node's publishers, to check that a recorder has subscribed to all."""
         return list(self._pub.values())
 
     def _declare_field_parameters(self):
         self.declare_parameter('sensors_only', False, ParameterDescriptor(
-            description='publish only what a real vessel\'s sensors give (noisy odometry, '
+            description="publish only what a real vessel's sensors give (noisy odometry, "
                         'current, fairlead tensions), never the state or the buoys',
             type=ParameterType.PARAMETER_BOOL, read_only=True))
         for name, (field, desc, high) in NOISE_PARAMETERS.items():
@@ -181,10 +180,13 @@ class SimulatorNode(Node):
         return state
 
     def _engine(self, nominal, condition, state, t0):
-        """(published system, state, integration) of the nominal system in a condition,
+        """Return the published system, state and integration of a condition.
+
+        (published system, state, integration) of the nominal system in a condition,
         from ``state`` (None: the equilibrium plus the perturbation) at ``t0`` [s]; in
         sensors_only mode the integration is a :class:`FieldVessel` or a :class:`Restart` of
-        the present one, and the published system the nominal one."""
+        the present one, and the published system the nominal one.
+        """
         if self.sensors_only:
             if state is not None:
                 restart = self.sim.prepare(condition, nominal.scenario.source)
@@ -208,7 +210,7 @@ class SimulatorNode(Node):
 
     @staticmethod
     def _simulation(system, state, t0):
-        """A :class:`Simulation` from ``state``; ModelError when it cannot start there."""
+        """Return a :class:`Simulation` from ``state``; ModelError when it cannot start there."""
         try:
             system.solve_lines(state)
             return Simulation(system, state, t0)
@@ -337,8 +339,11 @@ class SimulatorNode(Node):
         self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
 
     def _messages(self, t, state) -> list:
-        """(publisher, message) of one sample: the sensors' readings in sensors_only mode,
-        else the full state (markers at their own rate)."""
+        """Return the (publisher, message) pairs of one sample.
+
+        (publisher, message) of one sample: the sensors' readings in sensors_only mode,
+        else the full state (markers at their own rate).
+        """
         if self.sensors_only:
             sample = self.sim.sample()
             return [('odom', convert.sensed_odometry(sample)),

@@ -20,6 +20,7 @@ import numpy as np
 from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
+import numpy as np
 
 NS = '/moor'
 PLOTS = ('vessel_track.png', 'heading.png', 'margin_region.png', 'line_tensions.png',
@@ -216,7 +217,7 @@ def _distance_summary(distances) -> dict:
 
 
 def summary_text(doc: dict) -> str:
-    """A readable version of :func:`summary`."""
+    """Return a readable version of :func:`summary`."""
     rows = []
     if not doc['complete']:
         rows.append(f"WARNING: bag read only up to a fault ({doc['problem']})")

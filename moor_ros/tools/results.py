@@ -4,8 +4,6 @@
 
 import math
 
-import numpy as np
-
 from moor_ros.model.conditions import ConditionResult, line_utilisations
 from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.equilibrium import Equilibrium
@@ -13,17 +11,21 @@ from moor_ros.model.errors import LineSolveError
 from moor_ros.model.lines_report import line_report
 from moor_ros.model.stability import Stability
 from moor_ros.model.system import MooringSystem
+import numpy as np
 
 
 def stability_dict(st: Stability) -> dict:
-    """The ``stability`` object of the JSON output."""
+    """Return the ``stability`` object of the JSON output."""
     return {'region': st.region, 'margin': st.margin, 'static_loss': st.static_loss,
             'dynamic_loss': st.dynamic_loss,
             'eigenvalues': [[float(v.real), float(v.imag)] for v in st.eigenvalues]}
 
 
 def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict:
-    """The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it)."""
+    """Return the JSON document of ``moor equilibrium``.
+
+    The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it).
+    """
     sc = system.scenario
     out = {'scenario': sc.name, 'converged': eq.converged, 'message': eq.message,
            'g': sc.g, 'water_depth': sc.water_depth, 'rho': sc.rho,
@@ -105,7 +107,7 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
 
 
 def equilibrium_text(doc: dict) -> str:
-    """A readable report of :func:`equilibrium_dict`."""
+    """Return a readable report of :func:`equilibrium_dict`."""
     v = doc['vessel']
     rows = [f"scenario {doc['scenario']}: water depth {doc['water_depth']:g} m, current "
             f"{doc['current']['speed']:.4g} m/s toward {doc['current']['direction_deg']:g} deg, "
@@ -118,13 +120,13 @@ def equilibrium_text(doc: dict) -> str:
     if st is not None:
         lam = st['eigenvalues'][0]
         rows.append(f"stability: region {st['region']}, margin {st['margin']:.4e} 1/s "
-                    f"(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)")
+                    f'(critical eigenvalue {lam[0]:.4e} {lam[1]:+.4e}i)')
         dis = st.get('dissipativity')
         if dis is not None:
             verdict = 'dissipative' if dis['dissipative'] else 'can inject energy'
-            rows.append(f"drag dissipativity: smallest eigenvalue of sym(C) "
+            rows.append(f'drag dissipativity: smallest eigenvalue of sym(C) '
                         f"{dis['minimum']:.4g} kg/s ({dis['relative']:+.3g} of the largest): "
-                        f"{verdict}")
+                        f'{verdict}')
     rows.append(f"{'line':8} {'h1 [m]':>9} {'h2A [m]':>9} {'h2B [m]':>9} {'T_F [kN]':>10} "
                 f"{'T_A [kN]':>10} {'H_AC [kN]':>10} {'H_SC [kN]':>10} {'util.':>6}")
     for line in doc['lines']:
@@ -153,7 +155,7 @@ def equilibrium_text(doc: dict) -> str:
 
 
 def _finite(value):
-    """A finite float, or None (JSON has no NaN)."""
+    """Return a finite float, or None (JSON has no NaN)."""
     return float(value) if value is not None and math.isfinite(value) else None
 
 
@@ -188,8 +190,11 @@ def condition_dict(result: ConditionResult) -> dict:
 
 
 def damaged_text(entries, safety_factors) -> str:
-    """The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
-    :func:`condition_dict` entry)."""
+    """Return the one-line-damaged check of ``moor equilibrium --damaged`` as a table.
+
+    The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
+    :func:`condition_dict` entry).
+    """
     intact, damaged = safety_factors
     rows = ['one-line-damaged check (utilisation = largest tension along the line / breaking '
             'strength;',

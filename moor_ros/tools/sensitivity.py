@@ -28,9 +28,8 @@ from pathlib import Path
 import sys
 import time
 
-import numpy as np
-
 from moor_ros.model.scenario import apply_overrides, load_raw, parse, parse_override
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -76,7 +75,7 @@ KNOBS = (
 
 
 def edit(raw: dict, key: str, value) -> dict:
-    """A copy of the raw scenario with one coefficient set (see :class:`Knob`)."""
+    """Return a copy of the raw scenario with one coefficient set (see :class:`Knob`)."""
     out = copy.deepcopy(raw)
     group, _, name = key.partition('.')
     if group == 'hull':
@@ -160,7 +159,7 @@ def _searched(raw: dict, key: str, value: float) -> dict:
 
 
 def hopf_threshold(job) -> dict:
-    """The knob value of the first Hopf point at the nodes (one search, picklable job).
+    """Return the knob value of the first Hopf point at the nodes (one search, picklable job).
 
     The knob is stepped 8 times from its baseline value to the search's end at every node of
     :data:`NODES` (each equilibrium continued from the previous step's); at the first value
@@ -305,8 +304,11 @@ def _worst_ends(rows, names, bases) -> dict:
 
 
 def _thresholds(client, name, raw, x, y, depths) -> list:
-    """How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
-    per depth and search)."""
+    """Find how far the knobs of :data:`SEARCHES` must go for a Hopf point.
+
+    How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
+    per depth and search).
+    """
     from moor_ros.model.catastrophe import PlaneSpec
     from moor_ros.tools.sweep import map_ordered
     start = {'nr_scale': 1.0, 'nr_scale_no_line_drag': 1.0,
