@@ -16,7 +16,6 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagWriter
 from moor_ros.tools import integrity_report
 from moor_ros.tools.report import plot, read_run, summary
 from nav_msgs.msg import Odometry

@@ -20,9 +20,6 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from moor_ros.ros import topics
-from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
-                              message_definition, qos_profiles_from_yaml, read_mcap_records,
-                              SEPARATOR, topic_matches)
 from moor_ros.ros.dds import loopback_environment
 import pytest
 import rclpy

@@ -23,7 +23,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_helpers import stop
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
-from moor_ros.ros.bag import BagReader
 from moor_ros.ros.dds import loopback_environment
 import numpy as np
 import pytest

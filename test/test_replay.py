@@ -18,7 +18,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from mcap.records import Channel, Message
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.ros.replay import replay_bag
 from nav_msgs.msg import Odometry

@@ -30,8 +30,6 @@ import time
 from typing import Dict, List, Optional, Sequence
 
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
-                              topic_matches)
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy

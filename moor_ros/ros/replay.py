@@ -21,7 +21,6 @@ import time
 from typing import Callable, Dict, Optional, Sequence, Union
 
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import BagError, BagReader, topic_matches, TopicInfo
 from moor_ros.ros.recorder import import_message_class
 import rclpy
 from rclpy.duration import Duration
