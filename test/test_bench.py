@@ -18,12 +18,11 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from moor_ros.bag import BagReader, BagWriter
 from moor_ros.bench.monitor import scaled_raw, scaling_cases
 from moor_ros.bench.run import KEYS
 from moor_ros.ros.dds import loopback_environment
+import pytest
 
 HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.cli']

@@ -19,11 +19,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-import psutil
-import pytest
-from scipy.optimize import linear_sum_assignment
-
 from moor_ros.cli import main as cli
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe import Axis, CatastropheError, PlaneSolver, PlaneSpec

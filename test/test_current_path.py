@@ -7,8 +7,6 @@ take; nothing parses the scenario again on the way, in the node or in a worker."
 import math
 import pickle
 
-import pytest
-
 from moor_ros.model import distances, scenario as scenario_module, signature_fit
 from moor_ros.model.conditions import Condition, damaged_scenario, INTACT
 from moor_ros.model.equilibrium import find_equilibrium
@@ -16,6 +14,7 @@ from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import integrity as integrity_module, live_distances
 from moor_ros.ros.current import CURRENT_REBUILD, CurrentInUse
+import pytest
 
 
 class _Sensors:

@@ -8,8 +8,6 @@ from pathlib import Path
 import subprocess
 import sys
 
-import pytest
-
 from moor_ros.cli.main import main
 from moor_ros.model.conditions import Condition
 from moor_ros.model.errors import ScenarioError

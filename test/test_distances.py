@@ -5,17 +5,16 @@
 import json
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.cli.main import main
 from moor_ros.model import distances as distances_module
 from moor_ros.model.catastrophe import Axis, PlaneSolver, PlaneSpec
-from moor_ros.model.distances import describe_mode, DistanceCancelled, distances, DistanceError
+from moor_ros.model.distances import describe_mode, DistanceCancelled, DistanceError, distances
 from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.integrate import simulate
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
 
 SCAN_STEP = 0.02  # [m/s] resolution of the brute-force scan in current speed
 

@@ -10,11 +10,10 @@ import importlib
 import inspect
 import pkgutil
 
-import pytest
-
 import moor_ros
 from moor_ros.cli import equilibrium, main as cli
 from moor_ros.model import errors
+import pytest
 
 
 def _exception_classes():

@@ -4,8 +4,6 @@
 
 import json
 
-import pytest
-
 from moor_ros.cli.main import main
 from moor_ros.model.errors import ScenarioError
 from moor_ros.tools.field_eval import parse_model_error

@@ -4,9 +4,6 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model import hull_models
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ScenarioError
@@ -16,6 +13,8 @@ from moor_ros.model.hull_base import HullModel
 from moor_ros.model.hull_models import AllAngleHull, HULL_MODELS, make_hull_model
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse
 from moor_ros.model.system import MooringSystem
+import numpy as np
+import pytest
 
 pytestmark = pytest.mark.model
 

@@ -11,9 +11,6 @@ samples.
 
 import math
 
-import numpy as np
-import pytest
-
 from moor_ros.model.identify import Identifier
 from moor_ros.model.identify_settings import IdentifySettings
 from moor_ros.model.lowpass import LowPass

@@ -15,8 +15,8 @@ import subprocess
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from moor_ros.bag import BagWriter
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagWriter
 from moor_ros.tools import integrity_report
 from moor_ros.tools.report import plot, read_run, summary
 from nav_msgs.msg import Odometry
@@ -24,11 +24,6 @@ import pytest
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
-
-from moor_ros.bag import BagWriter
-from moor_ros.ros import topics
-from moor_ros.tools import integrity_report
-from moor_ros.tools.report import plot, read_run, summary
 
 MOOR = [sys.executable, '-m', 'moor_ros.cli']
 T0 = 1_750_000_000_000_000_000

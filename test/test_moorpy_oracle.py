@@ -18,8 +18,6 @@ from pathlib import Path
 import subprocess
 import sys
 
-import pytest
-
 from moor_ros.bench.moorpy_case import solve_with_moorpy
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.tools.results import equilibrium_dict

@@ -9,9 +9,6 @@ the design square where the paper's Figure 4 has dynamic loss of the forward buo
 from dataclasses import replace
 import json
 
-import numpy as np
-import pytest
-
 from moor_ros.cli import main as cli
 from moor_ros.model import scenario
 from moor_ros.model.diagnostics import dissipativity, unstable_modes
@@ -21,6 +18,8 @@ from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
 from moor_ros.tools import corner_study
+import numpy as np
+import pytest
 from test_dynamics import central_differences, perturbed
 
 CORNER = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}

@@ -19,10 +19,10 @@ import warnings
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
+from moor_ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
+                          message_definition, qos_profiles_from_yaml, read_mcap_records,
+                          SEPARATOR, topic_matches)
 from moor_ros.ros import topics
-from moor_ros.ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
-                              message_definition, qos_profiles_from_yaml, read_mcap_records,
-                              SEPARATOR, topic_matches)
 from moor_ros.ros.dds import loopback_environment
 import pytest
 import rclpy
@@ -31,12 +31,6 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 import yaml
-
-from moor_ros.bag import (BagError, BagReader, BagWriter, find_interface_file,
-                          message_definition, qos_profiles_from_yaml, read_mcap_records,
-                          SEPARATOR, topic_matches)
-from moor_ros.ros import topics
-from moor_ros.ros.dds import loopback_environment
 
 with warnings.catch_warnings():
     # mcap_ros2.reader warns about itself on import; read_ros2_messages is what we test.

@@ -19,10 +19,6 @@ import subprocess
 import sys
 
 from hypothesis import given, HealthCheck, settings, strategies as st
-import pytest
-from rclpy.serialization import serialize_message
-from std_msgs.msg import Float64, String
-
 from moor_ros.bag import BagWriter
 from moor_ros.model.scenario import load, load_raw
 from moor_ros.ros import topics

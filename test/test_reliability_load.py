@@ -21,9 +21,9 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_helpers import stop
+from moor_ros.bag import BagReader
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
-from moor_ros.ros.bag import BagReader
 from moor_ros.ros.dds import loopback_environment
 import numpy as np
 import pytest
@@ -31,12 +31,6 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import String
 import yaml
-
-from graph_helpers import stop
-from moor_ros.bag import BagReader
-from moor_ros.model import equilibrium, scenario, system
-from moor_ros.ros import convert, topics
-from moor_ros.ros.dds import loopback_environment
 
 HERE = Path(__file__).resolve().parent
 LOAD_PUBLISHER = HERE / 'fixtures' / 'load_publisher.py'

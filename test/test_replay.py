@@ -17,8 +17,8 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from mcap.records import Channel, Message
+from moor_ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros import topics
-from moor_ros.ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.ros.replay import replay_bag
 from nav_msgs.msg import Odometry
@@ -29,11 +29,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
-
-from moor_ros.bag import BagReader, BagWriter, read_mcap_records
-from moor_ros.ros import topics
-from moor_ros.ros.dds import loopback_environment
-from moor_ros.ros.replay import replay_bag
 
 T0 = 1_750_000_000_000_000_000
 STATE_HZ = 100

@@ -14,10 +14,9 @@ import os
 from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Tuple
 
-import yaml
-
 from moor_ros.bag.qos import qos_profiles_from_yaml
 from moor_ros.model.errors import BagError
+import yaml
 
 ROS_DISTRO = 'jazzy'
 METADATA_VERSION = 8

@@ -36,10 +36,9 @@ from dataclasses import dataclass, fields
 import math
 import numbers
 
-import numpy as np
-
 from moor_ros.model.errors import ModelError
 from moor_ros.model.hull_base import HullModel
+import numpy as np
 
 
 @dataclass(frozen=True)

@@ -34,12 +34,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
-from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
-from std_msgs.msg import Float64, Float64MultiArray, String
-import yaml
-
 from moor_ros.model.assess import assess_near, MIN_BUDGET
 from moor_ros.model.conditions import damaged_scenario
 from moor_ros.model.distances import check_parameters
@@ -59,6 +53,11 @@ from moor_ros.ros.run import run_node
 from moor_ros.ros.sensors import SensorInputs
 from moor_ros.ros.stability_status import stability_status
 from moor_ros.ros.utilisation import line_utilisation, raise_status
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from std_msgs.msg import Float64, Float64MultiArray, String
+import yaml
 
 BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
 PUBLISHED = {  # what the monitor publishes: (type, topic, QoS)

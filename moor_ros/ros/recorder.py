@@ -29,9 +29,9 @@ import threading
 import time
 from typing import Dict, List, Optional, Sequence
 
+from moor_ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
+                          topic_matches)
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
-                              topic_matches)
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy
@@ -43,10 +43,6 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import get_current_signal_handlers_options, SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
-
-from moor_ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
-                          topic_matches)
-from moor_ros.ros import topics as moor_topics
 
 NODE_NAME = 'moor_recorder'
 DEFAULT_TOPICS = (moor_topics.NAMESPACE + '/**', moor_topics.DIAGNOSTICS)

@@ -20,8 +20,8 @@ import threading
 import time
 from typing import Callable, Dict, Optional, Sequence, Union
 
+from moor_ros.bag import BagError, BagReader, topic_matches, TopicInfo
 from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.bag import BagError, BagReader, topic_matches, TopicInfo
 from moor_ros.ros.recorder import import_message_class
 import rclpy
 from rclpy.duration import Duration
@@ -31,10 +31,6 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
-
-from moor_ros.bag import BagError, BagReader, topic_matches, TopicInfo
-from moor_ros.ros import topics as moor_topics
-from moor_ros.ros.recorder import import_message_class
 
 NODE_NAME = 'moor_replay'
 DEFAULT_CLOCK_FREQUENCY = 40.0

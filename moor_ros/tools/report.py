@@ -15,8 +15,6 @@ from dataclasses import dataclass, field
 import math
 from pathlib import Path
 
-import numpy as np
-
 from moor_ros.model.parameters import PARAMETERS
 from moor_ros.tools import integrity_report
 from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
