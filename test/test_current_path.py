@@ -1,8 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The live current path of the monitor (no ROS): a change of the filtered measured current
+"""Test the live current path of the monitor (no ROS).
+
+The live current path of the monitor (no ROS): a change of the filtered measured current
 gives one Scenario, which the analysis, the signature request and the distance request all
-take; nothing parses the scenario again on the way, in the node or in a worker."""
+take; nothing parses the scenario again on the way, in the node or in a worker.
+"""
 
 import math
 import pickle
@@ -54,7 +57,10 @@ class _Logger:
 
 @pytest.fixture
 def parses(monkeypatch):
-    """The number of scenario parses so far (every :func:`parse` reads one vessel section)."""
+    """Return the number of scenario parses so far.
+
+    Every :func:`parse` reads one vessel section.
+    """
     count = [0]
     original = scenario_module._parse_vessel
 
@@ -80,10 +86,13 @@ def _monitor_parts(monkeypatch, source='auto'):
 
 
 def test_a_current_change_is_one_scenario_that_every_consumer_takes(monkeypatch, parses):
-    """Filtered current 0.9 m/s toward 10 deg: the analysis, the signature job and the distance
+    """Check that a current change is one scenario that every consumer takes.
+
+    Filtered current 0.9 m/s toward 10 deg: the analysis, the signature job and the distance
     job carry the one scenario made for it (equal after the pickling to the workers), with no
     parse on the way, and the workers' answers parse nothing either; a move of half
-    :data:`CURRENT_REBUILD` keeps that object, a move of twice it makes the next one."""
+    :data:`CURRENT_REBUILD` keeps that object, a move of twice it makes the next one.
+    """
     sensors, current, base, integrity, found = _monitor_parts(monkeypatch)
     sensors.current = (0.9 * math.cos(math.radians(10.0)), 0.9 * math.sin(math.radians(10.0)))
     parses[0] = 0
@@ -121,9 +130,12 @@ def test_a_current_change_is_one_scenario_that_every_consumer_takes(monkeypatch,
 
 
 def test_the_scenario_current_and_a_damaged_layout(monkeypatch, parses):
-    """Without a fresh measured current (or with ``current_source`` scenario) the analysis takes
+    """Check the scenario's current and a damaged layout.
+
+    Without a fresh measured current (or with ``current_source`` scenario) the analysis takes
     the scenario itself; once line 3 is identified as failed, a current change costs exactly
-    one parse: the damaged layout of the one scenario, which keeps its current."""
+    one parse: the damaged layout of the one scenario, which keeps its current.
+    """
     sensors, current, base, _, _ = _monitor_parts(monkeypatch)
     parses[0] = 0
     assert current.scenario(base.scenario, 'sensors') is base.scenario

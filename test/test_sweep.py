@@ -293,9 +293,12 @@ def test_cluster_options_are_checked_before_anything_starts():
 
 
 def test_the_local_clusters_own_log_prints_no_traceback():
-    """On Ctrl-C a worker's heartbeat can meet the stopped scheduler, and Dask logs that as an
+    """Check that the local cluster's own log prints no traceback.
+
+    On Ctrl-C a worker's heartbeat can meet the stopped scheduler, and Dask logs that as an
     ERROR with a traceback: the local cluster's log is silenced below CRITICAL in the workers and
-    in the client's process (a CRITICAL record still shows: the check sees the workers' stderr)."""
+    in the client's process (a CRITICAL record still shows: the check sees the workers' stderr).
+    """
     code = ('import logging\n'
             'from moor_ros.tools.sweep import sweep_client\n'
             'def log(level):\n'

@@ -60,7 +60,7 @@ class DecodingReader:
         self.problem = ''
 
     def messages(self) -> Iterator[DecodedMessage]:
-        """Yield the decoded messages (see :meth:`BagReader.messages` for the order).
+        """Yield the decoded messages, in the order :meth:`BagReader.messages` gives.
 
         Decoding stops at the first message that does not decode; reading stops where the
         file breaks.

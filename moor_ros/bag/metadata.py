@@ -31,7 +31,7 @@ class TopicInfo:
     """One topic of a bag, as listed in ``metadata.yaml``."""
 
     name: str
-    type: str
+    type: str  # noqa: A003 - the field name metadata.yaml uses
     serialization_format: str = MESSAGE_ENCODING
     offered_qos_profiles: str = ''
     type_description_hash: str = ''

@@ -117,7 +117,7 @@ class BagReader:
         return all(entry.indexed for entry in self._files)
 
     def topics(self) -> Dict[str, TopicInfo]:
-        """Return the bag's topics (message counts from the summary or metadata.yaml).
+        """Return the bag's topics, with message counts from the summary or metadata.yaml.
 
         Returns:
             Topic name to :class:`TopicInfo`.

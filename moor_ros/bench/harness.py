@@ -1,7 +1,10 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""What every `moor bench` step shares: the cases' constants, the targets, progress lines,
-timing, perturbed states and stopping a child process."""
+"""Hold what every `moor bench` step shares.
+
+What every `moor bench` step shares: the cases' constants, the targets, progress lines,
+timing, perturbed states and stopping a child process.
+"""
 
 import math
 import os
@@ -36,7 +39,7 @@ TARGETS = {
 
 
 def moorpy_version():
-    """The installed MoorPy version, or None."""
+    """Return the installed MoorPy version, or None."""
     try:
         from importlib.metadata import version
         return version('moorpy')
@@ -58,7 +61,7 @@ class Progress:
 
 
 def median_ms(seconds) -> float:
-    """The median of wall times [s], in milliseconds."""
+    """Return the median of wall times [s], in milliseconds."""
     return 1e3 * statistics.median(seconds)
 
 
@@ -77,8 +80,11 @@ def time_calls(function, inputs, warm_up: int):
 
 
 def perturbed_states(system, base, count: int, seed: int = SEED):
-    """``count`` states near ``base``: vessel and buoys moved at random (:mod:`moor_ros.bench`
-    says by how much)."""
+    """Return ``count`` states near ``base``, vessel and buoys moved at random.
+
+    ``count`` states near ``base``: vessel and buoys moved at random (:mod:`moor_ros.bench`
+    says by how much).
+    """
     import numpy as np
     rng = np.random.default_rng(seed)
     states = []

@@ -18,7 +18,7 @@ from moor_ros.ros.dds import child_environment
 # --- memory ---------------------------------------------------------------------------------
 
 def bench_memory(quick: bool, progress) -> dict:
-    """The ``memory`` entry: peak RSS of a `moor demo` process."""
+    """Measure the ``memory`` entry: peak RSS of a `moor demo` process."""
     duration = DEMO_DURATION_S
     with tempfile.TemporaryDirectory(prefix='moor_bench_') as folder:
         bag = os.path.join(folder, 'demo_bag')
@@ -59,7 +59,7 @@ def bench_memory(quick: bool, progress) -> dict:
 # --- machine --------------------------------------------------------------------------------
 
 def machine() -> dict:
-    """The ``machine`` entry."""
+    """Return the ``machine`` entry."""
     import numpy
     import scipy
     cpu = None

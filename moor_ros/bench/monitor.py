@@ -15,7 +15,7 @@ from moor_ros.bench.harness import (FAIRLEAD_ELLIPSE, median_ms, monitor_times, 
 # --- monitor update vs MoorPy ---------------------------------------------------------------
 
 def _moorpy_case(doc, system, state):
-    """The MoorPy case at ``state``: fairleads at the vessel pose, buoys at their positions."""
+    """Return the MoorPy case at ``state``: fairleads at the vessel pose, buoys where they are."""
     fair = system.fairlead_positions(state)
     attach = system.attachments(state)
     lines = []
@@ -31,7 +31,7 @@ def _moorpy_case(doc, system, state):
 
 
 def _moorpy_times(doc, system, states, warm_up):
-    """MoorPy solveEquilibrium + getSystemStiffnessA per state: (times [s], converged)."""
+    """Time MoorPy solveEquilibrium + getSystemStiffnessA per state: (times [s], converged)."""
     import numpy as np
 
     from moor_ros.bench import moorpy_case as mc
@@ -54,7 +54,7 @@ def _moorpy_times(doc, system, states, warm_up):
 
 
 def bench_monitor(quick: bool, progress) -> dict:
-    """The ``monitor_update`` entry."""
+    """Measure the ``monitor_update`` entry."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.scenario import load
     from moor_ros.model.system import MooringSystem
@@ -102,7 +102,9 @@ def bench_monitor(quick: bool, progress) -> dict:
 # --- scaling --------------------------------------------------------------------------------
 
 def scaled_raw(template_raw: dict, n_lines: int, buoys=None) -> dict:
-    """A scenario of ``n_lines`` copies of the template's first line (see :mod:`moor_ros.bench`).
+    """Return a scenario of ``n_lines`` copies of the template's first line.
+
+    See :mod:`moor_ros.bench`.
 
     Args:
         template_raw: The template scenario (``load_raw`` output); not modified.
@@ -149,7 +151,7 @@ def scaling_cases():
 
 
 def bench_scaling(quick: bool, progress) -> list:
-    """The ``scaling`` entries."""
+    """Measure the ``scaling`` entries."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.scenario import parse
     from moor_ros.model.system import MooringSystem

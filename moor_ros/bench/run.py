@@ -33,7 +33,7 @@ _CHILD_STEPS = ('monitor_update', 'simulation', 'sweep', 'scaling')
 def _step_in_child(key: str, quick: bool, progress):
     """Run one step in ``python -m moor_ros.bench.run --step KEY`` with BLAS threads = 1."""
     env = dict(os.environ)
-    env.update({name: '1' for name in BLAS_THREADS})
+    env.update({name: '1' for name in BLAS_THREADS})  # noqa: C420 - one value per name
     cmd = [sys.executable, '-m', 'moor_ros.bench.run', '--step', key,
            '--elapsed', f'{time.monotonic() - progress.started:.3f}']
     proc = subprocess.Popen(cmd + (['--quick'] if quick else []), stdout=subprocess.PIPE,

@@ -14,7 +14,7 @@ from moor_ros.bench.harness import (CATASTROPHE_WORKERS, FIGURE4_DEPTHS, FIGURE4
 # --- simulation -----------------------------------------------------------------------------
 
 def bench_simulation(quick: bool, progress) -> dict:
-    """The ``simulation`` entry."""
+    """Measure the ``simulation`` entry."""
     from moor_ros.model.equilibrium import find_equilibrium
     from moor_ros.model.integrate import simulate
     from moor_ros.model.scenario import load
@@ -48,7 +48,7 @@ def bench_simulation(quick: bool, progress) -> dict:
 # --- catastrophe (Figure 4) -----------------------------------------------------------------
 
 def bench_catastrophe(quick: bool, progress) -> dict:
-    """The ``catastrophe`` entry."""
+    """Measure the ``catastrophe`` entry."""
     from moor_ros.tools.catastrophe_run import (build_specs, DEFAULT_RESOLUTION, DEFAULT_X,
                                                 DEFAULT_Y, run_sets)
     from moor_ros.tools.sweep import sweep_client

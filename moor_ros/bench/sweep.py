@@ -45,7 +45,7 @@ QUICK_RUNS = 1
 
 
 def sweep_specs(scenarios, depths, resolution: str) -> list:
-    """The planes over the default axes."""
+    """Return the planes over the default axes."""
     from moor_ros.tools.catastrophe_run import build_specs, DEFAULT_X, DEFAULT_Y
     args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y, set=[],
                               scenario=list(scenarios), depths=','.join(f'{d:g}' for d in depths))

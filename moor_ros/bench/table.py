@@ -10,7 +10,7 @@ def _fmt(value, spec='.3g', none='-'):
 
 
 def bench_text(doc: dict) -> str:
-    """The readable table."""
+    """Return the readable table."""
     m = doc['machine']
     rows = [('measure', 'ours', 'MoorPy', 'ratio', 'target')]
     mon = doc['monitor_update']

@@ -23,9 +23,12 @@ def add_common(parser):
 
 
 def add_sweep(parser, scenarios: str, depths: str, resolution: str, out: str):
-    """The options of a sweep over a plane of two parameters on Dask (`moor catastrophe`,
+    """Add the options of a sweep over a plane of two parameters on Dask.
+
+    The options of a sweep over a plane of two parameters on Dask (`moor catastrophe`,
     `moor sensitivity`), with the defaults the help names: ``scenarios``, ``depths``,
-    ``resolution`` and the output folder ``out``."""
+    ``resolution`` and the output folder ``out``.
+    """
     parser.add_argument('--scenario', action='append', default=None, metavar='NAME|FILE',
                         help=f'scenario, repeatable or comma-separated (default {scenarios})')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -59,7 +62,7 @@ def overrides(items) -> dict:
 
 
 def scenario_system(args):
-    """The :class:`~moor_ros.model.system.MooringSystem` of ``--scenario`` and ``--set``."""
+    """Return the :class:`~moor_ros.model.system.MooringSystem` of ``--scenario`` and ``--set``."""
     from moor_ros.model.system import MooringSystem
     return MooringSystem(load(args.scenario, overrides(args.set)))
 
@@ -71,8 +74,11 @@ def check_seconds(value: float, option: str):
 
 
 def perturbation(system, items) -> list:
-    """Repeated ``--perturb LABEL=VALUE`` to one offset per state entry (labels as in the CSV
-    header of `moor simulate`)."""
+    """Turn repeated ``--perturb LABEL=VALUE`` into one offset per state entry.
+
+    Repeated ``--perturb LABEL=VALUE`` to one offset per state entry (labels as in the CSV
+    header of `moor simulate`).
+    """
     labels = system.labels()
     delta = [0.0] * len(labels)
     for item in items:
@@ -91,7 +97,7 @@ def perturbation(system, items) -> list:
 
 
 def equilibrium_start(system, items):
-    """The principal equilibrium plus the ``--perturb`` offsets; ModelError if there is none."""
+    """Return the principal equilibrium plus the ``--perturb`` offsets; ModelError if none."""
     import numpy as np
 
     from moor_ros.model.equilibrium import find_equilibrium

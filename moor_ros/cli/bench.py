@@ -13,7 +13,7 @@ DESCRIPTION = ("Measure, on this machine, the live monitor update against MoorPy
 
 
 def add_arguments(parser):
-    """The options of `moor bench`."""
+    """Add the options of `moor bench`."""
     parser.add_argument('--json', action='store_true', help='print results as JSON')
     parser.add_argument('--quick', action='store_true',
                         help='shorter runs and a coarse catastrophe grid (labelled as such)')

@@ -1,7 +1,10 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor catastrophe`: catastrophe sets over two design parameters (the run:
-:mod:`moor_ros.tools.catastrophe_run`)."""
+"""Define `moor catastrophe`: catastrophe sets over two design parameters.
+
+`moor catastrophe`: catastrophe sets over two design parameters (the run:
+:mod:`moor_ros.tools.catastrophe_run`).
+"""
 
 import json
 import sys
@@ -17,7 +20,7 @@ DESCRIPTION = ('Trace where the principal equilibrium loses stability (static: I
 
 
 def add_arguments(parser):
-    """The options of `moor catastrophe`."""
+    """Add the options of `moor catastrophe`."""
     add_sweep(parser, f'{DEFAULT_SCENARIO}; all go on one chart', "the scenario's",
               DEFAULT_RESOLUTION, 'moor_catastrophe')
     parser.add_argument('--no-plot', action='store_true', help='skip the PNG')

@@ -16,7 +16,7 @@ DESCRIPTION = ('Run the simulator, the stability monitor and the MCAP recorder i
 
 
 def add_arguments(parser):
-    """The options of `moor demo`."""
+    """Add the options of `moor demo`."""
     add_common(parser)
     parser.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
     parser.add_argument('--output', default='moor_run', help='bag directory to write')

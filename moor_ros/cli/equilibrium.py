@@ -16,7 +16,7 @@ DESCRIPTION = ('Find the principal equilibrium, its stability (region, margin, e
 
 
 def add_arguments(parser):
-    """The options of `moor equilibrium`."""
+    """Add the options of `moor equilibrium`."""
     add_common(parser)
     parser.add_argument('--distances', action='store_true',
                         help='continue the equilibrium in each parameter, both ways, to the '

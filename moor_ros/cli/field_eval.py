@@ -16,7 +16,7 @@ DESCRIPTION = ("Run the monitor's failure identification on the simulated sensor
 
 
 def add_arguments(parser):
-    """The options of `moor field-eval`."""
+    """Add the options of `moor field-eval`."""
     add_common(parser)
     parser.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
                         help='break LINE (buoy:LINE: detach its buoys) at that simulated time; '

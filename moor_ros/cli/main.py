@@ -37,7 +37,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The parser of `moor` with every subcommand of :data:`COMMANDS`."""
+    """Build the parser of `moor` with every subcommand of :data:`COMMANDS`."""
     parser = _Parser(prog='moor', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     for name, module, text in COMMANDS:
@@ -46,8 +46,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Entry point of `moor`; returns the exit status. The one error boundary of the command
-    line: every expected error ends with one line on stderr and exit status 2."""
+    """Run `moor` and return the exit status.
+
+    Entry point of `moor`; returns the exit status. The one error boundary of the command
+    line: every expected error ends with one line on stderr and exit status 2.
+    """
     parser = build_parser()
     name = 'moor'
     try:

@@ -12,7 +12,7 @@ DESCRIPTION = ('Read a recorded bag (rosbag2 directory with MCAP) and write PNG 
 
 
 def add_arguments(parser):
-    """The options of `moor report`."""
+    """Add the options of `moor report`."""
     parser.add_argument('bag', help='bag directory')
     parser.add_argument('--output', help='folder for the plots (default BAG/report)')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')

@@ -1,7 +1,10 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor sensitivity`: the coefficient sensitivity study of the regions, a sweep on Dask (the
-study: :mod:`moor_ros.tools.sensitivity`)."""
+"""Define `moor sensitivity`: the coefficient sensitivity study of the regions.
+
+`moor sensitivity`: the coefficient sensitivity study of the regions, a sweep on Dask (the
+study: :mod:`moor_ros.tools.sensitivity`).
+"""
 
 import json
 
@@ -16,7 +19,7 @@ DESCRIPTION = ('Vary, one at a time, every coefficient the linearised dynamics d
 
 
 def add_arguments(parser):
-    """The options of `moor sensitivity`."""
+    """Add the options of `moor sensitivity`."""
     add_sweep(parser, ','.join(DEFAULT_SCENARIOS), ','.join(f'{h:g}' for h in DEFAULT_DEPTHS),
               DEFAULT_RESOLUTION, 'moor_sensitivity')
 

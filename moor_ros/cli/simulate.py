@@ -13,7 +13,7 @@ DESCRIPTION = ('Integrate the slow-motion dynamics from the equilibrium (plus a 
 
 
 def add_arguments(parser):
-    """The options of `moor simulate`."""
+    """Add the options of `moor simulate`."""
     add_common(parser)
     parser.add_argument('--duration', type=float, default=600.0, help='simulated time [s]')
     parser.add_argument('--interval', type=float, default=1.0, help='output interval [s]')

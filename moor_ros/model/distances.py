@@ -99,7 +99,7 @@ class _Point:
 
 
 def parameter_range(scenario: Scenario, parameter: str) -> tuple:
-    """The physical range (lower, upper) of a parameter for a scenario.
+    """Return the physical range (lower, upper) of a parameter for a scenario.
 
     Args:
         scenario: the scenario.
@@ -121,7 +121,7 @@ def parameter_range(scenario: Scenario, parameter: str) -> tuple:
 
 
 def present_value(scenario: Scenario, parameter: str) -> float:
-    """The parameter's value in a scenario [unit of the parameter].
+    """Return the parameter's value in a scenario [unit of the parameter].
 
     Raises:
         DistanceError: a buoy parameter that differs between the buoys (the override would

@@ -34,7 +34,7 @@ class HullModel:
         raise NotImplementedError
 
     def jacobian_values(self, u: float, v: float, r: float) -> tuple:
-        """The 9 entries of d(X, Y, N)/d(u, v, r), row by row, as plain floats.
+        """Return the 9 entries of d(X, Y, N)/d(u, v, r), row by row, as plain floats.
 
         Rows (X, Y, N), columns (u, v, r): [N s/m] for the force rows in the u, v columns,
         [N s] for the force rows in the r column and for the N row in the u, v columns, and
@@ -48,5 +48,5 @@ class HullModel:
         return np.array(self.jacobian_values(u, v, r), dtype=float).reshape(3, 3)
 
     def options(self) -> dict:
-        """The model's options, for reports (empty for the plain ones)."""
+        """Return the model's options, for reports (empty for the plain ones)."""
         return {}

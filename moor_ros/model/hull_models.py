@@ -38,7 +38,7 @@ DEFAULT_HULL_MODEL = 'all-angle'
 
 
 def hull_model_names() -> tuple:
-    """The names of the registered hull models, in registration order."""
+    """Return the names of the registered hull models, in registration order."""
     return tuple(HULL_MODELS)
 
 
@@ -55,7 +55,7 @@ def check_hull_model(name) -> str:
 
 
 def make_hull_model(name: str, coefficients) -> HullModel:
-    """The hull model ``name`` built from the scenario's hull coefficients.
+    """Build the hull model ``name`` from the scenario's hull coefficients.
 
     Raises:
         ScenarioError: unknown name.

@@ -155,8 +155,11 @@ class Identifier:
     # --- samples -------------------------------------------------------------------------------
 
     def add_pose(self, t: float, x: float, y: float, yaw: float) -> str:
-        """A navigation sample (mooring frame [m, m, rad]); returns None, or why it was
-        rejected."""
+        """Add a navigation sample; return None, or why it was rejected.
+
+        A navigation sample (mooring frame [m, m, rad]); returns None, or why it was
+        rejected.
+        """
         s = self.settings
         sample = np.array([x, y, yaw], dtype=float)
         if not np.all(np.isfinite(sample)) or not math.isfinite(t):
@@ -190,8 +193,11 @@ class Identifier:
         return None
 
     def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0):
-        """The current the analysis uses now (filtered, mooring frame [m/s]) and the standard
-        error of that filtered value [m/s] (:attr:`LowPass.uncertainty`)."""
+        """Return the current the analysis uses now and the standard error of that value.
+
+        The current the analysis uses now (filtered, mooring frame [m/s]) and the standard
+        error of that filtered value [m/s] (:attr:`LowPass.uncertainty`).
+        """
         self._current = np.array([cx, cy, uncertainty], dtype=float)
 
     def add_tensions(self, t: float, tensions: dict) -> str:
@@ -229,8 +235,11 @@ class Identifier:
     # --- the verdict ---------------------------------------------------------------------------
 
     def update(self, t: float = None) -> Verdict:
-        """The verdict from the samples so far (``t``: the present sensor time, default the
-        newest sample's)."""
+        """Return the verdict from the samples so far.
+
+        The verdict from the samples so far (``t``: the present sensor time, default the
+        newest sample's).
+        """
         s = self.settings
         t = self._pose.t if t is None else t
         undetectable = self.undetectable()
@@ -315,8 +324,11 @@ class Identifier:
                        message=message)
 
     def _baseline_index(self, t):
-        """Index of the history sample the baseline is taken from (at ``t - baseline_lag``,
-        never before the filter has settled)."""
+        """Return the index of the history sample the baseline is taken from.
+
+        Index of the history sample the baseline is taken from (at ``t - baseline_lag``,
+        never before the filter has settled).
+        """
         s = self.settings
         target = t - s.baseline_lag
         times = np.asarray(self._hist_t)
@@ -390,8 +402,11 @@ class Identifier:
         return self.fit.residuals(times, shifts, changes, onsets)
 
     def undetectable(self) -> dict:
-        """``{key: reason}`` of the conditions whose signature the sensors cannot show
-        (:meth:`SignatureFit.undetectable`)."""
+        """Return the conditions whose signature the sensors cannot show, with the reason.
+
+        ``{key: reason}`` of the conditions whose signature the sensors cannot show
+        (:meth:`SignatureFit.undetectable`).
+        """
         if self.fit is None:
             return {}
         return self.fit.undetectable(self._tension.value is not None)
@@ -402,8 +417,11 @@ def _wrap(angle: float) -> float:
 
 
 def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):
-    """Feed :class:`~moor_ros.model.field.SensorSample`-like samples (attributes ``t``, ``pose``,
-    ``current``, ``tensions``) and yield ``(t, Verdict)`` every ``update_interval`` seconds."""
+    """Feed sensor samples and yield ``(t, Verdict)`` every ``update_interval`` seconds.
+
+    Feed :class:`~moor_ros.model.field.SensorSample`-like samples (attributes ``t``, ``pose``,
+    ``current``, ``tensions``) and yield ``(t, Verdict)`` every ``update_interval`` seconds.
+    """
     next_update = -math.inf
     for sample in samples:
         identifier.add_current(sample.t, *sample.current[:2],

@@ -1,8 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The tuning of the identifier of a failed line or a lost buoy (:mod:`.identify`) and of the
+"""Hold the tuning of the identifier of a failed line or a lost buoy.
+
+The tuning of the identifier of a failed line or a lost buoy (:mod:`.identify`) and of the
 fit of the conditions' transients (:mod:`.signature_fit`); the monitor's ``integrity.*``
-parameters set some of them."""
+parameters set some of them.
+"""
 
 from dataclasses import dataclass
 import math

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The fit of the conditions' predicted transients to an observed shift history, and what the
+"""Fit the conditions' predicted transients to an observed shift history.
+
+The fit of the conditions' predicted transients to an observed shift history, and what the
 model itself cannot tell apart (:func:`confusions`).
 
 An observed history (vessel pose shifts and relative fairlead tension changes since the
@@ -27,8 +29,11 @@ from .signatures import compute, Signatures
 
 
 def pose_weights(settings: IdentifySettings) -> np.ndarray:
-    """Weights of a pose shift (x, y, yaw): metres, and the heading scaled by
-    ``heading_length`` [m/rad]."""
+    """Return the weights of a pose shift (x, y, yaw).
+
+    Weights of a pose shift (x, y, yaw): metres, and the heading scaled by
+    ``heading_length`` [m/rad].
+    """
     return np.array([1.0, 1.0, settings.heading_length])
 
 
@@ -49,15 +54,21 @@ class SignatureFit:
             (item.pose, item.tension)), tau) for item in signatures.items}
 
     def residuals(self, times, shifts, changes, onsets) -> dict:
-        """``{condition key: residual}`` of an observed history: sample times [s] (n,),
+        """Return ``{condition key: residual}`` of an observed history.
+
+        ``{condition key: residual}`` of an observed history: sample times [s] (n,),
         weighted pose shifts [m] (n, 3), relative tension changes (n, lines; NaN where
-        unknown), over the candidate onset times [s]."""
+        unknown), over the candidate onset times [s].
+        """
         return {item.summary.key: self.fit(item, times, shifts, changes, onsets)
                 for item in self.signatures.items}
 
     def fit(self, item, times, shifts, changes, onsets) -> float:
-        """Smallest over onset and time scale of the largest normalised misfit: on the onset
-        grid first, then, per time scale, on a grid ten times finer around its best onset."""
+        """Return the smallest over onset and time scale of the largest normalised misfit.
+
+        Smallest over onset and time scale of the largest normalised misfit: on the onset
+        grid first, then, per time scale, on a grid ten times finer around its best onset.
+        """
         scales = self.settings.time_scales
         errors = self._misfits(item, times, shifts, changes, onsets, scales)
         step = self.settings.onset_step
@@ -129,9 +140,12 @@ class SignatureFit:
         return out
 
     def undetectable(self, load_cells: bool) -> dict:
-        """``{key: reason}`` of the conditions whose signature the sensors cannot show: a
+        """Return ``{key: reason}`` of the conditions whose signature the sensors cannot show.
+
+        ``{key: reason}`` of the conditions whose signature the sensors cannot show: a
         predicted peak shift below twice ``min_shift`` and, without load cells or with a peak
-        tension change below twice ``min_tension_change``, nothing else to see."""
+        tension change below twice ``min_tension_change``, nothing else to see.
+        """
         s = self.settings
         out = {}
         for item in self.signatures.items[1:]:
@@ -152,9 +166,12 @@ class SignatureFit:
 
 
 def _uniform_interp(signal, taus, columns) -> np.ndarray:
-    """Linear interpolation of a :func:`~moor_ros.model.lowpass.filtered_signal` (uniform grid,
+    """Interpolate a :func:`~moor_ros.model.lowpass.filtered_signal` linearly at ``taus``.
+
+    Linear interpolation of a :func:`~moor_ros.model.lowpass.filtered_signal` (uniform grid,
     held at both ends) at ``taus`` for the given columns: shape ``taus.shape +
-    (len(columns),)``."""
+    (len(columns),)``.
+    """
     grid, values = signal
     step = grid[1] - grid[0]
     u = np.clip((taus - grid[0]) / step, 0.0, len(grid) - 1.0)

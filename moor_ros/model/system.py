@@ -370,16 +370,22 @@ class MooringSystem:
         return solved.solutions(self), solved.fair_array()
 
     def fairlead_tensions(self, x: np.ndarray) -> list:
-        """Tension at each line's fairlead [N] at state x (in line order), solving only the
-        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`)."""
+        """Return the tension at each line's fairlead [N] at state x, in line order.
+
+        Tension at each line's fairlead [N] at state x (in line order), solving only the
+        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`).
+        """
         xl = np.asarray(x, dtype=float).tolist()
         fair = self._fairleads(xl)
         return [math.hypot(h, vert_b) for _, h, _, vert_b, *_ in
                 (self._solve_one(int(k), xl, fair) for k in self._fair_segments)]
 
     def check_lines(self, x: np.ndarray) -> None:
-        """Raise LineSolveError when state x has no line solution (the solution found is kept
-        for the next evaluation at the same node positions)."""
+        """Raise LineSolveError when state x has no line solution.
+
+        Raise LineSolveError when state x has no line solution (the solution found is kept
+        for the next evaluation at the same node positions).
+        """
         x = np.asarray(x, dtype=float)
         self._solved(x, x.tolist())
 

@@ -41,8 +41,11 @@ class CurrentInUse:
         self._cached = (None, None)  # ((base scenario, speed, direction), Scenario)
 
     def measured_used(self, source: str = None) -> bool:
-        """The filtered measured current is used for an input ``source`` (``state``,
-        ``odometry``, ``sensors``; None: any but a full state)."""
+        """Tell whether the filtered measured current is used for an input ``source``.
+
+        The filtered measured current is used for an input ``source`` (``state``,
+        ``odometry``, ``sensors``; None: any but a full state).
+        """
         choice = self._parameter('current_source')
         if choice == 'scenario' or self._sensors.filtered_current() is None:
             return False
@@ -51,17 +54,23 @@ class CurrentInUse:
         return choice == 'measured' or source != 'state'
 
     def used(self, base: Scenario, source: str) -> tuple:
-        """(speed [m/s], direction [rad], measured) of the current the analysis of ``source``
-        uses: the filtered measured one when it is used, else the scenario's."""
+        """Return (speed [m/s], direction [rad], measured) of the current ``source`` uses.
+
+        (speed [m/s], direction [rad], measured) of the current the analysis of ``source``
+        uses: the filtered measured one when it is used, else the scenario's.
+        """
         if self.measured_used(source):
             cx, cy = self._sensors.filtered_current()
             return math.hypot(cx, cy), math.atan2(cy, cx), True
         return base.current_speed, base.current_direction, False
 
     def scenario(self, base: Scenario, source: str) -> Scenario:
-        """The scenario ``base`` under the current ``source``'s analysis uses: ``base`` itself
+        """Return the scenario ``base`` under the current ``source``'s analysis uses.
+
+        The scenario ``base`` under the current ``source``'s analysis uses: ``base`` itself
         under its own current, else the one scenario made for the filtered current (the same
-        object while the current moves less than :data:`CURRENT_REBUILD`)."""
+        object while the current moves less than :data:`CURRENT_REBUILD`).
+        """
         speed, direction, measured = self.used(base, source)
         key, scenario = self._cached
         if key is not None and key[0] is base and (
@@ -76,14 +85,20 @@ class CurrentInUse:
         return scenario
 
     def values(self, scenario: Scenario, source: str) -> dict:
-        """Diagnostic values of the current the analysis of ``source`` uses (``scenario``: the
-        one it is analysed under)."""
+        """Return the diagnostic values of the current the analysis of ``source`` uses.
+
+        Diagnostic values of the current the analysis of ``source`` uses (``scenario``: the
+        one it is analysed under).
+        """
         return {'current_source': self.source_text(source),
                 'current_speed_used': f'{scenario.current_speed:.6f}',
                 'current_direction_used_deg': f'{math.degrees(scenario.current_direction):.4f}',
                 'current_age_s': f'{self._sensors.current_age():.3f}'}
 
     def source_text(self, source: str) -> str:
-        """``measured (filtered)`` or ``scenario``: where the current of ``source`` comes
-        from."""
+        """Say where the current of ``source`` comes from.
+
+        ``measured (filtered)`` or ``scenario``: where the current of ``source`` comes
+        from.
+        """
         return 'measured (filtered)' if self.measured_used(source) else 'scenario'

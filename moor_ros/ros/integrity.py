@@ -109,10 +109,13 @@ class Integrity:
     # --- signatures ----------------------------------------------------------------------------
 
     def request(self, scenario: Scenario):
-        """Ask for signatures of ``scenario`` (the intact one under the current in use,
+        """Ask for signatures of ``scenario`` when there are none for its current yet.
+
+        Ask for signatures of ``scenario`` (the intact one under the current in use,
         :meth:`moor_ros.ros.current.CurrentInUse.scenario`; the worker gets this object) when
         there are none for its current yet, or they are far from it, and no event is being
-        identified."""
+        identified.
+        """
         speed, direction = scenario.current_speed, scenario.current_direction
         with self._lock:
             if self.base is None or self._worker.busy:

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's ``moor_monitor: integrity`` status: level, message and values of
+"""Make the stability monitor's ``moor_monitor: integrity`` status.
+
+The stability monitor's ``moor_monitor: integrity`` status: level, message and values of
 the identifier's verdict (no ROS here; :mod:`moor_ros.ros.integrity` holds the verdict).
 
 ERROR when a damaged condition is identified (with the damaged mooring's region and margin)

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's distances to the stability boundary, computed in a worker process
+"""Compute the stability monitor's distances to the stability boundary in a worker.
+
+The stability monitor's distances to the stability boundary, computed in a worker process
 (no ROS here but the logger it is given).
 
 At ``distance_rate`` the monitor hands its newest equilibrium (and the scenario object it was
@@ -45,8 +47,11 @@ class LiveDistances:
             self._hints = {}
 
     def request(self, system, equilibrium, parameters):
-        """Hand an equilibrium of ``system`` to the worker if it is idle (canonical parameter
-        names ``parameters``)."""
+        """Hand an equilibrium of ``system`` to the worker if it is idle.
+
+        Hand an equilibrium of ``system`` to the worker if it is idle (canonical parameter
+        names ``parameters``).
+        """
         if self._worker.busy:
             return
         self._worker.submit(system, (system.scenario, equilibrium.state, tuple(parameters),
@@ -69,8 +74,11 @@ class LiveDistances:
         self.updates += 1
 
     def near(self, threshold) -> list:
-        """Texts of the newest distances below their WARN threshold
-        (``threshold(parameter)``, in the parameter's unit)."""
+        """Return the texts of the newest distances below their WARN threshold.
+
+        Texts of the newest distances below their WARN threshold
+        (``threshold(parameter)``, in the parameter's unit).
+        """
         if self.newest is None:
             return []
         return [f'{d.parameter} {d.direction}: {d.message}' for d in self.newest[0]

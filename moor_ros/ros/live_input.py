@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Which input the stability monitor analyses, and the state vector it gives (no ROS here
+"""Choose the input the stability monitor analyses, and its state vector.
+
+Which input the stability monitor analyses, and the state vector it gives (no ROS here
 but the messages it is handed, read through :mod:`moor_ros.ros.convert`).
 
 Only the newest input is kept: a simulator's full ``/moor/state`` (``state``), odometry with
@@ -30,24 +32,27 @@ class LiveInput:
         self._odom = None  # the newest accepted odometry message
 
     def add_state(self, msg):
-        """A full state message."""
+        """Add a full state message."""
         self._state = ('state', msg, time.monotonic())
 
     def add_odometry(self, msg):
-        """An odometry message the sensor inputs accepted."""
+        """Add an odometry message the sensor inputs accepted."""
         self._odom = msg
 
     def add_buoys(self, msg):
-        """A buoy message: with the newest odometry, the input unless a full state is fresh."""
+        """Add a buoy message: with the newest odometry, the input unless a full state is fresh."""
         recent_state = self._state is not None and self._state[0] == 'state' and \
             time.monotonic() - self._state[2] < self._timeout()
         if self._odom is not None and not recent_state:
             self._state = ('odometry', (self._odom, msg), time.monotonic())
 
     def newest(self):
-        """(source, data, wall receive time) of the newest input: a full state or odometry
+        """Return (source, data, wall receive time) of the newest input, or None.
+
+        (source, data, wall receive time) of the newest input: a full state or odometry
         with buoys while they are fresh, else odometry alone (``sensors``); None when there is
-        none."""
+        none.
+        """
         odometry = self._sensors.odometry
         if self._state is not None and (time.monotonic() - self._state[2] <= self._timeout()
                                         or odometry is None):
@@ -58,7 +63,9 @@ class LiveInput:
 
 
 def state_vector(system, source: str, data, previous) -> tuple:
-    """(state vector, sensor time [s] or None) of an input of ``system``; ``previous``: the
+    """Return (state vector, sensor time [s] or None) of an input of ``system``.
+
+    (state vector, sensor time [s] or None) of an input of ``system``; ``previous``: the
     last equilibrium (the buoys of odometry alone start from it), or None.
 
     Raises:

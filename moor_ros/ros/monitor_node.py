@@ -145,7 +145,7 @@ class MonitorNode(Node):
 
     @property
     def publishers(self) -> list:
-        """The node's publishers (to check that a recorder has subscribed to all)."""
+        """Return the node's publishers, to check that a recorder has subscribed to all."""
         return list(self._pub.values())
 
     # --- parameters ----------------------------------------------------------------------------
@@ -232,9 +232,12 @@ class MonitorNode(Node):
     # --- which system: the current in use, the identified condition ---------------------------
 
     def _analysis_system(self, source):
-        """The system to analyse: the scenario's, under the current in use
+        """Return the system to analyse.
+
+        The system to analyse: the scenario's, under the current in use
         (:meth:`CurrentInUse.scenario`), in the identified condition when the input is the
-        sensors."""
+        sensors.
+        """
         base = self.system
         if source in ('state', 'odometry'):
             return base  # a simulator's full state: its scenario is the truth
@@ -310,8 +313,11 @@ class MonitorNode(Node):
         self.last = (st.region, st.margin)
 
     def _utilisation(self, system, state, condition, level, message, values):
-        """Publish the line utilisation; per-line statuses, and the stability status raised to
-        WARN/ERROR when a line is near or above its allowed utilisation."""
+        """Publish the line utilisation and the per-line statuses.
+
+        Publish the line utilisation; per-line statuses, and the stability status raised to
+        WARN/ERROR when a line is near or above its allowed utilisation.
+        """
         share = self._value('utilisation_warn')
         util = line_utilisation(
             system, self.system.scenario, state, condition,

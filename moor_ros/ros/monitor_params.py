@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's parameters: their declaration (names, defaults, ranges, texts), the
+"""Declare, check and interpret the stability monitor's parameters.
+
+The stability monitor's parameters: their declaration (names, defaults, ranges, texts), the
 checks of those given at start, and what is made of them (the mooring frame, the safety factors,
 the identifier's tuning). Each function takes the node, or ``value(name)`` giving a parameter's
 value.
@@ -88,8 +90,11 @@ def declare_parameters(node) -> None:
 
 
 def check_setup(value) -> None:
-    """Parameters given at start that do not fit together: MonitorSetupError (or
-    DistanceError for the distance parameters) with the reason."""
+    """Check the parameters given at start fit together.
+
+    Parameters given at start that do not fit together: MonitorSetupError (or
+    DistanceError for the distance parameters) with the reason.
+    """
     refused = rates_refused(value('distance_rate'), value('update_rate'))
     if refused:
         raise MonitorSetupError(refused)
@@ -101,8 +106,11 @@ def check_setup(value) -> None:
 
 
 def rates_refused(distance_rate: float, update_rate: float) -> str:
-    """Why the rates [Hz] do not fit together, or None (the distances at most as often as the
-    analysis)."""
+    """Say why the rates [Hz] do not fit together, or return None.
+
+    Why the rates [Hz] do not fit together, or None (the distances at most as often as the
+    analysis).
+    """
     if distance_rate > update_rate:
         return (f'distance_rate = {distance_rate:g} Hz: must be at most update_rate = '
                 f'{update_rate:g} Hz')
@@ -110,7 +118,10 @@ def rates_refused(distance_rate: float, update_rate: float) -> str:
 
 
 def mooring_frame(value) -> convert.MooringFrame:
-    """The mooring frame in the navigation frame (``navigation_frame``, ``mooring_frame.*``)."""
+    """Return the mooring frame in the navigation frame.
+
+    From ``navigation_frame`` and ``mooring_frame.*``.
+    """
     return convert.MooringFrame(value('navigation_frame'),
                                 (value('mooring_frame.x'), value('mooring_frame.y')),
                                 value('mooring_frame.rotation'))
@@ -122,8 +133,11 @@ def safety_factors(value) -> tuple:
 
 
 def identify_settings(value, system) -> IdentifySettings:
-    """The identifier's tuning from the ``integrity.*`` parameters (the heading weighted by
-    half the hull length of ``system`` when given)."""
+    """Return the identifier's tuning from the ``integrity.*`` parameters.
+
+    The identifier's tuning from the ``integrity.*`` parameters (the heading weighted by
+    half the hull length of ``system`` when given).
+    """
     values = {field: value(name) for name, (field, _) in INTEGRITY_SETTINGS.items()}
     if system is not None:
         values['heading_length'] = 0.5 * system.scenario.vessel.hull.length

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's ``moor_monitor: stability`` status: level, message and values of
+"""Make the stability monitor's ``moor_monitor: stability`` status.
+
+The stability monitor's ``moor_monitor: stability`` status: level, message and values of
 one analysis (no ROS here; :func:`moor_ros.ros.convert.diagnostics` makes the message).
 
 The level is ERROR outside region I, WARN for a margin below ``warn_margin``, a distance to the

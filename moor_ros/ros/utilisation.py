@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor's line utilisation: tension / breaking strength from the model and
+"""Compute the stability monitor's line utilisation and how it raises the status.
+
+The stability monitor's line utilisation: tension / breaking strength from the model and
 from the load cells, one ``moor_monitor: line <name>`` status per line, and how it raises the
 stability status (no ROS here).
 
@@ -40,7 +42,7 @@ class LineUtilisation:
 
 def line_utilisation(system, intact, state, condition, tensions, safety_factors,
                      share: float) -> LineUtilisation:
-    """The line utilisation of an analysis.
+    """Return the line utilisation of an analysis.
 
     Args:
         system: the analysed system (in the identified condition's layout).
@@ -59,7 +61,7 @@ def line_utilisation(system, intact, state, condition, tensions, safety_factors,
         model = {}
     names = tuple(spec.name for spec in intact.lines)
     failed = set(condition.failed_lines) if damaged else set()
-    model.update({name: 0.0 for name in failed})  # a broken line carries nothing
+    model.update({name: 0.0 for name in failed})  # noqa: C420 - a broken line carries nothing
     strength = {spec.name: spec.chain.breaking_strength for spec in intact.lines}
     measured = {name: tension / strength[name] for name, tension in (tensions or {}).items()
                 if strength.get(name)}
@@ -90,8 +92,11 @@ def line_utilisation(system, intact, state, condition, tensions, safety_factors,
 
 def raise_status(utilisation: LineUtilisation, share: float, level: str, message: str,
                  values: dict) -> tuple:
-    """(level, message) of the stability status raised by the most utilised line: ERROR above
-    the allowed, WARN (from OK) above ``share`` of it; its values are added to ``values``."""
+    """Return (level, message) of the stability status raised by the most utilised line.
+
+    (level, message) of the stability status raised by the most utilised line: ERROR above
+    the allowed, WARN (from OK) above ``share`` of it; its values are added to ``values``.
+    """
     line, peak = utilisation.worst
     if line is None:
         return level, message

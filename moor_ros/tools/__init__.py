@@ -1,4 +1,7 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""What the `moor` subcommands run (results, reports, plots, sweeps, the demo); the command
-line itself is :mod:`moor_ros.cli`."""
+"""Hold what the `moor` subcommands run.
+
+What the `moor` subcommands run (results, reports, plots, sweeps, the demo); the command
+line itself is :mod:`moor_ros.cli`.
+"""

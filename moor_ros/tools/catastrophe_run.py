@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Running `moor catastrophe`: catastrophe sets over two design parameters, like the paper's
+"""Run `moor catastrophe`: catastrophe sets over two design parameters.
+
+Running `moor catastrophe`: catastrophe sets over two design parameters, like the paper's
 Figure 4 (the options: :mod:`moor_ros.cli.catastrophe`).
 
 The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
@@ -351,7 +353,9 @@ class CatastropheRun:
 
 
 def run_catastrophe(args, workers, scheduler, stream=sys.stderr) -> CatastropheRun:
-    """Compute and write the sets of the `moor catastrophe` options ``args`` on a Dask cluster
+    """Compute and write the sets of the `moor catastrophe` options ``args`` on Dask.
+
+    Compute and write the sets of the `moor catastrophe` options ``args`` on a Dask cluster
     (a local one of ``workers`` processes, or the one at ``scheduler``: see
     :func:`moor_ros.tools.sweep.choose_cluster`), the progress bar on ``stream``.
 

@@ -1,6 +1,8 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""`moor sensitivity`: how the regions move within published coefficient ranges (the options:
+"""Run `moor sensitivity`: how the regions move within published coefficient ranges.
+
+`moor sensitivity`: how the regions move within published coefficient ranges (the options:
 :mod:`moor_ros.cli.sensitivity`).
 
 The paper finds dynamic loss (Hopf, region III) for geometry G2 at 750 and 800 m; our model
@@ -201,7 +203,9 @@ DEFAULT_RESOLUTION = '5x4'
 
 
 def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
-    """Run the study of the `moor sensitivity` options ``args`` on a Dask cluster (a local one
+    """Run the study of the `moor sensitivity` options ``args`` on a Dask cluster.
+
+    Run the study of the `moor sensitivity` options ``args`` on a Dask cluster (a local one
     of ``workers`` processes, or the one at ``scheduler``: see
     :func:`moor_ros.tools.sweep.choose_cluster`), the progress bars on ``stream``; write
     ``sensitivity.csv`` and ``sensitivity.json`` in ``args.out``.
