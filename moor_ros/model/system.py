@@ -807,7 +807,8 @@ def _transformed(m, row_fair, col_map, c, s, line):
         row_fair: the force acts on a fairlead: rows to (X, Y, N) = B (F_x, F_y, F_z).
         col_map: False, or the motion is a fairlead's: (a00, a10, a01, a11, a02, a12), new
             column j = a0j * column 0 + a1j * column 1 (the fairlead's z does not move).
-        c, s: cos and sin of the heading.
+        c: cos of the heading.
+        s: sin of the heading.
         line: (g0, g1), the third row of B for the line's fairlead.
     """
     (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
