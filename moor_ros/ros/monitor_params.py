@@ -90,7 +90,7 @@ def declare_parameters(node) -> None:
 
 
 def check_setup(value) -> None:
-    """Check the parameters given at start fit together.
+    """Check that the parameters given at start fit together.
 
     Parameters given at start that do not fit together: MonitorSetupError (or
     DistanceError for the distance parameters) with the reason.
