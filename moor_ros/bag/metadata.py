@@ -14,10 +14,9 @@ import os
 from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Tuple
 
-import yaml
-
 from moor_ros.bag.qos import qos_profiles_from_yaml
 from moor_ros.model.errors import BagError
+import yaml
 
 ROS_DISTRO = 'jazzy'
 METADATA_VERSION = 8
@@ -32,7 +31,7 @@ class TopicInfo:
     """One topic of a bag, as listed in ``metadata.yaml``."""
 
     name: str
-    type: str
+    type: str  # noqa: A003 - the field name metadata.yaml uses
     serialization_format: str = MESSAGE_ENCODING
     offered_qos_profiles: str = ''
     type_description_hash: str = ''

@@ -36,10 +36,9 @@ from dataclasses import dataclass, fields
 import math
 import numbers
 
-import numpy as np
-
 from moor_ros.model.errors import ModelError
 from moor_ros.model.hull_base import HullModel
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -243,6 +242,9 @@ def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients)
 
 
 def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients) -> tuple:
-    """:meth:`AllAngleHull.jacobian_values` of a hull: the 9 entries of d(X_H, Y_H, N_H)/
-    d(u, v, r) row by row (units there)."""
+    """Return :meth:`AllAngleHull.jacobian_values` of a hull.
+
+    :meth:`AllAngleHull.jacobian_values` of a hull: the 9 entries of d(X_H, Y_H, N_H)/
+    d(u, v, r) row by row (units there).
+    """
     return AllAngleHull(coeffs).jacobian_values(u, v, r)

@@ -370,16 +370,22 @@ class MooringSystem:
         return solved.solutions(self), solved.fair_array()
 
     def fairlead_tensions(self, x: np.ndarray) -> list:
-        """Tension at each line's fairlead [N] at state x (in line order), solving only the
-        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`)."""
+        """Return the tension at each line's fairlead [N] at state x, in line order.
+
+        Tension at each line's fairlead [N] at state x (in line order), solving only the
+        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`).
+        """
         xl = np.asarray(x, dtype=float).tolist()
         fair = self._fairleads(xl)
         return [math.hypot(h, vert_b) for _, h, _, vert_b, *_ in
                 (self._solve_one(int(k), xl, fair) for k in self._fair_segments)]
 
     def check_lines(self, x: np.ndarray) -> None:
-        """Raise LineSolveError when state x has no line solution (the solution found is kept
-        for the next evaluation at the same node positions)."""
+        """Raise LineSolveError when state x has no line solution.
+
+        Raise LineSolveError when state x has no line solution (the solution found is kept
+        for the next evaluation at the same node positions).
+        """
         x = np.asarray(x, dtype=float)
         self._solved(x, x.tolist())
 
@@ -801,7 +807,8 @@ def _transformed(m, row_fair, col_map, c, s, line):
         row_fair: the force acts on a fairlead: rows to (X, Y, N) = B (F_x, F_y, F_z).
         col_map: False, or the motion is a fairlead's: (a00, a10, a01, a11, a02, a12), new
             column j = a0j * column 0 + a1j * column 1 (the fairlead's z does not move).
-        c, s: cos and sin of the heading.
+        c: cos of the heading.
+        s: sin of the heading.
         line: (g0, g1), the third row of B for the line's fairlead.
     """
     (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m

@@ -34,12 +34,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
-from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
-from std_msgs.msg import Float64, Float64MultiArray, String
-import yaml
-
 from moor_ros.model.assess import assess_near, MIN_BUDGET
 from moor_ros.model.conditions import damaged_scenario
 from moor_ros.model.distances import check_parameters
@@ -59,6 +53,11 @@ from moor_ros.ros.run import run_node
 from moor_ros.ros.sensors import SensorInputs
 from moor_ros.ros.stability_status import stability_status
 from moor_ros.ros.utilisation import line_utilisation, raise_status
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from std_msgs.msg import Float64, Float64MultiArray, String
+import yaml
 
 BUDGET_SHARE = 0.8  # share of the update period it may spend when that is longer
 PUBLISHED = {  # what the monitor publishes: (type, topic, QoS)
@@ -146,7 +145,7 @@ class MonitorNode(Node):
 
     @property
     def publishers(self) -> list:
-        """The node's publishers (to check that a recorder has subscribed to all)."""
+        """Return the node's publishers, to check that a recorder has subscribed to all."""
         return list(self._pub.values())
 
     # --- parameters ----------------------------------------------------------------------------
@@ -233,9 +232,12 @@ class MonitorNode(Node):
     # --- which system: the current in use, the identified condition ---------------------------
 
     def _analysis_system(self, source):
-        """The system to analyse: the scenario's, under the current in use
+        """Return the system to analyse.
+
+        The system to analyse: the scenario's, under the current in use
         (:meth:`CurrentInUse.scenario`), in the identified condition when the input is the
-        sensors."""
+        sensors.
+        """
         base = self.system
         if source in ('state', 'odometry'):
             return base  # a simulator's full state: its scenario is the truth
@@ -311,8 +313,11 @@ class MonitorNode(Node):
         self.last = (st.region, st.margin)
 
     def _utilisation(self, system, state, condition, level, message, values):
-        """Publish the line utilisation; per-line statuses, and the stability status raised to
-        WARN/ERROR when a line is near or above its allowed utilisation."""
+        """Publish the line utilisation and the per-line statuses.
+
+        Publish the line utilisation; per-line statuses, and the stability status raised to
+        WARN/ERROR when a line is near or above its allowed utilisation.
+        """
         share = self._value('utilisation_warn')
         util = line_utilisation(
             system, self.system.scenario, state, condition,
