@@ -57,8 +57,7 @@ class Condition:
     def label(self) -> str:
         """Return the condition's name for people and ``/moor/integrity/condition``.
 
-        For people and ``/moor/integrity/condition``: ``intact``, ``line3 failed``,
-        ``buoy on line1 lost`` (several joined by ``, ``).
+        E.g. ``intact``, ``line3 failed``, ``buoy on line1 lost`` (several joined by ``, ``).
         """
         parts = [f'{name} failed' for name in self.failed_lines]
         parts += [f'buoy on {name} lost' for name in self.lost_buoys]
@@ -134,8 +133,7 @@ def damaged_scenario(scenario: Scenario, condition: Condition) -> Scenario:
 def map_state(labels_from, labels_to, state) -> np.ndarray:
     """Carry a state vector over to another layout by label.
 
-    Carry a state vector over to another layout by label (entries the target lacks are
-    dropped; entries the source lacks are zero).
+    Entries the target lacks are dropped; entries the source lacks are zero.
     """
     index = {name: k for k, name in enumerate(labels_from)}
     state = np.asarray(state, dtype=float)
@@ -145,8 +143,8 @@ def map_state(labels_from, labels_to, state) -> np.ndarray:
 def line_utilisations(system: MooringSystem, state) -> dict:
     """Return each line's largest tension over its breaking strength at a state.
 
-    ``{line: largest tension along the line / breaking strength}`` at a state (NaN for a
-    chain without a breaking strength); raises LineSolveError without a line solution.
+    As ``{line: largest tension along the line / breaking strength}``, NaN for a chain without a
+    breaking strength; raises LineSolveError without a line solution.
     """
     sols, _ = system.solve_lines(state)
     out = {}
@@ -158,10 +156,9 @@ def line_utilisations(system: MooringSystem, state) -> dict:
 
 
 def most_loaded(utilisation: dict) -> tuple:
-    """Return the most loaded line and its utilisation.
+    """Return (line, utilisation) of the most loaded line of ``{line: utilisation}``.
 
-    (line, utilisation) of the most loaded line of ``{line: utilisation}``; (None, NaN) when
-    none is known.
+    (None, NaN) when none is known.
     """
     known = {k: v for k, v in utilisation.items() if not math.isnan(v)}
     if not known:
@@ -258,10 +255,9 @@ def analyse_condition(scenario: Scenario, condition: Condition, intact: Equilibr
 
 def analyse_conditions(scenario: Scenario, conditions=None,
                        safety_factors=SAFETY_FACTORS) -> tuple:
-    """Analyse the intact mooring and each condition.
+    """Run :func:`analyse_condition` for the intact mooring and each condition.
 
-    :func:`analyse_condition` for intact and each condition (default
-    :func:`single_conditions`); the intact result comes first.
+    The conditions default to :func:`single_conditions`; the intact result comes first.
     """
     conditions = single_conditions(scenario) if conditions is None else tuple(conditions)
     intact = analyse_condition(scenario, INTACT, safety_factors=safety_factors)

@@ -155,10 +155,9 @@ class Identifier:
     # --- samples -------------------------------------------------------------------------------
 
     def add_pose(self, t: float, x: float, y: float, yaw: float) -> str:
-        """Add a navigation sample; return None, or why it was rejected.
+        """Add a navigation sample (mooring frame [m, m, rad]).
 
-        A navigation sample (mooring frame [m, m, rad]); returns None, or why it was
-        rejected.
+        Returns None, or why it was rejected.
         """
         s = self.settings
         sample = np.array([x, y, yaw], dtype=float)
@@ -195,8 +194,8 @@ class Identifier:
     def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0):
         """Return the current the analysis uses now and the standard error of that value.
 
-        The current the analysis uses now (filtered, mooring frame [m/s]) and the standard
-        error of that filtered value [m/s] (:attr:`LowPass.uncertainty`).
+        The current is the filtered one in the mooring frame [m/s]; the standard error of that
+        filtered value is in m/s (:attr:`LowPass.uncertainty`).
         """
         self._current = np.array([cx, cy, uncertainty], dtype=float)
 
@@ -237,8 +236,7 @@ class Identifier:
     def update(self, t: float = None) -> Verdict:
         """Return the verdict from the samples so far.
 
-        The verdict from the samples so far (``t``: the present sensor time, default the
-        newest sample's).
+        ``t``: the present sensor time, default the newest sample's.
         """
         s = self.settings
         t = self._pose.t if t is None else t
@@ -326,8 +324,7 @@ class Identifier:
     def _baseline_index(self, t):
         """Return the index of the history sample the baseline is taken from.
 
-        Index of the history sample the baseline is taken from (at ``t - baseline_lag``,
-        never before the filter has settled).
+        The sample at ``t - baseline_lag``, never before the filter has settled.
         """
         s = self.settings
         target = t - s.baseline_lag
@@ -402,10 +399,9 @@ class Identifier:
         return self.fit.residuals(times, shifts, changes, onsets)
 
     def undetectable(self) -> dict:
-        """Return the conditions whose signature the sensors cannot show, with the reason.
+        """Return ``{key: reason}`` of the conditions whose signature the sensors cannot show.
 
-        ``{key: reason}`` of the conditions whose signature the sensors cannot show
-        (:meth:`SignatureFit.undetectable`).
+        See :meth:`SignatureFit.undetectable`.
         """
         if self.fit is None:
             return {}
@@ -419,8 +415,8 @@ def _wrap(angle: float) -> float:
 def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):
     """Feed sensor samples and yield ``(t, Verdict)`` every ``update_interval`` seconds.
 
-    Feed :class:`~moor_ros.model.field.SensorSample`-like samples (attributes ``t``, ``pose``,
-    ``current``, ``tensions``) and yield ``(t, Verdict)`` every ``update_interval`` seconds.
+    The samples are :class:`~moor_ros.model.field.SensorSample`-like (attributes ``t``,
+    ``pose``, ``current``, ``tensions``).
     """
     next_update = -math.inf
     for sample in samples:

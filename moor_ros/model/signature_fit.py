@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Fit the conditions' predicted transients to an observed shift history.
 
-The fit of the conditions' predicted transients to an observed shift history, and what the
-model itself cannot tell apart (:func:`confusions`).
+Also what the model itself cannot tell apart (:func:`confusions`).
 
 An observed history (vessel pose shifts and relative fairlead tension changes since the
 identifier's baseline) is fitted by each condition's predicted transient, as the identifier's
@@ -31,8 +30,7 @@ from .signatures import compute, Signatures
 def pose_weights(settings: IdentifySettings) -> np.ndarray:
     """Return the weights of a pose shift (x, y, yaw).
 
-    Weights of a pose shift (x, y, yaw): metres, and the heading scaled by
-    ``heading_length`` [m/rad].
+    Metres, and the heading scaled by ``heading_length`` [m/rad].
     """
     return np.array([1.0, 1.0, settings.heading_length])
 
@@ -56,9 +54,8 @@ class SignatureFit:
     def residuals(self, times, shifts, changes, onsets) -> dict:
         """Return ``{condition key: residual}`` of an observed history.
 
-        ``{condition key: residual}`` of an observed history: sample times [s] (n,),
-        weighted pose shifts [m] (n, 3), relative tension changes (n, lines; NaN where
-        unknown), over the candidate onset times [s].
+        The history: sample times [s] (n,), weighted pose shifts [m] (n, 3), relative tension
+        changes (n, lines; NaN where unknown), over the candidate onset times [s].
         """
         return {item.summary.key: self.fit(item, times, shifts, changes, onsets)
                 for item in self.signatures.items}
@@ -66,8 +63,8 @@ class SignatureFit:
     def fit(self, item, times, shifts, changes, onsets) -> float:
         """Return the smallest over onset and time scale of the largest normalised misfit.
 
-        Smallest over onset and time scale of the largest normalised misfit: on the onset
-        grid first, then, per time scale, on a grid ten times finer around its best onset.
+        Searched on the onset grid first, then, per time scale, on a grid ten times finer around
+        its best onset.
         """
         scales = self.settings.time_scales
         errors = self._misfits(item, times, shifts, changes, onsets, scales)
@@ -142,9 +139,8 @@ class SignatureFit:
     def undetectable(self, load_cells: bool) -> dict:
         """Return ``{key: reason}`` of the conditions whose signature the sensors cannot show.
 
-        ``{key: reason}`` of the conditions whose signature the sensors cannot show: a
-        predicted peak shift below twice ``min_shift`` and, without load cells or with a peak
-        tension change below twice ``min_tension_change``, nothing else to see.
+        Those with a predicted peak shift below twice ``min_shift`` and, without load cells or
+        with a peak tension change below twice ``min_tension_change``, nothing else to see.
         """
         s = self.settings
         out = {}
@@ -168,9 +164,8 @@ class SignatureFit:
 def _uniform_interp(signal, taus, columns) -> np.ndarray:
     """Interpolate a :func:`~moor_ros.model.lowpass.filtered_signal` linearly at ``taus``.
 
-    Linear interpolation of a :func:`~moor_ros.model.lowpass.filtered_signal` (uniform grid,
-    held at both ends) at ``taus`` for the given columns: shape ``taus.shape +
-    (len(columns),)``.
+    The signal is on a uniform grid, held at both ends; for the given columns, shape
+    ``taus.shape + (len(columns),)``.
     """
     grid, values = signal
     step = grid[1] - grid[0]

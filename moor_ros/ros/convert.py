@@ -112,8 +112,7 @@ def odometry(system, x, t: float) -> Odometry:
 def sensed_odometry(sample) -> Odometry:
     """Build /moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample`.
 
-    /moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample` (the same frames:
-    pose in odom, velocity over ground in base_link).
+    The same frames: pose in odom, velocity over ground in base_link.
     """
     return _odometry(sample.pose, sample.velocity, sample.t)
 
@@ -348,9 +347,8 @@ class MooringFrame:
 def sensor_pose(odom: Odometry, frame: MooringFrame):
     """Return the time, pose and velocity of an odometry message.
 
-    (t [s], (x, y, heading) in the mooring frame [m, m, rad], (u, v, r) over ground in
-    base_link [m/s, m/s, rad/s]) of an odometry message; ValueError for a wrong frame or a
-    non-finite value.
+    As (t [s], (x, y, heading) in the mooring frame [m, m, rad], (u, v, r) over ground in
+    base_link [m/s, m/s, rad/s]); ValueError for a wrong frame or a non-finite value.
     """
     frame.check(odom.header.frame_id, 'odometry')
     p, q = odom.pose.pose.position, odom.pose.pose.orientation
@@ -366,8 +364,8 @@ def sensor_pose(odom: Odometry, frame: MooringFrame):
 def sensor_current(msg: Vector3Stamped, frame: MooringFrame):
     """Return the time and current of a current message.
 
-    (t [s], (cx, cy) in the mooring frame [m/s]) of a current message; ValueError for a
-    wrong frame or a non-finite value.
+    As (t [s], (cx, cy) in the mooring frame [m/s]); ValueError for a wrong frame or a
+    non-finite value.
     """
     frame.check(msg.header.frame_id, 'current')
     values = frame._rotate(msg.vector.x, msg.vector.y)
@@ -379,10 +377,9 @@ def sensor_current(msg: Vector3Stamped, frame: MooringFrame):
 
 
 def fairlead_tensions(msg: Float64MultiArray) -> dict:
-    """Return the fairlead tensions of a ``/moor/lines/tension`` message.
+    """Return ``{line: fairlead tension [N]}`` of a ``/moor/lines/tension`` message.
 
-    ``{line: fairlead tension [N]}`` of a ``/moor/lines/tension`` message (entries
-    ``L.tension_fairlead``); ValueError when it carries none.
+    Read from the entries ``L.tension_fairlead``; ValueError when it carries none.
     """
     values = labelled_values(msg)
     out = {label[:-len('.tension_fairlead')]: value for label, value in values.items()
@@ -395,8 +392,7 @@ def fairlead_tensions(msg: Float64MultiArray) -> dict:
 def utilisation(names, model: dict, measured: dict, allowed: float) -> Float64MultiArray:
     """Build /moor/lines/utilisation.
 
-    /moor/lines/utilisation: per line ``L.model``, ``L.measured`` (NaN without a load cell)
-    and ``L.allowed``.
+    Per line ``L.model``, ``L.measured`` (NaN without a load cell) and ``L.allowed``.
     """
     labels, values = [], []
     nan = float('nan')
@@ -412,8 +408,8 @@ CONDITION_FIELDS = ('offset', 'utilisation', 'margin', 'region', 'residual', 'x'
 def integrity_conditions(summaries, residuals: dict) -> Float64MultiArray:
     """Build /moor/integrity/conditions.
 
-    /moor/integrity/conditions: per condition key K the fields of
-    :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0 unknown).
+    Per condition key K the fields of :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0
+    unknown).
     """
     labels, values = [], []
     nan = float('nan')

@@ -43,8 +43,7 @@ class CurrentInUse:
     def measured_used(self, source: str = None) -> bool:
         """Tell whether the filtered measured current is used for an input ``source``.
 
-        The filtered measured current is used for an input ``source`` (``state``,
-        ``odometry``, ``sensors``; None: any but a full state).
+        ``source``: ``state``, ``odometry``, ``sensors``; None: any but a full state.
         """
         choice = self._parameter('current_source')
         if choice == 'scenario' or self._sensors.filtered_current() is None:
@@ -54,10 +53,10 @@ class CurrentInUse:
         return choice == 'measured' or source != 'state'
 
     def used(self, base: Scenario, source: str) -> tuple:
-        """Return (speed [m/s], direction [rad], measured) of the current ``source`` uses.
+        """Return (speed [m/s], direction [rad], measured) of the current in use.
 
-        (speed [m/s], direction [rad], measured) of the current the analysis of ``source``
-        uses: the filtered measured one when it is used, else the scenario's.
+        The current the analysis of ``source`` uses: the filtered measured one when it is used,
+        else the scenario's.
         """
         if self.measured_used(source):
             cx, cy = self._sensors.filtered_current()
@@ -67,9 +66,8 @@ class CurrentInUse:
     def scenario(self, base: Scenario, source: str) -> Scenario:
         """Return the scenario ``base`` under the current ``source``'s analysis uses.
 
-        The scenario ``base`` under the current ``source``'s analysis uses: ``base`` itself
-        under its own current, else the one scenario made for the filtered current (the same
-        object while the current moves less than :data:`CURRENT_REBUILD`).
+        ``base`` itself under its own current, else the one scenario made for the filtered
+        current (the same object while the current moves less than :data:`CURRENT_REBUILD`).
         """
         speed, direction, measured = self.used(base, source)
         key, scenario = self._cached
@@ -87,8 +85,7 @@ class CurrentInUse:
     def values(self, scenario: Scenario, source: str) -> dict:
         """Return the diagnostic values of the current the analysis of ``source`` uses.
 
-        Diagnostic values of the current the analysis of ``source`` uses (``scenario``: the
-        one it is analysed under).
+        ``scenario``: the one it is analysed under.
         """
         return {'current_source': self.source_text(source),
                 'current_speed_used': f'{scenario.current_speed:.6f}',
@@ -98,7 +95,6 @@ class CurrentInUse:
     def source_text(self, source: str) -> str:
         """Say where the current of ``source`` comes from.
 
-        ``measured (filtered)`` or ``scenario``: where the current of ``source`` comes
-        from.
+        ``measured (filtered)`` or ``scenario``.
         """
         return 'measured (filtered)' if self.measured_used(source) else 'scenario'

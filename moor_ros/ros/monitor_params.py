@@ -2,10 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Declare, check and interpret the stability monitor's parameters.
 
-The stability monitor's parameters: their declaration (names, defaults, ranges, texts), the
-checks of those given at start, and what is made of them (the mooring frame, the safety factors,
-the identifier's tuning). Each function takes the node, or ``value(name)`` giving a parameter's
-value.
+Their declaration (names, defaults, ranges, texts), the checks of those given at start, and what
+is made of them (the mooring frame, the safety factors, the identifier's tuning). Each function
+takes the node, or ``value(name)`` giving a parameter's value.
 """
 
 from moor_ros.model.distances import check_parameters
@@ -92,8 +91,7 @@ def declare_parameters(node) -> None:
 def check_setup(value) -> None:
     """Check that the parameters given at start fit together.
 
-    Parameters given at start that do not fit together: MonitorSetupError (or
-    DistanceError for the distance parameters) with the reason.
+    Raises MonitorSetupError (or DistanceError for the distance parameters) with the reason.
     """
     refused = rates_refused(value('distance_rate'), value('update_rate'))
     if refused:
@@ -108,8 +106,7 @@ def check_setup(value) -> None:
 def rates_refused(distance_rate: float, update_rate: float) -> str:
     """Say why the rates [Hz] do not fit together, or return None.
 
-    Why the rates [Hz] do not fit together, or None (the distances at most as often as the
-    analysis).
+    The distances must be computed at most as often as the analysis.
     """
     if distance_rate > update_rate:
         return (f'distance_rate = {distance_rate:g} Hz: must be at most update_rate = '
@@ -135,8 +132,7 @@ def safety_factors(value) -> tuple:
 def identify_settings(value, system) -> IdentifySettings:
     """Return the identifier's tuning from the ``integrity.*`` parameters.
 
-    The identifier's tuning from the ``integrity.*`` parameters (the heading weighted by
-    half the hull length of ``system`` when given).
+    The heading is weighted by half the hull length of ``system`` when given.
     """
     values = {field: value(name) for name, (field, _) in INTEGRITY_SETTINGS.items()}
     if system is not None:

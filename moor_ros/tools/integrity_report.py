@@ -29,8 +29,8 @@ STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
 def condition_label(key: str) -> str:
     """Return the label of a condition key.
 
-    Label of a condition key: ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` ->
-    ``buoy on line1 lost``, ``intact`` -> ``intact`` (an unrecognised key is returned as is).
+    ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` -> ``buoy on line1 lost``,
+    ``intact`` -> ``intact``; an unrecognised key is returned as is.
     """
     if key == INTACT.key:
         return INTACT.label
@@ -56,18 +56,17 @@ def number(text) -> float:
 def has_integrity(run) -> bool:
     """Tell whether the recording shows the monitor identifying.
 
-    The recording shows the monitor identifying: condition signatures, or a status past
-    ``learning`` (with a full-state input it only says the identification does not run).
+    That is, condition signatures or a status past ``learning`` (with a full-state input the
+    status only says the identification does not run).
     """
     return bool(run.integrity_conditions) or any(values.get('state') not in (None, 'learning')
                                                  for _, values in run.integrity_status)
 
 
 def condition_timeline(run) -> list:
-    """Return the monitor's condition over time.
+    """Return the monitor's condition over time as ``[(t [s], label)]``.
 
-    ``[(t [s], label)]``: the monitor's condition over time, from its status where recorded,
-    else from ``/moor/integrity/condition``.
+    From its status where recorded, else from ``/moor/integrity/condition``.
     """
     if run.integrity_status:
         return [(t, values['condition']) for t, values in run.integrity_status
@@ -83,8 +82,7 @@ def state_timeline(run) -> list:
 def condition_keys(run) -> list:
     """Return the condition keys in the monitor's order.
 
-    Condition keys in the monitor's order (``/moor/integrity/conditions``, else the
-    status's ``residual.<key>`` values).
+    From ``/moor/integrity/conditions``, else from the status's ``residual.<key>`` values.
     """
     keys = {}
     for _, values in run.integrity_conditions:
@@ -101,10 +99,10 @@ def condition_keys(run) -> list:
 
 
 def residual_series(run) -> dict:
-    """Return each condition's residuals over time.
+    """Return each condition's residuals over time, ``{key: (times [s], residuals)}``.
 
-    ``{key: (times [s], residuals)}`` (NaN before an event), from
-    ``/moor/integrity/conditions`` where recorded, else from the status.
+    NaN before an event; from ``/moor/integrity/conditions`` where recorded, else from the
+    status.
     """
     keys = condition_keys(run)
     if run.integrity_conditions:
@@ -175,10 +173,9 @@ def _colours(labels) -> dict:
 
 
 def _labels(run, keys) -> list:
-    """Return the condition labels to show, in order.
+    """Return every condition label to show, in order.
 
-    Every condition label to show: unknown, intact, the monitor's conditions, then others
-    seen.
+    Unknown, intact, the monitor's conditions, then others seen.
     """
     labels = [condition_label(k) for k in keys]
     labels = ([INTACT.label] if INTACT.label not in labels else []) + labels
@@ -244,11 +241,10 @@ def plot_timeline(run, plt):
 
 
 def _zoom_window(track, predicted, pad=0.12, least=20.0, reach=3.0):
-    """Return the plot window around the track and the equilibria near it.
+    """Return the plot window (x_min, x_max, y_min, y_max) [m] around the track.
 
-    (x_min, x_max, y_min, y_max) [m]: a square around the track [m] and the predicted
-    equilibria [m] within ``reach`` track spans of its centre, with a margin, at least
-    ``least`` m wide.
+    A square around the track [m] and the predicted equilibria [m] within ``reach`` track spans
+    of its centre, with a margin, at least ``least`` m wide.
     """
     points = np.asarray(track, dtype=float).reshape(-1, 2)
     if len(points):
@@ -267,8 +263,8 @@ def _zoom_window(track, predicted, pad=0.12, least=20.0, reach=3.0):
 def plot_plan(run, plt):
     """Plot the plan view of the vessel track with each condition's predicted equilibrium.
 
-    Figure: plan view of the vessel track with each condition's predicted equilibrium; the
-    whole set on the left, the track and the equilibria near it on the right.
+    Returns the figure: the whole set on the left, the track and the equilibria near it on the
+    right.
     """
     labels = _labels(run, condition_keys(run))
     colours = _colours(labels[1:])
