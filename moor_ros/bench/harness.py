@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Hold what every `moor bench` step shares.
 
-What every `moor bench` step shares: the cases' constants, the targets, progress lines,
-timing, perturbed states and stopping a child process.
+The cases' constants, the targets, progress lines, timing, perturbed states and stopping a child
+process.
 """
 
 import math
@@ -82,8 +82,7 @@ def time_calls(function, inputs, warm_up: int):
 def perturbed_states(system, base, count: int, seed: int = SEED):
     """Return ``count`` states near ``base``, vessel and buoys moved at random.
 
-    ``count`` states near ``base``: vessel and buoys moved at random (:mod:`moor_ros.bench`
-    says by how much).
+    :mod:`moor_ros.bench` says by how much.
     """
     import numpy as np
     rng = np.random.default_rng(seed)

@@ -25,9 +25,8 @@ def add_common(parser):
 def add_sweep(parser, scenarios: str, depths: str, resolution: str, out: str):
     """Add the options of a sweep over a plane of two parameters on Dask.
 
-    The options of a sweep over a plane of two parameters on Dask (`moor catastrophe`,
-    `moor sensitivity`), with the defaults the help names: ``scenarios``, ``depths``,
-    ``resolution`` and the output folder ``out``.
+    For `moor catastrophe` and `moor sensitivity`, with the defaults the help names:
+    ``scenarios``, ``depths``, ``resolution`` and the output folder ``out``.
     """
     parser.add_argument('--scenario', action='append', default=None, metavar='NAME|FILE',
                         help=f'scenario, repeatable or comma-separated (default {scenarios})')
@@ -76,8 +75,7 @@ def check_seconds(value: float, option: str):
 def perturbation(system, items) -> list:
     """Turn repeated ``--perturb LABEL=VALUE`` into one offset per state entry.
 
-    Repeated ``--perturb LABEL=VALUE`` to one offset per state entry (labels as in the CSV
-    header of `moor simulate`).
+    The labels are as in the CSV header of `moor simulate`.
     """
     labels = system.labels()
     delta = [0.0] * len(labels)

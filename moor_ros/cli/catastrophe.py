@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Define `moor catastrophe`: catastrophe sets over two design parameters.
 
-`moor catastrophe`: catastrophe sets over two design parameters (the run:
-:mod:`moor_ros.tools.catastrophe_run`).
+The run: :mod:`moor_ros.tools.catastrophe_run`.
 """
 
 import json

@@ -48,8 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Run `moor` and return the exit status.
 
-    Entry point of `moor`; returns the exit status. The one error boundary of the command
-    line: every expected error ends with one line on stderr and exit status 2.
+    The entry point of `moor` and the one error boundary of the command line: every expected
+    error ends with one line on stderr and exit status 2.
     """
     parser = build_parser()
     name = 'moor'

@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Define `moor sensitivity`: the coefficient sensitivity study of the regions.
 
-`moor sensitivity`: the coefficient sensitivity study of the regions, a sweep on Dask (the
-study: :mod:`moor_ros.tools.sensitivity`).
+A sweep on Dask (the study: :mod:`moor_ros.tools.sensitivity`).
 """
 
 import json

@@ -83,8 +83,7 @@ class Task:
 def describe(task: Task) -> str:
     """Say which set and which part of its grid a task covers.
 
-    Which set and which part of its grid a task covers, e.g. ``paper-g1 750 m, grid row 3
-    (suspended_length = 650 m)``.
+    E.g. ``paper-g1 750 m, grid row 3 (suspended_length = 650 m)``.
     """
     spec = task.spec
     where = spec.label if spec.depth is None else f'{spec.label} {spec.depth:g} m'
@@ -228,8 +227,7 @@ class SetPlanner:
     def stale(self, task: Task) -> bool:
         """Tell whether a task handed out earlier is no longer needed.
 
-        Whether a task handed out earlier is no longer needed (a backward trace of a curve
-        that closed without it); its result would be ignored.
+        E.g. a backward trace of a curve that closed without it; its result would be ignored.
         """
         return task.kind == 'trace' and (self.tracing is None
                                          or task.payload[3] != len(self.curves))
@@ -275,8 +273,8 @@ class SetPlanner:
     def _accept_trace(self, task, result, counts):
         """Accept a trace's result when the curve needs it.
 
-        A trace's result; a backward trace counts only if the curve needs it (so the counts
-        do not depend on whether it was started speculatively).
+        A backward trace counts only if the curve needs it (so the counts do not depend on
+        whether it was started speculatively).
         """
         forward = task.payload[1] == 1
         self.tracing[1 if forward else 2] = (result, counts)

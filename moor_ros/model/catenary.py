@@ -40,10 +40,9 @@ _ON_SEABED = 1e-6  # [m] an end this close to the seabed rests on it
 class SegmentRaw(NamedTuple):
     """The layout of :func:`segment_raw`'s solution, a plain tuple on the fast path.
 
-    The layout of :func:`segment_raw`'s solution: the fields of :class:`SegmentSolution`,
-    the direction split and the partials flat. The fast path returns a plain tuple in this
-    order (building a named tuple per solve costs 3 % of a monitor update);
-    ``SegmentRaw(*raw)`` names it, and consumers unpack it in this order.
+    The fields of :class:`SegmentSolution`, the direction split and the partials flat. The fast
+    path returns a plain tuple in this order (building a named tuple per solve costs 3 % of a
+    monitor update); ``SegmentRaw(*raw)`` names it, and consumers unpack it in this order.
     """
 
     regime: str  # 'free', 'seabed' or 'slack'
@@ -175,10 +174,9 @@ def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
 
 
 def _make_solution(raw) -> SegmentSolution:
-    """Build a :class:`SegmentSolution` from a :class:`SegmentRaw`.
+    """Build a :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`.
 
-    A :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`
-    (without __init__).
+    Without __init__.
     """
     regime, h, v_a, v_b, grounded, ex, ey, span, p, iterations = raw
     sol = object.__new__(SegmentSolution)

@@ -80,7 +80,7 @@ def dissipativity(system: MooringSystem, state, tolerance: float = 1e-9,
                   jacobian=None) -> Dissipativity:
     """Return the drag dissipativity at a state (the monitor's entry point).
 
-    The drag dissipativity at a state (:class:`Dissipativity`); the monitor's entry point.
+    A :class:`Dissipativity`.
 
     Args:
         system: the moored system.

@@ -219,10 +219,9 @@ class _Continuation:
         return MooringSystem(self.scenario.with_values(**{self.name: value}))
 
     def point(self, value, near, guess=None):
-        """Return the equilibrium at ``value`` on the branch through ``near``.
+        """Return (point, reason): the equilibrium at ``value`` on the branch through ``near``.
 
-        The equilibrium at ``value`` by Newton from ``guess`` (default: ``near``'s state),
-        on the branch through ``near``; (point, reason).
+        Found by Newton from ``guess`` (default: ``near``'s state).
         """
         if self.stop is not None and self.stop():
             raise DistanceCancelled('distances: cancelled')

@@ -145,10 +145,10 @@ class DragSegment(NamedTuple):
 
 
 class GeometricDragSegment(NamedTuple):
-    """The layout of a drag segment with the geometry of the published formulation.
+    """The layout of a :class:`DragSegment` with the geometry of the published formulation.
 
-    The layout of a :class:`DragSegment` with the geometry the published formulation needs
-    (:mod:`.drag_published`); plain tuples in this order, as for :class:`DragSegment`.
+    The geometry :mod:`.drag_published` needs; plain tuples in this order, as for
+    :class:`DragSegment`.
     """
 
     free: bool

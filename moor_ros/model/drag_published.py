@@ -52,8 +52,7 @@ _END_B = np.eye(3, 6, 3)  # [0, I]: the velocity of end b
 class PublishedDrag(LineDrag):
     """The paper's drag formulation, ``published`` (docs/model.md §10).
 
-    ``published``: the paper's drag formulation, docs/model.md §10 (options: see the module
-    docstring).
+    Its options: see the module docstring.
     """
 
     horizontal: bool = True
@@ -199,11 +198,10 @@ class PublishedDrag(LineDrag):
 
 
 def _lowest_point_map(h, v_end, at_a, ex, ey, span, weight, partials):
-    """Return the lowest point's velocity relative to an end, per end velocity.
+    """Return d(lowest point - end)/d(p_a, p_b), (3, 6) [-], from the catenary partials.
 
-    d(lowest point - end)/d(p_a, p_b): the velocity of the lowest point next to an end
-    (sag point, or touchdown point) relative to that end, per end velocity, (3, 6) [-], from the
-    catenary partials (inextensible geometry).
+    The velocity of the lowest point next to an end (sag point, or touchdown point) relative to
+    that end, per end velocity, for the inextensible geometry.
 
     From end a the lowest point lies x* = (H/w) asinh(-V_a/H) along e and h* = (sqrt(H^2 +
     V_a^2) - H)/w below; from end b, x* = (H/w) asinh(V_b/H) back along e. H and V change with

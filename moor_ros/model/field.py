@@ -113,10 +113,9 @@ def _mapping(data, key):
 def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
     """Return the raw scenario of the real vessel.
 
-    The raw scenario of the real vessel: a copy of ``raw`` with every anchor pinned at the
-    nominal intact position (``anchor.position``), the hull coefficients times
-    ``hull_scale``, the chain weights times ``chain_weight_scale`` and the external load
-    added to the vessel's.
+    A copy of ``raw`` with every anchor pinned at the nominal intact position
+    (``anchor.position``), the hull coefficients times ``hull_scale``, the chain weights times
+    ``chain_weight_scale`` and the external load added to the vessel's.
 
     Raises:
         ScenarioError: the nominal scenario is invalid.
@@ -290,9 +289,9 @@ class FieldVessel:
     def prepare(self, condition: Condition = None, raw: dict = None) -> Restart:
         """Check a change and build its integration from the present state.
 
-        Check a change and build its integration from the present state (mapped by
-        label): the total ``condition`` (default: as now) and a new nominal ``raw``
-        (default: as now, e.g. a changed current). Nothing changes until :meth:`apply`.
+        The present state is mapped by label. The change: the total ``condition`` (default: as
+        now) and a new nominal ``raw`` (default: as now, e.g. a changed current). Nothing
+        changes until :meth:`apply`.
 
         Raises:
             ModelError: an impossible condition or scenario, or no line solution from the
@@ -331,8 +330,8 @@ class FieldVessel:
     def sample(self, tensions: bool = True) -> SensorSample:
         """Return the sensors' readings at :attr:`t`.
 
-        The sensors' readings at :attr:`t` (seeded Gaussian noise; the same number of
-        draws with or without ``tensions``, so the sequence does not depend on it).
+        With seeded Gaussian noise; the same number of draws with or without ``tensions``, so
+        the sequence does not depend on it.
         """
         n = self.noise
         e = self._rng.standard_normal(8 + len(self.line_names))

@@ -244,7 +244,6 @@ def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients)
 def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients) -> tuple:
     """Return :meth:`AllAngleHull.jacobian_values` of a hull.
 
-    :meth:`AllAngleHull.jacobian_values` of a hull: the 9 entries of d(X_H, Y_H, N_H)/
-    d(u, v, r) row by row (units there).
+    The 9 entries of d(X_H, Y_H, N_H)/d(u, v, r) row by row (units there).
     """
     return AllAngleHull(coeffs).jacobian_values(u, v, r)

@@ -2,9 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Hold the tuning of the identifier of a failed line or a lost buoy.
 
-The tuning of the identifier of a failed line or a lost buoy (:mod:`.identify`) and of the
-fit of the conditions' transients (:mod:`.signature_fit`); the monitor's ``integrity.*``
-parameters set some of them.
+The tuning of :mod:`.identify` and of the fit of the conditions' transients
+(:mod:`.signature_fit`); the monitor's ``integrity.*`` parameters set some of them.
 """
 
 from dataclasses import dataclass

@@ -14,8 +14,8 @@ class Cancelled(ModelError):
 def serve_jobs(connection, answer) -> None:
     """Answer the jobs received on ``connection`` until told to stop.
 
-    Answer jobs received on ``connection`` with ``answer(job, connection)`` until ``None``
-    arrives, the parent closes the pipe, or Ctrl-C.
+    Each with ``answer(job, connection)``, until ``None`` arrives, the parent closes the pipe,
+    or Ctrl-C.
 
     Each answer is sent as ``('done', result, elapsed_s)``, ``('failed', reason, elapsed_s)``
     for a model error (one line), or ``('cancelled', None, elapsed_s)`` when ``answer`` raised

@@ -55,8 +55,7 @@ class NoLineDrag(LineDrag):
 class CurrentDrag(LineDrag):
     """Morison drag from the full relative velocity, ``current`` (docs/model.md §3).
 
-    ``current``: Morison drag from the full relative velocity, linear lumping
-    (docs/model.md §3).
+    Linear lumping.
     """
 
     name = 'current'

@@ -2,9 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Provide the identifier's low-pass filter.
 
-The identifier's low-pass filter: on sampled data (:class:`LowPass`, the monitor's measured
-current and the identifier's pose and tensions) and on a predicted signal as that filter would
-show it (:func:`filtered_signal`, the condition signatures the identifier fits).
+On sampled data (:class:`LowPass`, the monitor's measured current and the identifier's pose and
+tensions) and on a predicted signal as that filter would show it (:func:`filtered_signal`, the
+condition signatures the identifier fits).
 """
 
 import math
@@ -65,8 +65,8 @@ class LowPass:
 def filtered_signal(times, values, time_constant: float, step: float = 1.0):
     """Return a predicted signal as the identifier's low-pass filter would show it.
 
-    A predicted signal (zero before ``times[0]``) as the identifier's low-pass filter would
-    show it: (times, values) on a grid of ``step`` [s] from ``times[0] - step``.
+    The signal is zero before ``times[0]``; returns (times, values) on a grid of ``step`` [s]
+    from ``times[0] - step``.
     """
     grid = np.arange(times[0] - step, times[-1] + 0.5 * step, step)
     raw = np.stack([np.interp(grid, times, values[:, c], left=0.0)

@@ -145,8 +145,7 @@ def _write_diameter(data, value):
 def _write_suspended_length(data, value):
     """Move the fairlead-nearest buoy of every line to ``value``.
 
-    The fairlead-nearest buoy of every line to ``value``; the line's other buoys move with
-    it.
+    The line's other buoys move with it.
     """
     for buoys in _buoy_lists(data):
         if not isinstance(buoys[0], dict):
@@ -216,8 +215,7 @@ CURRENT = ('current_speed', 'current_direction')
 def read_values(raw: dict) -> dict:
     """Return the values of the canonical parameters as a raw scenario gives them.
 
-    Values of the canonical parameters as a raw scenario gives them (first line/buoy);
-    a parameter the scenario does not give as a number is left out.
+    From the first line/buoy; a parameter the scenario does not give as a number is left out.
     """
     out = {}
     for name, parameter in PARAMETERS.items():

@@ -85,10 +85,10 @@ class Scenario:
     def with_values(self, **values) -> 'Scenario':
         """Return the scenario with other canonical values.
 
-        The scenario with other canonical values (:mod:`.parameters`, in their units),
-        re-derived from :attr:`source`: the same as ``parse(apply_overrides(source,
-        values))``, whose ``source`` it carries. A change of the current alone is not parsed
-        again (the current enters nothing else of the scenario).
+        The values of :mod:`.parameters`, in their units. Re-derived from :attr:`source`: the
+        same as ``parse(apply_overrides(source, values))``, whose ``source`` it carries. A
+        change of the current alone is not parsed again (the current enters nothing else of the
+        scenario).
 
         Raises:
             ScenarioError: an unknown name or a value the scenario refuses.
@@ -167,8 +167,7 @@ MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 def _read_capped(path: Path) -> str:
     """Return the text of a regular file of at most :data:`MAX_SCENARIO_BYTES`.
 
-    The text of a regular file of at most :data:`MAX_SCENARIO_BYTES` (devices and FIFOs
-    are refused, never read).
+    Devices and FIFOs are refused, never read.
     """
     mode = path.stat().st_mode
     if not stat.S_ISREG(mode):
@@ -225,9 +224,8 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
 def freeze_reference_design(raw: dict) -> dict:
     """Return a copy of the raw scenario whose anchors name the buoys they were placed for.
 
-    A copy of the raw scenario in which every pretension-placed anchor names the buoys it
-    was placed for (``anchor.reference_buoys``), so that changing or removing the line's buoys
-    leaves the anchor where it is.
+    Every pretension-placed anchor gets ``anchor.reference_buoys``, so that changing or removing
+    the line's buoys leaves the anchor where it is.
     """
     data = copy.deepcopy(raw)
     _freeze_reference_design(data)

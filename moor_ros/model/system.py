@@ -372,8 +372,8 @@ class MooringSystem:
     def fairlead_tensions(self, x: np.ndarray) -> list:
         """Return the tension at each line's fairlead [N] at state x, in line order.
 
-        Tension at each line's fairlead [N] at state x (in line order), solving only the
-        fairlead segments (what a load cell reads; cheaper than :meth:`solve_lines`).
+        Solves only the fairlead segments (what a load cell reads; cheaper than
+        :meth:`solve_lines`).
         """
         xl = np.asarray(x, dtype=float).tolist()
         fair = self._fairleads(xl)
@@ -383,8 +383,7 @@ class MooringSystem:
     def check_lines(self, x: np.ndarray) -> None:
         """Raise LineSolveError when state x has no line solution.
 
-        Raise LineSolveError when state x has no line solution (the solution found is kept
-        for the next evaluation at the same node positions).
+        The solution found is kept for the next evaluation at the same node positions.
         """
         x = np.asarray(x, dtype=float)
         self._solved(x, x.tolist())

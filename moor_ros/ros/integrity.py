@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """The stability monitor's integrity part: which condition is the mooring in.
 
-The stability monitor's integrity part: which condition is the mooring in (no ROS here
-except the logger it is given).
+No ROS here except the logger it is given.
 
 It feeds the identifier (:mod:`moor_ros.model.identify`) with the sensor samples, keeps the
 condition signatures (:mod:`moor_ros.model.signatures`) up to date in a worker process (at the
@@ -58,8 +57,7 @@ class Integrity:
     def use(self, system, settings: IdentifySettings = None):
         """Watch a new intact system (None: nothing).
 
-        Watch a new intact system (None: nothing); the identification starts anew (with
-        ``settings`` when given).
+        The identification starts anew (with ``settings`` when given).
         """
         with self._lock:
             if settings is not None:
@@ -111,9 +109,9 @@ class Integrity:
     def request(self, scenario: Scenario):
         """Ask for signatures of ``scenario`` when there are none for its current yet.
 
-        Ask for signatures of ``scenario`` (the intact one under the current in use,
-        :meth:`moor_ros.ros.current.CurrentInUse.scenario`; the worker gets this object) when
-        there are none for its current yet, or they are far from it, and no event is being
+        ``scenario``: the intact one under the current in use
+        (:meth:`moor_ros.ros.current.CurrentInUse.scenario`; the worker gets this object). Also
+        asked for when the signatures are far from its current; never while an event is being
         identified.
         """
         speed, direction = scenario.current_speed, scenario.current_direction

@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Make the stability monitor's ``moor_monitor: integrity`` status.
 
-The stability monitor's ``moor_monitor: integrity`` status: level, message and values of
-the identifier's verdict (no ROS here; :mod:`moor_ros.ros.integrity` holds the verdict).
+Level, message and values of the identifier's verdict (no ROS here;
+:mod:`moor_ros.ros.integrity` holds the verdict).
 
 ERROR when a damaged condition is identified (with the damaged mooring's region and margin)
 or the condition signatures could not be computed, WARN during an event or for an unexplained

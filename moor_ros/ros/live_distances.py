@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Compute the stability monitor's distances to the stability boundary in a worker.
 
-The stability monitor's distances to the stability boundary, computed in a worker process
-(no ROS here but the logger it is given).
+The worker is a process of its own; no ROS here but the logger it is given.
 
 At ``distance_rate`` the monitor hands its newest equilibrium (and the scenario object it was
 analysed under: nothing is parsed again) to :func:`moor_ros.model.distances.serve` when the
@@ -49,8 +48,7 @@ class LiveDistances:
     def request(self, system, equilibrium, parameters):
         """Hand an equilibrium of ``system`` to the worker if it is idle.
 
-        Hand an equilibrium of ``system`` to the worker if it is idle (canonical parameter
-        names ``parameters``).
+        ``parameters``: canonical parameter names.
         """
         if self._worker.busy:
             return
@@ -76,8 +74,7 @@ class LiveDistances:
     def near(self, threshold) -> list:
         """Return the texts of the newest distances below their WARN threshold.
 
-        Texts of the newest distances below their WARN threshold
-        (``threshold(parameter)``, in the parameter's unit).
+        ``threshold(parameter)`` gives the threshold, in the parameter's unit.
         """
         if self.newest is None:
             return []

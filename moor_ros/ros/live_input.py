@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Choose the input the stability monitor analyses, and its state vector.
 
-Which input the stability monitor analyses, and the state vector it gives (no ROS here
-but the messages it is handed, read through :mod:`moor_ros.ros.convert`).
+No ROS here but the messages it is handed, read through :mod:`moor_ros.ros.convert`.
 
 Only the newest input is kept: a simulator's full ``/moor/state`` (``state``), odometry with
 ``/moor/buoys`` (``odometry``) while no full state is fresh, and odometry alone (``sensors``, a
@@ -49,9 +48,8 @@ class LiveInput:
     def newest(self):
         """Return (source, data, wall receive time) of the newest input, or None.
 
-        (source, data, wall receive time) of the newest input: a full state or odometry
-        with buoys while they are fresh, else odometry alone (``sensors``); None when there is
-        none.
+        A full state or odometry with buoys while they are fresh, else odometry alone
+        (``sensors``); None when there is none.
         """
         odometry = self._sensors.odometry
         if self._state is not None and (time.monotonic() - self._state[2] <= self._timeout()
@@ -65,8 +63,7 @@ class LiveInput:
 def state_vector(system, source: str, data, previous) -> tuple:
     """Return (state vector, sensor time [s] or None) of an input of ``system``.
 
-    (state vector, sensor time [s] or None) of an input of ``system``; ``previous``: the
-    last equilibrium (the buoys of odometry alone start from it), or None.
+    ``previous``: the last equilibrium (the buoys of odometry alone start from it), or None.
 
     Raises:
         ValueError: a malformed or non-finite input.

@@ -234,9 +234,8 @@ class MonitorNode(Node):
     def _analysis_system(self, source):
         """Return the system to analyse.
 
-        The system to analyse: the scenario's, under the current in use
-        (:meth:`CurrentInUse.scenario`), in the identified condition when the input is the
-        sensors.
+        The scenario's, under the current in use (:meth:`CurrentInUse.scenario`), in the
+        identified condition when the input is the sensors.
         """
         base = self.system
         if source in ('state', 'odometry'):
@@ -315,8 +314,8 @@ class MonitorNode(Node):
     def _utilisation(self, system, state, condition, level, message, values):
         """Publish the line utilisation and the per-line statuses.
 
-        Publish the line utilisation; per-line statuses, and the stability status raised to
-        WARN/ERROR when a line is near or above its allowed utilisation.
+        The stability status is raised to WARN/ERROR when a line is near or above its allowed
+        utilisation.
         """
         share = self._value('utilisation_warn')
         util = line_utilisation(

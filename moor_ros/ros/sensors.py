@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """What the stability monitor keeps of a vessel's sensors.
 
-What the stability monitor keeps of a vessel's sensors (no ROS here but the messages it is
-handed through :mod:`moor_ros.ros.convert`).
+No ROS here but the messages it is handed through :mod:`moor_ros.ros.convert`.
 
 - Odometry: the newest accepted sample (mooring frame) and its wall receive time.
 - Current: a low-pass filter of the measured current (time constant in the sensor clock) and
@@ -62,8 +61,7 @@ class SensorInputs:
     def add_current(self, msg):
         """Accept a current message into the filter.
 
-        Accept a current message into the filter; returns the filtered (cx, cy) and its
-        standard error [m/s], or None.
+        Returns the filtered (cx, cy) and its standard error [m/s], or None.
         """
         try:
             t, value = convert.sensor_current(msg, self.frame)

@@ -180,12 +180,11 @@ class SimulatorNode(Node):
         return state
 
     def _engine(self, nominal, condition, state, t0):
-        """Return the published system, state and integration of a condition.
+        """Return (published system, state, integration) of the nominal system in a condition.
 
-        (published system, state, integration) of the nominal system in a condition,
-        from ``state`` (None: the equilibrium plus the perturbation) at ``t0`` [s]; in
-        sensors_only mode the integration is a :class:`FieldVessel` or a :class:`Restart` of
-        the present one, and the published system the nominal one.
+        From ``state`` (None: the equilibrium plus the perturbation) at ``t0`` [s]; in
+        sensors_only mode the integration is a :class:`FieldVessel` or a :class:`Restart` of the
+        present one, and the published system the nominal one.
         """
         if self.sensors_only:
             if state is not None:
@@ -341,8 +340,8 @@ class SimulatorNode(Node):
     def _messages(self, t, state) -> list:
         """Return the (publisher, message) pairs of one sample.
 
-        (publisher, message) of one sample: the sensors' readings in sensors_only mode,
-        else the full state (markers at their own rate).
+        The sensors' readings in sensors_only mode, else the full state (markers at their own
+        rate).
         """
         if self.sensors_only:
             sample = self.sim.sample()

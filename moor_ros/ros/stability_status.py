@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Make the stability monitor's ``moor_monitor: stability`` status.
 
-The stability monitor's ``moor_monitor: stability`` status: level, message and values of
-one analysis (no ROS here; :func:`moor_ros.ros.convert.diagnostics` makes the message).
+Level, message and values of one analysis (no ROS here; :func:`moor_ros.ros.convert.diagnostics`
+makes the message).
 
 The level is ERROR outside region I, WARN for a margin below ``warn_margin``, a distance to the
 stability boundary below its ``distance_warn.<parameter>`` threshold or a drag formulation that

@@ -2,9 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Compute the stability monitor's line utilisation and how it raises the status.
 
-The stability monitor's line utilisation: tension / breaking strength from the model and
-from the load cells, one ``moor_monitor: line <name>`` status per line, and how it raises the
-stability status (no ROS here).
+The utilisation is tension / breaking strength, from the model and from the load cells, with one
+``moor_monitor: line <name>`` status per line (no ROS here).
 
 The allowed utilisation is 1 / ``safety_factor.intact`` (1 / ``safety_factor.damaged`` once a
 damaged condition is identified). A line is ERROR above the allowed, WARN above
@@ -94,8 +93,8 @@ def raise_status(utilisation: LineUtilisation, share: float, level: str, message
                  values: dict) -> tuple:
     """Return (level, message) of the stability status raised by the most utilised line.
 
-    (level, message) of the stability status raised by the most utilised line: ERROR above
-    the allowed, WARN (from OK) above ``share`` of it; its values are added to ``values``.
+    ERROR above the allowed, WARN (from OK) above ``share`` of it; its values are added to
+    ``values``.
     """
     line, peak = utilisation.worst
     if line is None:

@@ -9,8 +9,7 @@ import threading
 class ModelWorker:
     """Runs model jobs in a process of its own, the newest job only.
 
-    Runs model jobs in a process of its own (no contention with the node for Python's
-    lock): one job at a time, the newest job only.
+    One job at a time; its own process means no contention with the node for Python's lock.
 
     A thread of the node hands each job to the process over a pipe and waits for the answer
     (waiting releases the lock), then calls ``done(context, payload, elapsed)``. The process is
@@ -52,8 +51,7 @@ class ModelWorker:
     def submit(self, context, job):
         """Queue ``job`` with a ``context`` handed back to ``done``.
 
-        Queue ``job`` (what ``serve`` receives) with a ``context`` handed back to ``done``;
-        replaces a job not yet started.
+        ``job`` is what ``serve`` receives; it replaces a job not yet started.
         """
         with self._lock:
             self._job = (context, job)

@@ -2,6 +2,5 @@
 # Licensed under the Apache License, Version 2.0
 """Hold what the `moor` subcommands run.
 
-What the `moor` subcommands run (results, reports, plots, sweeps, the demo); the command
-line itself is :mod:`moor_ros.cli`.
+Results, reports, plots, sweeps, the demo; the command line itself is :mod:`moor_ros.cli`.
 """

@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Run `moor catastrophe`: catastrophe sets over two design parameters.
 
-Running `moor catastrophe`: catastrophe sets over two design parameters, like the paper's
-Figure 4 (the options: :mod:`moor_ros.cli.catastrophe`).
+Like the paper's Figure 4 (the options: :mod:`moor_ros.cli.catastrophe`).
 
 The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
 (imported when the command runs, so `moor --help` stays fast), their tasks run on a Dask
@@ -355,9 +354,8 @@ class CatastropheRun:
 def run_catastrophe(args, workers, scheduler, stream=sys.stderr) -> CatastropheRun:
     """Compute and write the sets of the `moor catastrophe` options ``args`` on Dask.
 
-    Compute and write the sets of the `moor catastrophe` options ``args`` on a Dask cluster
-    (a local one of ``workers`` processes, or the one at ``scheduler``: see
-    :func:`moor_ros.tools.sweep.choose_cluster`), the progress bar on ``stream``.
+    On a local cluster of ``workers`` processes, or the one at ``scheduler`` (see
+    :func:`moor_ros.tools.sweep.choose_cluster`); the progress bar on ``stream``.
 
     Everything is checked, and the output folder prepared, before the cluster starts; Ctrl-C
     keeps the finished sets (``doc['interrupted']``).

@@ -78,8 +78,8 @@ def corner_raw(name, depth, diameter, length, edit=None):
 def measure(raw):
     """Measure a design point at the principal equilibrium.
 
-    (s* forward [m], s* aft [m], region, unstable pairs, Re of the forward buoys' least
-    stable oscillation [1/s]) at the principal equilibrium.
+    Returns (s* forward [m], s* aft [m], region, unstable pairs, Re of the forward buoys' least
+    stable oscillation [1/s]).
     """
     system = MooringSystem(scenario.parse(raw))
     eq = find_equilibrium(system)

@@ -73,8 +73,8 @@ def _spin(executor, stop):
 def _pause_at(pending, duration):
     """Return the simulator's ``end_time``.
 
-    The simulator's ``end_time``: it pauses at its first sample at or after the next
-    injection time (> 0), else it stops at the duration.
+    It pauses at its first sample at or after the next injection time (> 0), else it stops at
+    the duration.
     """
     times = [math.ceil(i.at_s * PUBLISH_RATE - 1e-9) / PUBLISH_RATE for i in pending]
     return min([t for t in times if t > 0.0] + [float(duration)])
@@ -88,10 +88,9 @@ def _damage(condition) -> list:
 
 
 def _inject(simulator, injection, end_time):
-    """Set the simulator's damage parameters to the injection's condition.
+    """Set the simulator's damage parameters to an injection's condition and next ``end_time``.
 
-    Set the simulator's damage parameters to the injection's condition and its next
-    ``end_time``; '' when accepted, else the reason.
+    Returns '' when accepted, else the reason.
     """
     from rclpy.parameter import Parameter
     result = simulator.set_parameters_atomically(

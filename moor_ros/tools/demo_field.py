@@ -38,8 +38,7 @@ class Injection:
 def parse_failures(items, scenario, duration: float) -> tuple:
     """Return the ``--fail`` values as :class:`Injection` objects in time order.
 
-    The ``--fail`` values as :class:`Injection` objects in time order (several at the same
-    time become one).
+    Several at the same time become one.
 
     Raises:
         ScenarioError: a malformed value, a time outside [0, duration), an unknown line, a line
@@ -133,10 +132,9 @@ def integrity_summary(injected, statuses) -> dict:
 
 
 def read_integrity_statuses(bag) -> list:
-    """Return the recorded ``moor_monitor: integrity`` statuses.
+    """Return the recorded ``moor_monitor: integrity`` statuses, in recording order.
 
-    ``[(t [s], {key: value})]`` of the recorded ``moor_monitor: integrity`` statuses (t:
-    the message stamp, the sensors' time), in recording order.
+    As ``[(t [s], {key: value})]``; t: the message stamp, the sensors' time.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message

@@ -189,8 +189,8 @@ class _Signatures:
 def _samples(vessel, injections, settings, current_filter):
     """Yield the field vessel's samples, failing each injection at its time.
 
-    The field vessel's samples at ``settings.rate`` with the FILTERED current, failing
-    each injection at the first sample at or after its time.
+    At ``settings.rate`` with the FILTERED current; each injection fails at the first sample at
+    or after its time.
     """
     pending = list(injections)
     n = int(math.floor(settings.duration * settings.rate + 1e-9))
@@ -210,11 +210,10 @@ def _samples(vessel, injections, settings, current_filter):
 def _verdicts(identifier, samples):
     """Yield ``(t, Verdict)`` as :func:`~moor_ros.model.identify.identify_stream` does.
 
-    As :func:`~moor_ros.model.identify.identify_stream`: feed the samples, ``(t, Verdict)``
-    every :data:`UPDATE_INTERVAL` of sensor time; except that once the state is
-    ``identified`` only the last sample's update is made (a verdict is never revised, and an
-    update then changes nothing but the residuals it reports, whose fits are most of a run's
-    time).
+    Feed the samples and yield every :data:`UPDATE_INTERVAL` of sensor time; except that once
+    the state is ``identified`` only the last sample's update is made (a verdict is never
+    revised, and an update then changes nothing but the residuals it reports, whose fits are
+    most of a run's time).
     """
     next_update, identified, last, reported = -math.inf, False, None, None
     for sample in samples:
@@ -234,10 +233,9 @@ def _verdicts(identifier, samples):
 
 
 def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
-    """Run the field vessel with ``injections`` and identify it from its sensors.
+    """Run the field vessel with ``injections`` once and identify it from its sensors.
 
-    One run: the field vessel with ``injections`` (:class:`Injection` in time order),
-    identified from its sensors.
+    ``injections``: :class:`Injection` objects in time order.
 
     Raises:
         ModelError: the real vessel has no equilibrium or a failure cannot be applied.

@@ -24,7 +24,7 @@ def stability_dict(st: Stability) -> dict:
 def equilibrium_dict(system: MooringSystem, eq: Equilibrium, mirrors=()) -> dict:
     """Return the JSON document of ``moor equilibrium``.
 
-    The JSON document of ``moor equilibrium`` (docs/interface.md §4, with what rebuilds it).
+    As docs/interface.md §4 describes it, with what rebuilds it.
     """
     sc = system.scenario
     out = {'scenario': sc.name, 'converged': eq.converged, 'message': eq.message,
@@ -192,8 +192,7 @@ def condition_dict(result: ConditionResult) -> dict:
 def damaged_text(entries, safety_factors) -> str:
     """Return the one-line-damaged check of ``moor equilibrium --damaged`` as a table.
 
-    The one-line-damaged check of ``moor equilibrium --damaged`` as a table (one row per
-    :func:`condition_dict` entry).
+    One row per :func:`condition_dict` entry.
     """
     intact, damaged = safety_factors
     rows = ['one-line-damaged check (utilisation = largest tension along the line / breaking '

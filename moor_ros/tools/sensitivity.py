@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Run `moor sensitivity`: how the regions move within published coefficient ranges.
 
-`moor sensitivity`: how the regions move within published coefficient ranges (the options:
-:mod:`moor_ros.cli.sensitivity`).
+The options: :mod:`moor_ros.cli.sensitivity`.
 
 The paper finds dynamic loss (Hopf, region III) for geometry G2 at 750 and 800 m; our model
 with the docs/model.md §8 coefficients does not (docs/model.md §7). This study varies, one at a
@@ -205,9 +204,8 @@ DEFAULT_RESOLUTION = '5x4'
 def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
     """Run the study of the `moor sensitivity` options ``args`` on a Dask cluster.
 
-    Run the study of the `moor sensitivity` options ``args`` on a Dask cluster (a local one
-    of ``workers`` processes, or the one at ``scheduler``: see
-    :func:`moor_ros.tools.sweep.choose_cluster`), the progress bars on ``stream``; write
+    A local one of ``workers`` processes, or the one at ``scheduler`` (see
+    :func:`moor_ros.tools.sweep.choose_cluster`); the progress bars on ``stream``. Writes
     ``sensitivity.csv`` and ``sensitivity.json`` in ``args.out``.
 
     Returns:
@@ -308,10 +306,9 @@ def _worst_ends(rows, names, bases) -> dict:
 
 
 def _thresholds(client, name, raw, x, y, depths) -> list:
-    """Find how far the knobs of :data:`SEARCHES` must go for a Hopf point.
+    """Find how far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth.
 
-    How far the knobs of :data:`SEARCHES` must go for a Hopf point, per depth (one Dask task
-    per depth and search).
+    One Dask task per depth and search.
     """
     from moor_ros.model.catastrophe import PlaneSpec
     from moor_ros.tools.sweep import map_ordered

@@ -48,8 +48,7 @@ class SweepError(ModelError):
 def machine_workers() -> int:
     """Return the CPUs this process may run on.
 
-    The CPUs this process may run on (a default local cluster has as many workers, at most
-    :data:`MAX_WORKERS`).
+    A default local cluster has as many workers, at most :data:`MAX_WORKERS`.
     """
     if hasattr(os, 'sched_getaffinity'):
         return len(os.sched_getaffinity(0))
@@ -89,8 +88,8 @@ def choose_cluster(workers, scheduler, environ=None) -> tuple:
 def dask_setup(worker):
     """Set up a local Dask worker: Ctrl-C belongs to the client.
 
-    Dask preload hook of the local workers: Ctrl-C belongs to the client, which cancels the
-    tasks and stops the cluster (``worker``: the Dask worker, unused).
+    The Dask preload hook of the local workers; the client cancels the tasks and stops the
+    cluster (``worker``: the Dask worker, unused).
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -261,8 +260,8 @@ class _Threads:
 def _failure(task, error) -> str:
     """Return one line for a failed task.
 
-    One line for a failed task: its own message (it names the grid point) or the cluster's
-    (a worker that died too often, a worker without moor_ros), prefixed with the task.
+    Its own message (it names the grid point) or the cluster's (a worker that died too often, a
+    worker without moor_ros), prefixed with the task.
     """
     from moor_ros.model.catastrophe_plan import describe, TaskError
     exc = error[1] if isinstance(error, tuple) else error
