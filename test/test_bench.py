@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """`moor bench`: the quick run, bad flags, Ctrl-C, the bag writer's fast path.
 
-`moor bench`: the quick run prints every key with sane values; bad flags; Ctrl-C; the bag
-writer's fast path writes exactly what mcap's ``add_message`` writes.
+The quick run prints every key with sane values; the bag writer's fast path writes exactly what
+mcap's ``add_message`` writes.
 
 No timing is asserted (the machine may be busy); only that each number exists and is sane.
 """

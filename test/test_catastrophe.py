@@ -366,9 +366,8 @@ def test_cli_writes_csv_json_and_figure(tmp_path):
 def test_ctrl_c_keeps_the_finished_sets(tmp_path):
     """SIGINT to `moor catastrophe` during a sweep keeps the finished sets.
 
-    SIGINT to `moor catastrophe` during a four-set sweep on its local Dask cluster (the
-    quick paper-g2 sets first, then paper-g1's with their boundaries): the outstanding tasks
-    are cancelled, the finished sets kept, and the worker processes stop.
+    A four-set sweep on its local Dask cluster (the quick paper-g2 sets first, then paper-g1's
+    with their boundaries): the outstanding tasks are cancelled and the worker processes stop.
     """
     out = tmp_path / 'run'
     proc = subprocess.Popen(MOOR + ['--scenario', 'paper-g2,paper-g1', '--depths', '700,750',

@@ -2,9 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Test the live current path of the monitor (no ROS).
 
-The live current path of the monitor (no ROS): a change of the filtered measured current
-gives one Scenario, which the analysis, the signature request and the distance request all
-take; nothing parses the scenario again on the way, in the node or in a worker.
+A change of the filtered measured current gives one Scenario, which the analysis, the signature
+request and the distance request all take; nothing parses the scenario again on the way, in the
+node or in a worker.
 """
 
 import math

@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """One error hierarchy, and one line with exit status 2 for each error of `moor`.
 
-One error hierarchy: every error moor_ros raises on purpose derives from MoorError, and the
-`moor` command line ends every one of them with one line and exit status 2.
+Every error moor_ros raises on purpose derives from MoorError, and the `moor` command line ends
+every one of them that way.
 """
 
 import importlib

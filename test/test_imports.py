@@ -15,8 +15,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / 'moor_ros'
 def import_graph() -> dict:
     """Return ``{module: {modules of the package it imports}}``.
 
-    ``{module: {modules of the package it imports}}``, every import counted (also those
-    inside functions: a late import still ties the two modules together).
+    Every import is counted, also those inside functions: a late import still ties the two
+    modules together.
     """
     modules = {}
     for path in PACKAGE.rglob('*.py'):

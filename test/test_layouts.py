@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """The named layouts of the tuples that cross module boundaries on the fast path.
 
-The named layouts of the tuples that cross module boundaries on the fast path: a catenary
-solution (catenary -> system) and a segment's drag input (system -> drag).
+A catenary solution (catenary -> system) and a segment's drag input (system -> drag).
 """
 
 from moor_ros.model.catenary import _make_solution, segment_raw, SegmentRaw

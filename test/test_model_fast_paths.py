@@ -133,8 +133,7 @@ def _many_lines(count):
 def _buoys_per_line(name, buoys):
     """Return the scenario with the same ``buoys`` on every line.
 
-    The scenario with ``buoys`` = ((distance from fairlead, diameter), ...) on every line
-    (None: no buoy on the first two lines).
+    ``buoys`` = ((distance from fairlead, diameter), ...); None: no buoy on the first two lines.
     """
     raw = scenario.load_raw(name)
     for k, line in enumerate(raw['lines']):

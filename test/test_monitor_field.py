@@ -54,8 +54,8 @@ pytestmark = pytest.mark.timeout(400)
 class FieldListener(Listener):
     """The test listener, also recording integrity and utilisation, publishing sensor samples.
 
-    The test listener, also recording the integrity condition and the line utilisation,
-    and publishing sensor samples of its own.
+    It records the integrity condition and the line utilisation, and publishes sensor samples of
+    its own.
     """
 
     def __init__(self):
@@ -318,8 +318,7 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
 class Feeder:
     """A plausible sensor stream around paper-g2's equilibrium, with faults on request.
 
-    A plausible sensor stream around paper-g2's equilibrium, published by the test at
-    10 Hz sensor time (five times faster than the wall clock), with faults on request.
+    Published by the test at 10 Hz sensor time (five times faster than the wall clock).
     """
 
     RATE = 10.0  # [Hz] sensor time

@@ -2,8 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """Faults at the nodes.
 
-Faults at the nodes: bad live parameters, bad states and scenarios, failing integration,
-a simulator that crashes and restarts.
+Bad live parameters, bad states and scenarios, failing integration, a simulator that crashes and
+restarts.
 
 The simulator and the monitor run as separate processes on loopback DDS; a listener node in
 the test publishes inputs, calls the parameter services and records the outputs. Every wait

@@ -2,8 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """moor_replay: republishing, /clock, truncated and missing bags.
 
-moor_replay: every message republished, /clock from the recorded time, truncated and
-missing bags.
+Every message republished, /clock from the recorded time.
 
 Bags are synthesised with BagWriter (deterministic content and counts); the replay runs as a
 separate process while a subscriber in the test counts per topic. Every wait is bounded.

@@ -2,9 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """The simulator playing a real vessel (``sensors_only``) on loopback DDS.
 
-The simulator playing a real vessel (``sensors_only``), as a separate process on loopback
-DDS: only sensor topics carry data, the scenario stays the nominal intact one after a live line
-failure, a bad line name is refused, and the odometry shows the vessel leaving.
+As a separate process: only sensor topics carry data, the scenario stays the nominal intact one
+after a live line failure, a bad line name is refused, and the odometry shows the vessel
+leaving.
 """
 
 from geometry_msgs.msg import PoseArray, Vector3Stamped

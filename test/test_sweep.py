@@ -2,9 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Sweeps on Dask distributed: the same catastrophe sets, bit for bit, everywhere.
 
-Sweeps on Dask distributed: the same catastrophe sets, bit for bit, in process, on the default
-LocalCluster and on a separately started `dask scheduler` + `dask worker` on 127.0.0.1; a worker
-killed mid-sweep; a task that raises; the cluster options; nothing listens beyond loopback.
+In process, on the default LocalCluster and on a separately started `dask scheduler` +
+`dask worker` on 127.0.0.1; a worker killed mid-sweep; a task that raises; the cluster options;
+nothing listens beyond loopback.
 
 Two small sets: paper-g1 at 750 m (an open static boundary: both traces run) and paper-g2 at
 700 m over buoy diameter x current speed (a closed Hopf island: the speculative backward trace
@@ -52,9 +52,8 @@ def specs():
 def reference(specs, tmp_path_factory):
     """Return the sets by the plain in-process loop, in a fresh interpreter.
 
-    The sets by the plain in-process loop (:func:`compute_set`, no Dask), run in a fresh
-    interpreter with one BLAS thread like the workers (this process's BLAS may have more, which
-    only makes it slower: the bits are the same).
+    The loop is :func:`compute_set`, no Dask, with one BLAS thread like the workers (this
+    process's BLAS may have more, which only makes it slower: the bits are the same).
     """
     path = tmp_path_factory.mktemp('reference') / 'sets.pickle'
     code = ('import pickle, sys\n'
@@ -196,8 +195,7 @@ def _stop(procs):
 def external(tmp_path_factory):
     """Start `dask scheduler` and `dask worker` on 127.0.0.1; stop them by PID.
 
-    `dask scheduler` and `dask worker` (two worker processes of one thread) on 127.0.0.1,
-    started here and stopped by PID.
+    Two worker processes of one thread.
     """
     folder = tmp_path_factory.mktemp('cluster')
     env = dict(os.environ, PYTHONPATH=str(REPO))
@@ -239,8 +237,7 @@ def test_a_separately_started_cluster_gives_the_in_process_sets_bit_for_bit(spec
 class _KillOnce:
     """A progress bar that kills a busy worker once the first set is finished.
 
-    A progress bar that kills, by PID, a worker busy with a task of the unfinished set as
-    soon as the first set is finished.
+    It kills, by PID, a worker busy with a task of the unfinished set.
     """
 
     def __init__(self, client):
