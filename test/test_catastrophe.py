@@ -143,8 +143,8 @@ def _classify_beside(solver, point, ds, dt):
 def test_located_boundaries_separate_the_regions_within_a_centimetre(name, request):
     """Just either side of a boundary the classification differs as its kind says.
 
-    Just either side (+-0.01 m in D_B, +-1 m in l_w2) the classification differs as the
-    boundary's kind says, and only in that respect.
+    Either side: +-0.01 m in D_B, +-1 m in l_w2; the classification differs only in that
+    respect.
     """
     result = request.getfixturevalue(name)
     spec = result.spec
@@ -219,8 +219,8 @@ def test_g2_has_no_dynamic_loss_with_the_published_coefficients():
 def test_g2_has_a_closed_hopf_island_in_strong_current_at_700_m():
     """With the published coefficients G2 loses dynamic stability only in strong current.
 
-    With the published coefficients G2 does lose dynamic stability, but only in currents of
-    about 2 to 2.9 m/s (the paper's is 1.03 m/s) and only at 700 m: a closed boundary.
+    Only in currents of about 2 to 2.9 m/s (the paper's is 1.03 m/s) and only at 700 m: a closed
+    boundary.
     """
     spec = PlaneSpec('paper-g2', scenario.load_raw('paper-g2'), 700.0, DIAMETER,
                      Axis('current_speed', 1.5, 3.0, 4))
@@ -251,8 +251,8 @@ def test_across_the_static_boundary_the_vessel_settles_on_a_mirror_equilibrium(
         g1_set, diameter, unstable):
     """Region II: the symmetric equilibrium is left for a yawed mirror one.
 
-    Region II: the symmetric equilibrium is left for a yawed mirror one (slow: the mirror's
-    own margin is ~2.5e-4 1/s, so the last metres are checked as a converging approach).
+    Slow: the mirror's own margin is ~2.5e-4 1/s, so the last metres are checked as a converging
+    approach.
     """
     system, eq, state = _start(g1_set.spec, diameter, 650.0, {'vessel.y': 50.0})
     assert eq.stability.static_loss == unstable
@@ -280,7 +280,7 @@ def test_across_the_dynamic_boundary_the_forward_buoys_oscillation_grows(hopf_se
     """Region III: the forward buoy's heave oscillation grows; on the stable side it decays.
 
     Region III is the forward buoys' heave doublet: kicked 1 cm in heave, the forward buoy
-    oscillates with the pair's period and grows; on the stable side it decays.
+    oscillates with the pair's period.
     """
     system, eq, state = _start(hopf_set.spec, diameter, 650.0, {'line1.buoy1.z': 0.01})
     assert eq.stability.dynamic_loss == unstable

@@ -122,8 +122,8 @@ def _counting_newton(monkeypatch):
 def test_warm_start_gives_the_cold_answers_with_fewer_solves(g1_speed, monkeypatch, speed):
     """Hints from an earlier answer give the same critical speed with fewer solves.
 
-    Hints from the answer at 1.0289 m/s: the same critical speed, found with fewer solves,
-    at the same present speed and after the current rose to 1.15 m/s.
+    The hints are from the answer at 1.0289 m/s; checked at the same present speed and after the
+    current rose to 1.15 m/s.
     """
     system = _system(current_speed=speed)
     eq = find_equilibrium(system)

@@ -156,10 +156,10 @@ def test_bad_samples_are_refused_with_a_reason():
 def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
     """On paper-g2, a failed aft line and its lost buoy look alike without load cells.
 
-    On paper-g2, a failed aft line and the lost buoy of the same line move the vessel the
-    same way, by 91 m and 56 m: without load cells the buoy loss's transient is fitted by the
-    line failure within the tolerance (an exact model already leaves them apart by less than a
-    verdict needs), with load cells (the failed line reads zero) nothing is confusable.
+    They move the vessel the same way, by 91 m and 56 m: without load cells the buoy loss's
+    transient is fitted by the line failure within the tolerance (an exact model already leaves
+    them apart by less than a verdict needs), with load cells (the failed line reads zero)
+    nothing is confusable.
     """
     from moor_ros.model.scenario import load
     from moor_ros.model.signatures import compute

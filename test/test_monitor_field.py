@@ -133,9 +133,8 @@ def _history(statuses, failed_at):
 def test_sensors_only_equals_full_state_at_model_level(name, depth):
     """From the pose alone, the same equilibrium, region and margin as from the full state.
 
-    The vessel 8 m and 1 deg off its equilibrium and moving: from the pose alone (buoys from
-    the model, the monitor's path) the same equilibrium, region and margin as from the full
-    state.
+    The vessel is 8 m and 1 deg off its equilibrium and moving; from the pose alone the buoys
+    come from the model (the monitor's path).
     """
     system = MooringSystem(load(name, {'water_depth': depth}))
     eq = find_equilibrium(system)
@@ -158,8 +157,8 @@ def test_sensors_only_equals_full_state_at_model_level(name, depth):
 def test_sensors_only_monitor_equals_the_offline_equilibrium(listener):
     """A noiseless sensors_only simulator and the monitor give the offline equilibrium.
 
-    Noiseless sensors_only simulator (paper-g1) + monitor: odometry and current alone give the
-    offline equilibrium's region and margin under the current the monitor reports.
+    On paper-g1, odometry and current alone give the offline equilibrium's region and margin
+    under the current the monitor reports.
     """
     sim = node_process('moor_ros.ros.simulator_node', '-p', 'scenario:=paper-g1',
                        '-p', 'sensors_only:=true', '-p', 'time_scale:=10.0',

@@ -79,8 +79,8 @@ def test_live_current_change_moves_the_margin_and_a_refused_value_changes_nothin
 def test_monitor_reports_region_iii_where_the_published_drag_has_it(listener):
     """The live monitor reports the published drag's region III on paper-g2-published.
 
-    paper-g2-published at 800 m, D_B = 5 m, l_w2 = 600 m: the forward buoys' dynamic loss
-    (test/test_published_drag.py) is what the live monitor reports.
+    At 800 m, D_B = 5 m, l_w2 = 600 m: the forward buoys' dynamic loss
+    (test/test_published_drag.py).
     """
     corner = {'water_depth': 800.0, 'buoy_diameter': 5.0, 'suspended_length': 600.0}
     expected = offline('paper-g2-published', **corner)

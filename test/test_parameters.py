@@ -76,8 +76,8 @@ def test_the_readme_lists_the_names_and_units_in_the_registry_order():
 def test_no_other_module_spells_out_a_canonical_parameter():
     """No dictionary of canonical parameters outside the registry.
 
-    No dictionary keyed by a canonical name to a unit, range or description outside the
-    registry (the six copies of issue 13 were such dictionaries).
+    That is, no dictionary keyed by a canonical name to a unit, range or description (the six
+    copies of issue 13 were such dictionaries).
     """
     pattern = re.compile(r"""['"](%s)['"]: *[('"]""" % '|'.join(CANONICAL))
     found = []

@@ -77,8 +77,7 @@ def test_published_jacobian_matches_central_differences(options, where):
 def test_region_iii_is_the_buoys_heave_doublets(corner):
     """Four unstable pairs: the forward buoys' heave doublet, then the aft buoys'.
 
-    Four unstable pairs: the forward buoys' heave doublet (the two fastest), then the aft
-    buoys'; the vessel takes no part.
+    The forward buoys' doublet is the two fastest; the vessel takes no part.
     """
     ms, eq = corner
     st = eq.stability
@@ -98,8 +97,8 @@ def test_region_iii_is_the_buoys_heave_doublets(corner):
 def test_the_oscillation_grows_at_the_rate_of_the_unstable_eigenvalue(corner):
     """The forward buoy's heave envelope grows at Re(lambda) within 10 %.
 
-    Started 1 mm along the leading eigenvector, the forward buoy's heave envelope grows at
-    Re(lambda) within 10 % while the motion stays small (first 150 s).
+    Started 1 mm along the leading eigenvector; measured over the first 150 s, while the motion
+    stays small.
     """
     ms, eq = corner
     values, vectors = np.linalg.eig(eq.stability.jacobian)
