@@ -408,8 +408,8 @@ CONDITION_FIELDS = ('offset', 'utilisation', 'margin', 'region', 'residual', 'x'
 def integrity_conditions(summaries, residuals: dict) -> Float64MultiArray:
     """Build /moor/integrity/conditions.
 
-    Per condition key K the fields of :data:`CONDITION_FIELDS` (region coded 1 I, 2 II, 3 III, 0
-    unknown).
+    Per condition key K the fields of :data:`CONDITION_FIELDS`
+    (region coded 1 I, 2 II, 3 III, 0 unknown).
     """
     labels, values = [], []
     nan = float('nan')
