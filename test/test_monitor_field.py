@@ -54,8 +54,8 @@ pytestmark = pytest.mark.timeout(400)
 class FieldListener(Listener):
     """The test listener, also recording integrity and utilisation, publishing sensor samples.
 
-    The test listener, also recording the integrity condition and the line utilisation,
-    and publishing sensor samples of its own.
+    It records the integrity condition and the line utilisation, and publishes sensor samples of
+    its own.
     """
 
     def __init__(self):
@@ -133,9 +133,8 @@ def _history(statuses, failed_at):
 def test_sensors_only_equals_full_state_at_model_level(name, depth):
     """From the pose alone, the same equilibrium, region and margin as from the full state.
 
-    The vessel 8 m and 1 deg off its equilibrium and moving: from the pose alone (buoys from
-    the model, the monitor's path) the same equilibrium, region and margin as from the full
-    state.
+    The vessel is 8 m and 1 deg off its equilibrium and moving; from the pose alone the buoys
+    come from the model (the monitor's path).
     """
     system = MooringSystem(load(name, {'water_depth': depth}))
     eq = find_equilibrium(system)
@@ -158,8 +157,8 @@ def test_sensors_only_equals_full_state_at_model_level(name, depth):
 def test_sensors_only_monitor_equals_the_offline_equilibrium(listener):
     """A noiseless sensors_only simulator and the monitor give the offline equilibrium.
 
-    Noiseless sensors_only simulator (paper-g1) + monitor: odometry and current alone give the
-    offline equilibrium's region and margin under the current the monitor reports.
+    On paper-g1, odometry and current alone give the offline equilibrium's region and margin
+    under the current the monitor reports.
     """
     sim = node_process('moor_ros.ros.simulator_node', '-p', 'scenario:=paper-g1',
                        '-p', 'sensors_only:=true', '-p', 'time_scale:=10.0',
@@ -318,8 +317,7 @@ def test_field_run_identifies_a_live_line_failure_and_analyses_the_damaged_moori
 class Feeder:
     """A plausible sensor stream around paper-g2's equilibrium, with faults on request.
 
-    A plausible sensor stream around paper-g2's equilibrium, published by the test at
-    10 Hz sensor time (five times faster than the wall clock), with faults on request.
+    Published by the test at 10 Hz sensor time (five times faster than the wall clock).
     """
 
     RATE = 10.0  # [Hz] sensor time
