@@ -293,25 +293,27 @@ def test_the_local_clusters_own_log_prints_no_traceback():
     """Check that the local cluster's own log prints no traceback.
 
     On Ctrl-C a worker's heartbeat can meet the stopped scheduler, and Dask logs that as an
-    ERROR with a traceback: the local cluster's log is silenced below CRITICAL in the workers and
-    in the client's process (a CRITICAL record still shows: the check sees the workers' stderr).
+    ERROR with a traceback. Dask's loggers and the event loop's (tornado, asyncio) are silenced
+    below CRITICAL in the workers and, while the cluster runs, in the client's process; a
+    CRITICAL record still shows (the check sees the workers' stderr).
     """
     code = ('import logging\n'
             'from moor_ros.tools.sweep import sweep_client\n'
-            'def log(level):\n'
+            'def log(level, name="distributed.worker"):\n'
             '    try:\n'
             '        raise OSError("stream closed")\n'
             '    except OSError:\n'
-            '        logging.getLogger("distributed.worker").log(level, "heartbeat %s", level,\n'
-            '                                                    exc_info=True)\n'
+            '        logging.getLogger(name).log(level, "heartbeat %s", level, exc_info=True)\n'
             'with sweep_client(1) as client:\n'
-            '    client.run(log, logging.ERROR)\n'
-            '    log(logging.ERROR)\n'
-            '    client.run(log, logging.CRITICAL)\n')
+            '    for name in ("distributed.worker", "tornado.application", "asyncio"):\n'
+            '        client.run(log, logging.ERROR, name)\n'
+            '        log(logging.ERROR, name)\n'
+            '    client.run(log, logging.CRITICAL)\n'
+            'log(logging.ERROR, "asyncio")\n')  # the client's own levels are back afterwards
     env = dict(os.environ, PYTHONPATH=str(REPO))
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, env=env,
                           timeout=120)
     assert done.returncode == 0, done.stderr
     assert f'heartbeat {logging.CRITICAL}' in done.stderr  # the worker's stderr is seen
-    assert f'heartbeat {logging.ERROR}' not in done.stderr
-    assert done.stderr.count('Traceback') == 1  # the CRITICAL record's own
+    assert done.stderr.count(f'heartbeat {logging.ERROR}') == 1  # the one after the cluster
+    assert done.stderr.count('Traceback') == 2  # of that one and of the CRITICAL record

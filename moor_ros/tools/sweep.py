@@ -85,14 +85,36 @@ def choose_cluster(workers, scheduler, environ=None) -> tuple:
     return workers, None
 
 
-def dask_setup(worker):
-    """Set up a local Dask worker: Ctrl-C belongs to the client.
+EVENT_LOOP_LOGGERS = ('asyncio', 'tornado', 'tornado.application', 'tornado.general')
+"""The event loop's loggers under a local cluster's Dask: ``silence_logs`` covers only
+``distributed``'s, and these log a callback's error at shutdown with its traceback."""
 
-    The Dask preload hook of the local workers; the client cancels the tasks and stops the
-    cluster (``worker``: the Dask worker, unused).
+
+def dask_setup(worker):
+    """Set up a local Dask worker: Ctrl-C belongs to the client, the log to the cluster.
+
+    The Dask preload hook of the local workers: the client cancels the tasks and stops the
+    cluster, and the event loop's loggers are silenced below CRITICAL like Dask's own
+    (``worker``: the Dask worker, unused).
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for name in EVENT_LOOP_LOGGERS:
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def _event_loop_logs_silenced():
+    """Silence :data:`EVENT_LOOP_LOGGERS` below CRITICAL in this process, then restore them."""
+    loggers = [logging.getLogger(name) for name in EVENT_LOOP_LOGGERS]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
 
 
 @contextlib.contextmanager
@@ -121,7 +143,9 @@ def sweep_client(workers: int = None, scheduler: str = None):
                 # log is silenced below CRITICAL: on Ctrl-C a worker's heartbeat in flight when
                 # the scheduler stops is logged as an ERROR with a traceback (a shutdown race
                 # seen on a loaded machine), and a failed task or a lost worker reaches the
-                # user anyway, as a one-line error through its future
+                # user anyway, as a one-line error through its future (the event loop's
+                # loggers too: here, and in the workers by dask_setup)
+                stack.enter_context(_event_loop_logs_silenced())
                 cluster = stack.enter_context(LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True, host=LOCAL_HOST,
                     dashboard_address=None,
