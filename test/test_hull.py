@@ -7,9 +7,8 @@ import itertools
 import math
 import re
 
+from moor_ros.model.hull import AllAngleHull
 from moor_ros.model.hull import cross_flow_integrals
-from moor_ros.model.hull import hull_forces
-from moor_ros.model.hull import hull_forces_jacobian
 from moor_ros.model.hull import HullCoefficients
 import numpy as np
 import pytest
@@ -21,6 +20,7 @@ pytestmark = pytest.mark.model
 TANKER = HullCoefficients(
     rho=1025.0, length=259.4, draft=16.15, x0=-0.030, xvr=0.02, yv=-0.350, yr=0.080,
     nv=-0.126, nr=-0.052, cross_flow_drag=0.62)
+HULL = AllAngleHull(TANKER)  # the all-angle hull model of that tanker
 
 # (v, c) grid [m/s]: both signs, v = 0, c = 0, both branches, and the branch boundary.
 _GRID_VALUES = (-2.0, -0.5, -0.1, 0.0, 0.1, 0.5, 2.0)
@@ -105,9 +105,9 @@ def test_cross_flow_derivatives_match_finite_differences(v, c):
     assert di_dc == dj_dv
 
 
-def _finite_difference_jacobian(u, v, r, coeffs):
-    """Central differences of hull_forces; steps scaled to the local speed scale."""
-    length = coeffs.length
+def _finite_difference_jacobian(u, v, r, model=HULL):
+    """Central differences of ``model.forces``; steps scaled to the local speed scale."""
+    length = model.coefficients.length
     speed_scale = max(abs(u), abs(v), abs(r) * length)
     steps = (FD_STEP * speed_scale, FD_STEP * speed_scale, FD_STEP * speed_scale / length)
     state = np.array([u, v, r])
@@ -115,14 +115,17 @@ def _finite_difference_jacobian(u, v, r, coeffs):
     for column, step in enumerate(steps):
         delta = np.zeros(3)
         delta[column] = step
-        plus = np.array(hull_forces(*(state + delta), coeffs))
-        minus = np.array(hull_forces(*(state - delta), coeffs))
+        plus = np.array(model.forces(*(state + delta)))
+        minus = np.array(model.forces(*(state - delta)))
         jacobian[:, column] = (plus - minus) / (2.0 * step)
     return jacobian
 
 
 JACOBIAN_STATES = {
     'head_current': (1.0289, 0.05, 1e-3),
+    'astern_current': (-1.0289, 0.05, 1e-3),
+    'slow_yawing': (0.05, 0.01, 3e-3),
+    'negative_u_negative_v': (-0.8, -0.1, -5e-4),
     'pure_sway': (0.0, 0.5, 0.0),
     'pure_sway_negative': (0.0, -0.3, 0.0),
     'speed_near_zero': (2e-3, -1e-3, 4e-6),
@@ -133,8 +136,8 @@ JACOBIAN_STATES = {
 
 @pytest.mark.parametrize('state', JACOBIAN_STATES.values(), ids=JACOBIAN_STATES.keys())
 def test_jacobian_matches_finite_differences(state):
-    analytic = hull_forces_jacobian(*state, TANKER)
-    numeric = _finite_difference_jacobian(*state, TANKER)
+    analytic = HULL.jacobian(*state)
+    numeric = _finite_difference_jacobian(*state)
     assert analytic.shape == (3, 3)
     assert np.all(np.isfinite(analytic))
     # Max-norm relative error of the whole matrix, and of every row on its own (the rows
@@ -148,19 +151,19 @@ def test_jacobian_matches_finite_differences(state):
 def test_jacobian_regular_at_zero_speed():
     # U = 0 with yaw: d(uU)/du and d(uU)/dv take their limit 0, nothing is NaN.
     r = 1e-3
-    analytic = hull_forces_jacobian(0.0, 0.0, r, TANKER)
+    analytic = HULL.jacobian(0.0, 0.0, r)
     assert np.all(np.isfinite(analytic))
     assert analytic[0, 0] == 0.0
-    numeric = _finite_difference_jacobian(0.0, 0.0, r, TANKER)
+    numeric = _finite_difference_jacobian(0.0, 0.0, r)
     assert np.max(np.abs(numeric - analytic)) <= 1e-6 * np.max(np.abs(analytic))
     # At rest everything vanishes.
-    assert hull_forces(0.0, 0.0, 0.0, TANKER) == (0.0, 0.0, 0.0)
-    assert np.all(hull_forces_jacobian(0.0, 0.0, 0.0, TANKER) == 0.0)
+    assert HULL.forces(0.0, 0.0, 0.0) == (0.0, 0.0, 0.0)
+    assert np.all(HULL.jacobian(0.0, 0.0, 0.0) == 0.0)
 
 
 @pytest.mark.parametrize('u', (-2.0, -1.0289, -0.5, 0.5, 1.0289, 2.0))
 def test_surge_force_opposes_surge(u):
-    x_h, y_h, n_h = hull_forces(u, 0.0, 0.0, TANKER)
+    x_h, y_h, n_h = HULL.forces(u, 0.0, 0.0)
     assert x_h * u < 0.0
     assert y_h == 0.0
     assert n_h == 0.0
@@ -169,12 +172,12 @@ def test_surge_force_opposes_surge(u):
 @pytest.mark.parametrize('u', (-0.8, 0.0, 1.0289))
 @pytest.mark.parametrize('v', (-0.5, -0.05, 0.05, 0.5))
 def test_sway_force_opposes_sway(u, v):
-    assert hull_forces(u, v, 0.0, TANKER)[1] * v < 0.0
+    assert HULL.forces(u, v, 0.0)[1] * v < 0.0
 
 
 @pytest.mark.parametrize('r', (-1e-2, -1e-3, 1e-3, 1e-2))
 def test_yaw_damping_opposes_pure_rotation(r):
-    x_h, y_h, n_h = hull_forces(0.0, 0.0, r, TANKER)
+    x_h, y_h, n_h = HULL.forces(0.0, 0.0, r)
     assert n_h * r < 0.0
     # Pure rotation: the cross-flow moment is -1/2 rho L^2 T C_D sgn(r) (r L)^2 / 32.
     c = r * TANKER.length
@@ -183,14 +186,14 @@ def test_yaw_damping_opposes_pure_rotation(r):
     assert n_h == pytest.approx(expected, rel=1e-14)
     assert x_h == 0.0
     assert y_h == 0.0
-    assert hull_forces_jacobian(0.0, 0.0, r, TANKER)[2, 2] < 0.0
+    assert HULL.jacobian(0.0, 0.0, r)[2, 2] < 0.0
 
 
 @pytest.mark.parametrize('state', JACOBIAN_STATES.values(), ids=JACOBIAN_STATES.keys())
 def test_port_starboard_mirror_symmetry(state):
     u, v, r = state
-    x_h, y_h, n_h = hull_forces(u, v, r, TANKER)
-    x_m, y_m, n_m = hull_forces(u, -v, -r, TANKER)
+    x_h, y_h, n_h = HULL.forces(u, v, r)
+    x_m, y_m, n_m = HULL.forces(u, -v, -r)
     assert x_m == pytest.approx(x_h, rel=1e-14, abs=0.0)
     assert y_m == pytest.approx(-y_h, rel=1e-14, abs=0.0)
     assert n_m == pytest.approx(-n_h, rel=1e-14, abs=0.0)
@@ -198,7 +201,7 @@ def test_port_starboard_mirror_symmetry(state):
 
 @pytest.mark.parametrize('v', (-0.7, -0.05, 0.05, 0.3, 1.5))
 def test_pure_sway_at_zero_surge_is_cross_flow_drag(v):
-    x_h, y_h, n_h = hull_forces(0.0, v, 0.0, TANKER)
+    x_h, y_h, n_h = HULL.forces(0.0, v, 0.0)
     half_rho_lt = 0.5 * TANKER.rho * TANKER.length * TANKER.draft
     assert y_h == pytest.approx(-half_rho_lt * TANKER.cross_flow_drag * v * abs(v), rel=1e-15)
     assert x_h == 0.0

@@ -8,7 +8,6 @@ from moor_ros.model import hull_models
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.field import HULL_COEFFICIENTS
-from moor_ros.model.hull import hull_forces, hull_jacobian_values
 from moor_ros.model.hull_base import HullModel
 from moor_ros.model.hull_models import AllAngleHull, HULL_MODELS, make_hull_model
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse
@@ -49,21 +48,6 @@ def _raw(model=None, direction=160.0):
     return raw
 
 
-def _finite_difference_jacobian(model, u, v, r, step=1e-5):
-    """Central differences of ``model.forces``, steps scaled to the local speed."""
-    length = model.coefficients.length
-    scale = max(abs(u), abs(v), abs(r) * length)
-    steps = (step * scale, step * scale, step * scale / length)
-    state = np.array([u, v, r])
-    out = np.empty((3, 3))
-    for column, h in enumerate(steps):
-        delta = np.zeros(3)
-        delta[column] = h
-        out[:, column] = (np.array(model.forces(*(state + delta)))
-                          - np.array(model.forces(*(state - delta)))) / (2.0 * h)
-    return out
-
-
 def test_a_scenario_without_a_model_key_gets_the_all_angle_hull():
     raw = load_raw('paper-g2')
     assert raw['vessel']['hull'].pop('model') == 'all-angle'  # the built-ins name it
@@ -88,27 +72,14 @@ def test_an_unknown_model_is_refused_naming_the_known_ones(name):
         make_hull_model(name if isinstance(name, str) else 'nope', load('paper-g2').vessel.hull)
 
 
-def test_the_hull_functions_are_the_all_angle_model():
+def test_the_all_angle_model_is_registered_and_its_jacobian_is_its_values():
     coeffs = load('paper-g2').vessel.hull
     model = make_hull_model('all-angle', coeffs)
     assert type(model) is AllAngleHull and model.name == 'all-angle'
+    assert model.coefficients is coeffs
     for state in STATES:
-        assert model.forces(*state) == hull_forces(*state, coeffs)
-        assert model.jacobian_values(*state) == hull_jacobian_values(*state, coeffs)
         assert np.array_equal(model.jacobian(*state),
                               np.reshape(model.jacobian_values(*state), (3, 3)))
-
-
-@pytest.mark.parametrize('state', STATES)
-def test_the_all_angle_jacobian_matches_finite_differences(state):
-    model = make_hull_model('all-angle', load('paper-g2').vessel.hull)
-    analytic = model.jacobian(*state)
-    numeric = _finite_difference_jacobian(model, *state)
-    assert np.all(np.isfinite(analytic))
-    for row in range(3):  # rows differ by orders of magnitude: each against its own scale
-        scale = np.max(np.abs(analytic[row]))
-        assert scale > 0.0
-        assert np.max(np.abs(numeric[row] - analytic[row])) <= 1e-6 * scale, (row, state)
 
 
 def test_a_registered_model_is_selected_by_name_and_moves_the_equilibrium(scaled_registered):

@@ -28,8 +28,7 @@ Python floats because these functions sit in the inner loops of the equilibrium 
 
 :class:`AllAngleHull` is this model under the hull-model contract
 (:class:`~moor_ros.model.hull_base.HullModel`), registered as ``all-angle`` in
-:data:`moor_ros.model.hull_models.HULL_MODELS`; :func:`hull_forces` and
-:func:`hull_jacobian_values` give the same numbers for a :class:`HullCoefficients`.
+:data:`moor_ros.model.hull_models.HULL_MODELS`.
 """
 
 from dataclasses import dataclass, fields
@@ -38,7 +37,6 @@ import numbers
 
 from moor_ros.model.errors import ModelError
 from moor_ros.model.hull_base import HullModel
-import numpy as np
 
 
 @dataclass(frozen=True)
@@ -143,8 +141,8 @@ class AllAngleHull(HullModel):
     """``all-angle``: linear lift plus cross-flow drag along the hull (the module docstring).
 
     The products of the coefficients are formed once; the formulas are the module's, on plain
-    floats, in the order :func:`hull_forces` and :func:`hull_jacobian_values` have always used
-    (the same numbers to the last bit).
+    floats, in the order the former module-level hull functions used (the same numbers to the
+    last bit).
 
     Args:
         coefficients: Hull geometry and hydrodynamic derivatives.
@@ -218,32 +216,3 @@ class AllAngleHull(HullModel):
                 half_rho_llt * (nv * v + nr * sgn_u * c),
                 half_rho_llt * (nv * u - cd * dj_dv),
                 half_rho_llt * length * (nr * abs_u - cd * dj_dc))
-
-
-def hull_forces(u: float, v: float, r: float,
-                coeffs: HullCoefficients) -> tuple[float, float, float]:
-    """:meth:`AllAngleHull.forces` of a hull: ``(X_H [N], Y_H [N], N_H [N m])``, body frame.
-
-    Args:
-        u: Surge velocity relative to the water u [m/s].
-        v: Sway velocity relative to the water v [m/s] (positive to port).
-        r: Yaw rate r [rad/s] (positive counter-clockwise seen from above).
-        coeffs: Hull geometry and hydrodynamic derivatives.
-    """
-    return AllAngleHull(coeffs).forces(u, v, r)
-
-
-def hull_forces_jacobian(u: float, v: float, r: float, coeffs: HullCoefficients) -> np.ndarray:
-    """Analytic Jacobian of :func:`hull_forces` with respect to (u, v, r), a 3x3 array.
-
-    See :meth:`AllAngleHull.jacobian_values` (the same numbers, units there).
-    """
-    return AllAngleHull(coeffs).jacobian(u, v, r)
-
-
-def hull_jacobian_values(u: float, v: float, r: float, coeffs: HullCoefficients) -> tuple:
-    """Return :meth:`AllAngleHull.jacobian_values` of a hull.
-
-    The 9 entries of d(X_H, Y_H, N_H)/d(u, v, r) row by row (units there).
-    """
-    return AllAngleHull(coeffs).jacobian_values(u, v, r)
