@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """The straightforward implementation of the model's hot paths, kept as the reference.
 
-The package's fast paths (:mod:`moor_ros.model.catenary`, :mod:`moor_ros.model.system`)
+The package's fast paths (:mod:`moor_ros.model.lines.catenary`, :mod:`moor_ros.model.system`)
 restructure these computations for speed; `test/test_model_fast_paths.py` checks that both agree.
 It lives beside the tests, not in the package: it is slow on purpose (one numpy object per segment,
 line-drag shape partials by central differences of the whole system).
@@ -10,17 +10,17 @@ line-drag shape partials by central differences of the whole system).
 
 import math
 
-from moor_ros.model.catenary import _ON_SEABED, MAX_ITERATIONS, SegmentSolution
-from moor_ros.model.drag import quadratic_drag, segment_drag
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.line import Line, LineSolution
+from moor_ros.model.lines.catenary import _ON_SEABED, MAX_ITERATIONS, SegmentSolution
+from moor_ros.model.lines.drag.morison import quadratic_drag, segment_drag
+from moor_ros.model.lines.line import Line, LineSolution
 from moor_ros.model.system import Evaluation, MooringSystem
 import numpy as np
 
 
 def solve_line_reference(line: Line, buoy_attachments, fairlead_position,
                          seabed_z: float) -> LineSolution:
-    """:func:`moor_ros.model.line.solve_line` on :func:`solve_segment_reference`."""
+    """:func:`moor_ros.model.lines.line.solve_line` on :func:`solve_segment_reference`."""
     nodes = np.vstack((np.asarray(line.anchor, dtype=float).reshape(1, 3),
                        np.asarray(buoy_attachments, dtype=float).reshape(-1, 3),
                        np.asarray(fairlead_position, dtype=float).reshape(1, 3)))
@@ -37,7 +37,7 @@ def solve_line_reference(line: Line, buoy_attachments, fairlead_position,
 
 
 def stiffness_reference(self) -> np.ndarray:
-    """:meth:`moor_ros.model.catenary.SegmentSolution.stiffness`, with numpy blocks."""
+    """:meth:`moor_ros.model.lines.catenary.SegmentSolution.stiffness`, with numpy blocks."""
     ex, ey = self.direction
     e = np.array([ex, ey])
     h = self.horizontal_tension

@@ -21,8 +21,8 @@ import time
 
 from moor_ros.cli import main as cli
 from moor_ros.model import scenario
-from moor_ros.model.catastrophe import Axis, CatastropheError, PlaneSolver, PlaneSpec
-from moor_ros.model.catastrophe_plan import compute_set
+from moor_ros.model.catastrophe.plan import compute_set
+from moor_ros.model.catastrophe.plane import Axis, CatastropheError, PlaneSolver, PlaneSpec
 from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.errors import ModelError
 from moor_ros.model.integrate import simulate
@@ -418,7 +418,7 @@ def test_sensitivity_knobs_edit_the_scenario():
 
 def test_catastrophe_modules_import_no_ros():
     code = ('import sys\n'
-            'import moor_ros.model.catastrophe, moor_ros.model.catastrophe_plan, '
+            'import moor_ros.model.catastrophe.plane, moor_ros.model.catastrophe.plan, '
             'moor_ros.tools.catastrophe_run, moor_ros.tools.catastrophe_plot, '
             'moor_ros.tools.sensitivity\n'
             'bad = [m for m in sys.modules if m.split(".")[0] == "rclpy" '

@@ -4,8 +4,8 @@
 
 import math
 
-from moor_ros.model.catenary import solve_segment
 from moor_ros.model.errors import LineSolveError
+from moor_ros.model.lines.catenary import solve_segment
 import numpy as np
 import pytest
 from scipy.integrate import quad

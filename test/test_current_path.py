@@ -10,13 +10,15 @@ node or in a worker.
 import math
 import pickle
 
-from moor_ros.model import distances, scenario as scenario_module, signature_fit
-from moor_ros.model.conditions import Condition, damaged_scenario, INTACT
+from moor_ros.model import scenario as scenario_module
+from moor_ros.model.catastrophe import distances
 from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.integrity import fit as signature_fit
+from moor_ros.model.integrity.conditions import Condition, damaged_scenario, INTACT
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem
-from moor_ros.ros import integrity as integrity_module, live_distances
-from moor_ros.ros.current import CURRENT_REBUILD, CurrentInUse
+from moor_ros.monitor import distances as live_distances, integrity as integrity_module
+from moor_ros.monitor.current import CURRENT_REBUILD, CurrentInUse
 import pytest
 
 

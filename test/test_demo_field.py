@@ -9,8 +9,8 @@ import subprocess
 import sys
 
 from moor_ros.cli.main import main
-from moor_ros.model.conditions import Condition
 from moor_ros.model.errors import ScenarioError
+from moor_ros.model.integrity.conditions import Condition
 from moor_ros.model.scenario import load
 from moor_ros.ros.dds import loopback_environment
 from moor_ros.tools.demo_field import integrity_summary, integrity_text, parse_failures

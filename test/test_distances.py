@@ -6,9 +6,10 @@ import json
 import math
 
 from moor_ros.cli.main import main
-from moor_ros.model import distances as distances_module
-from moor_ros.model.catastrophe import Axis, PlaneSolver, PlaneSpec
-from moor_ros.model.distances import describe_mode, DistanceCancelled, DistanceError, distances
+from moor_ros.model.catastrophe import distances as distances_module
+from moor_ros.model.catastrophe.distances import (describe_mode, DistanceCancelled, DistanceError,
+                                                  distances)
+from moor_ros.model.catastrophe.plane import Axis, PlaneSolver, PlaneSpec
 from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.integrate import simulate
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
@@ -208,7 +209,7 @@ def test_distances_module_imports_no_ros():
     """The distances module is pure numpy/scipy: no rclpy or *_msgs in a fresh interpreter."""
     import subprocess
     import sys
-    code = ('import sys\nimport moor_ros.model.distances\n'
+    code = ('import sys\nimport moor_ros.model.catastrophe.distances\n'
             "bad = [m for m in sys.modules if m.startswith('rclpy') or m.endswith('_msgs')]\n"
             'assert not bad, bad\n')
     subprocess.run([sys.executable, '-c', code], check=True)

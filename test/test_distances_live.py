@@ -4,15 +4,15 @@
 
 Simulator and monitor run as separate processes on loopback DDS. The simulator's current is
 ramped up by live parameter changes; every ``/moor/stability/distances`` answer of the monitor
-is compared with :func:`moor_ros.model.distances.distances` computed offline at the same
-current, and the margin keeps its rate while the distances are being computed.
+is compared with :func:`moor_ros.model.catastrophe.distances.distances` computed offline at the
+same current, and the margin keeps its rate while the distances are being computed.
 """
 
 import math
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from graph_helpers import closing, Listener, node_process, processes
-from moor_ros.model.distances import distances
+from moor_ros.model.catastrophe.distances import distances
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem

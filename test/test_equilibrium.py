@@ -5,7 +5,7 @@
 import math
 
 from moor_ros.model import equilibrium, scenario, system
-from moor_ros.model.lines_report import line_report
+from moor_ros.model.lines.report import line_report
 import numpy as np
 import pytest
 

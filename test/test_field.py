@@ -1,13 +1,13 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The field vessel (model/field.py): truth, failures, buoy losses, noisy sensors."""
+"""The field vessel (model/integrity/field.py): truth, failures, buoy losses, noisy sensors."""
 
 import math
 
-from moor_ros.model.conditions import Condition, INTACT
 from moor_ros.model.errors import ModelError as Refused, ScenarioError
-from moor_ros.model.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
-                                  SensorNoise, truth_raw)
+from moor_ros.model.integrity.conditions import Condition, INTACT
+from moor_ros.model.integrity.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
+                                            SensorNoise, truth_raw)
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 import numpy as np

@@ -7,9 +7,9 @@ import itertools
 import math
 import re
 
-from moor_ros.model.hull import AllAngleHull
-from moor_ros.model.hull import cross_flow_integrals
-from moor_ros.model.hull import HullCoefficients
+from moor_ros.model.hull.all_angle import AllAngleHull
+from moor_ros.model.hull.all_angle import cross_flow_integrals
+from moor_ros.model.hull.all_angle import HullCoefficients
 import numpy as np
 import pytest
 from scipy import integrate

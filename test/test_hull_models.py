@@ -4,12 +4,12 @@
 
 import math
 
-from moor_ros.model import hull_models
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.field import HULL_COEFFICIENTS
-from moor_ros.model.hull_base import HullModel
-from moor_ros.model.hull_models import AllAngleHull, HULL_MODELS, make_hull_model
+from moor_ros.model.hull import registry as hull_models
+from moor_ros.model.hull.base import HullModel
+from moor_ros.model.hull.registry import AllAngleHull, HULL_MODELS, make_hull_model
+from moor_ros.model.integrity.field import HULL_COEFFICIENTS
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse
 from moor_ros.model.system import MooringSystem
 import numpy as np

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The streaming identifier (:mod:`moor_ros.model.identify`) on synthetic sensor streams.
+"""The streaming identifier (:mod:`moor_ros.model.integrity.identify`) on synthetic sensor streams.
 
 The signatures are made up (two lines; line2 failing drifts the vessel 20 m in x and 5 m in y
 with a 200 s time constant and unloads line2), so these tests need no model solve: the
@@ -11,10 +11,10 @@ samples.
 
 import math
 
-from moor_ros.model.identify import Identifier
-from moor_ros.model.identify_settings import IdentifySettings
-from moor_ros.model.lowpass import LowPass
-from moor_ros.model.signatures import ConditionSummary, Signature, Signatures
+from moor_ros.model.integrity.identify import Identifier
+from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.settings import IdentifySettings
+from moor_ros.model.integrity.signatures import ConditionSummary, Signature, Signatures
 import numpy as np
 import pytest
 
@@ -162,7 +162,7 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
     nothing is confusable.
     """
     from moor_ros.model.scenario import load
-    from moor_ros.model.signatures import compute
+    from moor_ros.model.integrity.signatures import compute
 
     scenario = load('paper-g2')
     signatures = compute(scenario, duration=2700.0)

@@ -1,6 +1,12 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The package's import graph: no module imports, directly or through others, itself."""
+"""The package's import graph: a declared table of layers, and no import circle.
+
+:data:`LAYERS` names every part of the package and the parts it may import. The physics
+(``model``) knows nothing of the monitor, ROS, the bag or the command line; the monitor's logic
+(``monitor``) knows no ROS; the nodes (``ros``) adapt the monitor and the model; the offline
+tools, the benchmark and the command line sit on top.
+"""
 
 import ast
 from pathlib import Path
@@ -111,3 +117,73 @@ def test_the_bag_package_imports_only_itself_and_the_error_hierarchy():
     for name, imported in bag.items():
         outside = {m for m in imported if not m.startswith('moor_ros.bag')}
         assert outside <= {'moor_ros.model.errors'}, (name, outside)
+
+
+MODEL_CORE = 'moor_ros.model'
+MODEL = {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.lines',
+         'moor_ros.model.lines.drag', 'moor_ros.model.hull', MODEL_CORE,
+         'moor_ros.model.catastrophe', 'moor_ros.model.integrity'}
+LAYERS = {  # part -> the other parts it may import
+    'moor_ros.model.errors': set(),
+    'moor_ros.model.parameters': set(),
+    'moor_ros.model.lines': {'moor_ros.model.errors'},
+    'moor_ros.model.lines.drag': {'moor_ros.model.errors', 'moor_ros.model.lines'},
+    'moor_ros.model.hull': {'moor_ros.model.errors'},
+    MODEL_CORE: {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.lines',
+                 'moor_ros.model.lines.drag', 'moor_ros.model.hull'},
+    'moor_ros.model.catastrophe': {'moor_ros.model.errors', 'moor_ros.model.parameters',
+                                   MODEL_CORE},
+    'moor_ros.model.integrity': {'moor_ros.model.errors', 'moor_ros.model.parameters',
+                                 'moor_ros.model.lines', MODEL_CORE},
+    'moor_ros.monitor': MODEL,
+    'moor_ros.bag': {'moor_ros.model.errors'},
+    'moor_ros.ros': MODEL | {'moor_ros.monitor', 'moor_ros.bag'},
+    'moor_ros.tools': MODEL | {'moor_ros.monitor', 'moor_ros.bag', 'moor_ros.ros'},
+    'moor_ros.bench': MODEL | {'moor_ros.bag', 'moor_ros.ros', 'moor_ros.tools'},
+    'moor_ros.cli': MODEL | {'moor_ros.tools', 'moor_ros.bench'},
+    'moor_ros': set(),
+}
+# modules of the model's core that are a floor of their own
+SEPARATE = {'moor_ros.model.errors', 'moor_ros.model.parameters'}
+
+
+def part(module: str) -> str:
+    """Return the part of :data:`LAYERS` a module belongs to: the longest that contains it."""
+    if module in SEPARATE:
+        return module
+    found = [p for p in LAYERS if module == p or module.startswith(p + '.')]
+    return max(found, key=len)
+
+
+def layer_violations(graph: dict) -> list:
+    """Return the imports between two parts that :data:`LAYERS` does not allow."""
+    out = []
+    for name, imported in sorted(graph.items()):
+        for target in sorted(imported):
+            if part(target) != part(name) and part(target) not in LAYERS[part(name)]:
+                out.append(f'{name} -> {target}')
+    return out
+
+
+def test_the_layer_table_is_itself_without_a_circle():
+    assert set().union(*LAYERS.values()) <= set(LAYERS)
+    assert cycles(LAYERS) == []
+
+
+def test_every_module_belongs_to_a_declared_part():
+    graph = import_graph()
+    assert {part(name) for name in graph} == set(LAYERS)  # every part exists and holds code
+
+
+def test_every_import_keeps_to_the_layer_table():
+    assert layer_violations(import_graph()) == []
+
+
+def test_the_layer_check_catches_a_forbidden_import():
+    graph = import_graph()
+    graph['moor_ros.model.lines.catenary'] = {'moor_ros.model.system'}  # down to the core
+    graph['moor_ros.monitor.worker'] = {'moor_ros.ros.convert'}  # the monitor into ROS
+    graph['moor_ros.model.errors'] = {'moor_ros.model.scenario'}  # the floor of all
+    assert layer_violations(graph) == ['moor_ros.model.errors -> moor_ros.model.scenario',
+                                       'moor_ros.model.lines.catenary -> moor_ros.model.system',
+                                       'moor_ros.monitor.worker -> moor_ros.ros.convert']

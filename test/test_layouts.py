@@ -5,9 +5,9 @@
 A catenary solution (catenary -> system) and a segment's drag input (system -> drag).
 """
 
-from moor_ros.model.catenary import _make_solution, segment_raw, SegmentRaw
-from moor_ros.model.drag import DragSegment, GeometricDragSegment
 from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.lines.catenary import _make_solution, segment_raw, SegmentRaw
+from moor_ros.model.lines.drag.morison import DragSegment, GeometricDragSegment
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem, Segment
 import pytest

@@ -15,10 +15,10 @@ import math
 import random
 
 from moor_ros.model import equilibrium, integrate, scenario
-from moor_ros.model.catenary import solve_segment
-from moor_ros.model.drag import segment_drag, segments_drag
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.line import Chain
+from moor_ros.model.lines.catenary import solve_segment
+from moor_ros.model.lines.drag.morison import segment_drag, segments_drag
+from moor_ros.model.lines.line import Chain
 from moor_ros.model.system import MooringSystem
 import numpy as np
 import pytest
@@ -251,7 +251,7 @@ def test_simulation_matches_the_reference():
 
 
 def test_line_solutions_match_the_reference():
-    from moor_ros.model.line import solve_line
+    from moor_ros.model.lines.line import solve_line
     from reference_model import _node_stiffness, solve_line_reference
     for name in ('paper-g1', 'paper-g2'):
         ms = MooringSystem(_elastic(name)) if name == 'paper-g2' else MooringSystem(

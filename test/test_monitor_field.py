@@ -7,8 +7,8 @@
   ``sensors_only`` simulator and the monitor as separate processes on loopback DDS).
 - A field run (default noise, a model error, a live line failure): the monitor identifies the
   failed line, and nothing else, then publishes the damaged mooring's margin, region and line
-  utilisation (compared with :func:`moor_ros.model.conditions.analyse_condition` under the
-  current the monitor reports using); the margin keeps its rate meanwhile.
+  utilisation (compared with :func:`moor_ros.model.integrity.conditions.analyse_condition` under
+  the current the monitor reports using); the margin keeps its rate meanwhile.
 - Bad sensor data published by the test itself is refused with a reason and never identifies.
 
 Every wait is bounded; every process is stopped at the end, whatever happened.
@@ -21,11 +21,11 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model.assess import assess_near, state_from_pose
-from moor_ros.model.conditions import analyse_condition, Condition, fairlead_tensions
 from moor_ros.model.equilibrium import find_equilibrium
-from moor_ros.model.field import SensorSample
+from moor_ros.model.integrity.conditions import analyse_condition, Condition, fairlead_tensions
+from moor_ros.model.integrity.field import SensorSample
+from moor_ros.model.integrity.signatures import with_current
 from moor_ros.model.scenario import load
-from moor_ros.model.signatures import with_current
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
 from nav_msgs.msg import Odometry

@@ -12,10 +12,10 @@ from pathlib import Path
 import re
 
 from moor_ros.cli.main import build_parser
-from moor_ros.model.distances import _Continuation
+from moor_ros.model.catastrophe.distances import _Continuation
+from moor_ros.model.integrity.signatures import with_current
 from moor_ros.model.parameters import CANONICAL, markdown_table, PARAMETERS, read_values
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse, ScenarioError
-from moor_ros.model.signatures import with_current
 from moor_ros.ros import params
 import pytest
 

@@ -14,10 +14,11 @@ import math
 from unittest import mock
 
 from hypothesis import event, given, HealthCheck, settings, strategies as st
-from moor_ros.model import equilibrium, scenario, statics, system
-from moor_ros.model.catenary import MAX_ITERATIONS, solve_segment
+from moor_ros.model import equilibrium, scenario, system
 from moor_ros.model.errors import LineSolveError, ModelError
-from moor_ros.model.line import Buoy, Chain, Line
+from moor_ros.model.lines import statics
+from moor_ros.model.lines.catenary import MAX_ITERATIONS, solve_segment
+from moor_ros.model.lines.line import Buoy, Chain, Line
 import numpy as np
 import pytest
 

@@ -23,7 +23,7 @@ import time
 
 import dask
 from moor_ros.model import scenario
-from moor_ros.model.catastrophe import Axis, PlaneSpec
+from moor_ros.model.catastrophe.plane import Axis, PlaneSpec
 from moor_ros.tools.catastrophe_run import run_sets
 from moor_ros.tools.sweep import (choose_cluster, machine_workers, ONE_BLAS_THREAD,
                                   SCHEDULER_VARIABLE, sweep_client, SweepError)
@@ -57,7 +57,7 @@ def reference(specs, tmp_path_factory):
     """
     path = tmp_path_factory.mktemp('reference') / 'sets.pickle'
     code = ('import pickle, sys\n'
-            'from moor_ros.model.catastrophe_plan import compute_set\n'
+            'from moor_ros.model.catastrophe.plan import compute_set\n'
             'specs = pickle.loads(sys.stdin.buffer.read())\n'
             f'open({str(path)!r}, "wb").write(pickle.dumps([compute_set(s) for s in specs]))\n')
     env = dict(os.environ, PYTHONPATH=str(REPO), **ONE_BLAS_THREAD)
@@ -139,7 +139,7 @@ def _assert_loopback_only(client, pids):
 
 def test_a_task_that_raises_is_one_line_naming_the_grid_point(specs, local):
     # the model raises when the plane's system is built at D_B = 6 m, l_w2 = 650 m
-    patch = ('import moor_ros.model.catastrophe as c\n'
+    patch = ('import moor_ros.model.catastrophe.plane as c\n'
              'c._system = c.PlaneSpec.system\n'
              'def system(self, s, t):\n'
              '    if abs(s - 0.5) < 1e-12 and abs(t - 1.0 / 3.0) < 1e-12:\n'
@@ -151,7 +151,7 @@ def test_a_task_that_raises_is_one_line_naming_the_grid_point(specs, local):
         with pytest.raises(SweepError) as caught:
             run_sets(specs[:1], local, lambda k, r: None)
     finally:
-        local.run(exec, 'import moor_ros.model.catastrophe as c\n'
+        local.run(exec, 'import moor_ros.model.catastrophe.plane as c\n'
                         'c.PlaneSpec.system = c._system\n', {})
     text = str(caught.value)
     assert '\n' not in text

@@ -9,7 +9,7 @@ three ways taking turns (so that a change in the machine's load hits them alike)
 warm-up sweep of one small set (paper-g2 at 750 m on 3 x 3) each:
 
 ``in_process_s``
-    :func:`~moor_ros.model.catastrophe_plan.compute_set`, set after set, in this process: the
+    :func:`~moor_ros.model.catastrophe.plan.compute_set`, set after set, in this process: the
     plain loop, no Dask.
 ``workers``
     for 1 and 2 local workers: ``start_s`` (starting the :class:`distributed.LocalCluster` and
@@ -64,7 +64,7 @@ def _same(a, b) -> bool:
 
 def bench_sweep(quick: bool, progress) -> dict:
     """Return the ``sweep`` entry (see the module docstring)."""
-    from moor_ros.model.catastrophe_plan import compute_set
+    from moor_ros.model.catastrophe.plan import compute_set
     from moor_ros.tools.catastrophe_run import run_sets
     from moor_ros.tools.sweep import sweep_client
     resolution, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)

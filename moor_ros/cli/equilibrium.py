@@ -7,8 +7,8 @@ import math
 import sys
 
 from moor_ros.cli.arguments import add_common, scenario_system
-from moor_ros.model.conditions import SAFETY_FACTORS
 from moor_ros.model.errors import UsageError
+from moor_ros.model.integrity.conditions import SAFETY_FACTORS
 from moor_ros.model.scenario import CANONICAL
 
 DESCRIPTION = ('Find the principal equilibrium, its stability (region, margin, eigenvalues) '
@@ -56,8 +56,8 @@ def parse_safety_factors(text) -> tuple:
 
 def main(args) -> int:
     """Run `moor equilibrium`; returns the exit status (1: no equilibrium found)."""
-    from moor_ros.model.conditions import analyse_conditions
-    from moor_ros.model.distances import check_parameters, distances
+    from moor_ros.model.integrity.conditions import analyse_conditions
+    from moor_ros.model.catastrophe.distances import check_parameters, distances
     from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
     from moor_ros.tools.results import condition_dict, damaged_text, distance_dict
     from moor_ros.tools.results import equilibrium_dict, equilibrium_text

@@ -64,7 +64,7 @@ def _plan(args, scenario):
 
 def main(args) -> int:
     """Run `moor field-eval`; returns the exit status (1: a run stopped early, 130: Ctrl-C)."""
-    from moor_ros.model.field import FieldVessel
+    from moor_ros.model.integrity.field import FieldVessel
     from moor_ros.model.scenario import load
     from moor_ros.tools.field_eval import (_f, _Signatures, parse_model_error, result_dict,
                                            run_one, RunSettings, summary_text)

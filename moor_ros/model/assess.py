@@ -6,13 +6,12 @@ from dataclasses import dataclass, replace
 import math
 import time
 
+from moor_ros.model.equilibrium import Equilibrium, find_equilibrium, MAX_NEWTON, newton
+from moor_ros.model.errors import LineSolveError
+from moor_ros.model.lines.statics import solve_buoys
+from moor_ros.model.stability import analyse, Stability
+from moor_ros.model.system import MooringSystem
 import numpy as np
-
-from .equilibrium import Equilibrium, find_equilibrium, MAX_NEWTON, newton
-from .errors import LineSolveError
-from .stability import analyse, Stability
-from .statics import solve_buoys
-from .system import MooringSystem
 
 MIN_BUDGET = 0.25  # [s] wall time a live update may always spend looking for the equilibrium
 

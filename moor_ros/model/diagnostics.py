@@ -15,9 +15,8 @@ eigenvalues does not depend on the scale).
 
 from dataclasses import dataclass, replace
 
+from moor_ros.model.system import MooringSystem
 import numpy as np
-
-from .system import MooringSystem
 
 
 @dataclass(frozen=True)

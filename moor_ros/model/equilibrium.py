@@ -13,12 +13,11 @@ from dataclasses import dataclass, replace
 import math
 import time
 
+from moor_ros.model.errors import LineSolveError
+from moor_ros.model.lines.statics import solve_buoys
+from moor_ros.model.stability import analyse, is_real, Stability
+from moor_ros.model.system import MooringSystem
 import numpy as np
-
-from .errors import LineSolveError
-from .stability import analyse, is_real, Stability
-from .statics import solve_buoys
-from .system import MooringSystem
 
 MAX_NEWTON = 60
 FORCE_TOL = 1e-2  # [N] on every force balance

@@ -10,11 +10,10 @@ ends the run as a failure with the reason and the last good state, never a non-f
 
 from dataclasses import dataclass
 
+from moor_ros.model.errors import LineSolveError, ModelError
+from moor_ros.model.system import MooringSystem
 import numpy as np
 from scipy.integrate import BDF, Radau
-
-from .errors import LineSolveError, ModelError
-from .system import MooringSystem
 
 METHODS = {'BDF': BDF, 'Radau': Radau}
 

@@ -4,7 +4,7 @@
 
 import time
 
-from .errors import ModelError
+from moor_ros.model.errors import ModelError
 
 
 class Cancelled(ModelError):

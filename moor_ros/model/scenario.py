@@ -15,18 +15,17 @@ import math
 from pathlib import Path
 import stat
 
+from moor_ros.model.errors import ScenarioError
+from moor_ros.model.hull.all_angle import HullCoefficients
+from moor_ros.model.hull.registry import DEFAULT_HULL_MODEL, make_hull_model
+from moor_ros.model.lines.drag.registry import NAMES as LINE_DRAG_NAMES, parse_line_drag
+from moor_ros.model.lines.line import Buoy, Chain
+from moor_ros.model.parameters import CANONICAL, CURRENT, PARAMETERS
 import yaml
-
-from .errors import ScenarioError
-from .hull import HullCoefficients
-from .hull_models import DEFAULT_HULL_MODEL, make_hull_model
-from .line import Buoy, Chain
-from .line_drag import NAMES as LINE_DRAG_NAMES, parse_line_drag
-from .parameters import CANONICAL, CURRENT, PARAMETERS
 
 
 LINE_DRAG_MODES = LINE_DRAG_NAMES
-"""The registered line-drag formulations (:data:`.line_drag.FORMULATIONS`)."""
+"""The registered line-drag formulations (:data:`.lines.drag.registry.FORMULATIONS`)."""
 CURRENT_PROFILES = ('uniform', 'linear')
 
 
@@ -43,7 +42,7 @@ class Vessel:
     beam: float  # [m], for drawing
     external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
     initial_pose: tuple  # (x [m], y [m], heading [rad])
-    hull_model: str = DEFAULT_HULL_MODEL  # vessel.hull.model, a name of .hull_models.HULL_MODELS
+    hull_model: str = DEFAULT_HULL_MODEL  # vessel.hull.model, a name of hull.registry.HULL_MODELS
 
 
 @dataclass(frozen=True)

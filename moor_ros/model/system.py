@@ -9,12 +9,13 @@ State (docs/model.md §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relati
 The evaluation is organised for speed (issue 5); ``test/reference_model.py`` keeps the
 straightforward version it must agree with:
 
-- segments are solved on plain floats (:func:`~moor_ros.model.catenary.segment_raw`), and the
+- segments are solved on plain floats (:func:`~moor_ros.model.lines.catenary.segment_raw`), and the
   line solutions of the last few node positions are kept (they depend on the positions only),
   as are the last few evaluations (Newton asks for the same point more than once);
 - the segment stiffness matrices and line-drag velocity derivatives of all segments are built
   at once with numpy and scattered into the Jacobian through precomputed indices;
-- the line drag of all segments is one numpy pass (:func:`~moor_ros.model.drag.segments_drag`);
+- the line drag of all segments is one numpy pass
+  (:func:`~moor_ros.model.lines.drag.morison.segments_drag`);
 - the line drag's shape dependence (central differences, as before) re-solves only the
   segments that a perturbed state column moves, so its cost grows linearly with the lines.
 """
@@ -24,16 +25,15 @@ import functools
 import math
 from typing import NamedTuple
 
+from moor_ros.model.errors import LineSolveError
+from moor_ros.model.hull.registry import make_hull_model
+from moor_ros.model.lines.catenary import _make_solution, segment_raw
+from moor_ros.model.lines.drag.registry import make_line_drag
+from moor_ros.model.lines.line import Chain
+from moor_ros.model.lines.line import Line, LineSolution
+from moor_ros.model.lines.statics import place_anchor
+from moor_ros.model.scenario import Scenario
 import numpy as np
-
-from .catenary import _make_solution, segment_raw
-from .errors import LineSolveError
-from .hull_models import make_hull_model
-from .line import Chain
-from .line import Line, LineSolution
-from .line_drag import make_line_drag
-from .scenario import Scenario
-from .statics import place_anchor
 
 VESSEL_LABELS = ('u', 'v', 'r', 'x', 'y', 'psi')
 BUOY_LABELS = ('vx', 'vy', 'vz', 'x', 'y', 'z')
@@ -485,7 +485,7 @@ class MooringSystem:
         return fair_velocity[j] if kind == _FAIRLEAD else (0.0, 0.0, 0.0)
 
     def _drag_input(self, index, raw, xl, fair_velocity):
-        """Return a segment of :func:`~moor_ros.model.drag.segments_drag_rows`."""
+        """Return a segment of :func:`~moor_ros.model.lines.drag.morison.segments_drag_rows`."""
         end_a, end_b = self._segment_ends[index]
         length, weight, kn, kt = self._drag_constants[index]
         kind_a, j_a = end_a

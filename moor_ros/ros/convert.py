@@ -16,8 +16,8 @@ import math
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
-from moor_ros.model.lines_report import line_report
-from moor_ros.model.signatures import REGION_CODES
+from moor_ros.model.integrity.signatures import REGION_CODES
+from moor_ros.model.lines.report import line_report
 from nav_msgs.msg import Odometry
 import numpy as np
 from rosgraph_msgs.msg import Clock
@@ -110,7 +110,7 @@ def odometry(system, x, t: float) -> Odometry:
 
 
 def sensed_odometry(sample) -> Odometry:
-    """Build /moor/vessel/odom from a :class:`moor_ros.model.field.SensorSample`.
+    """Build /moor/vessel/odom from a :class:`moor_ros.model.integrity.field.SensorSample`.
 
     The same frames: pose in odom, velocity over ground in base_link.
     """
@@ -233,7 +233,7 @@ def distances(results, present: dict, elapsed: float) -> Float64MultiArray:
     lies within the range) and ``P.D.kind`` (:data:`KIND_CODES`); last ``computation_time_s``.
 
     Args:
-        results: :class:`moor_ros.model.distances.Distance` objects.
+        results: :class:`moor_ros.model.catastrophe.distances.Distance` objects.
         present: ``{parameter: present value}``.
         elapsed: wall time the computation took [s].
     """

@@ -8,15 +8,15 @@ timer, finds the equilibrium near it, linearises there and publishes (docs/inter
 
 At a lower rate (``distance_rate``), a worker process computes how far the operating
 parameters (``distance_parameters``, default current speed and direction) can move before the
-region changes (:func:`moor_ros.model.distances.distances`, warm-started from its previous
-answer), publishes them on ``/moor/stability/distances`` and turns the ``/diagnostics`` status
-WARN when one falls below its ``distance_warn.<parameter>`` threshold. The worker never holds up
-the margin: the timer only hands it the newest equilibrium when it is idle.
+region changes (:func:`moor_ros.model.catastrophe.distances.distances`, warm-started from its
+previous answer), publishes them on ``/moor/stability/distances`` and turns the ``/diagnostics``
+status WARN when one falls below its ``distance_warn.<parameter>`` threshold. The worker never
+holds up the margin: the timer only hands it the newest equilibrium when it is idle.
 
 On a real vessel (docs/interface.md §7) only ``/moor/vessel/odom`` is required: the buoys
 then come from the model (their static positions under the measured pose), ``/moor/current``
 (low-pass filtered) replaces the scenario's current when fresh, and ``/moor/lines/tension``
-stands for fairlead load cells. The integrity part (:mod:`moor_ros.ros.integrity`) identifies
+stands for fairlead load cells. The integrity part (:mod:`moor_ros.monitor.integrity`) identifies
 a failed line or a lost buoy from these sensors; once identified, margin, region, distances
 and line utilisation are the damaged mooring's. Odometry or current in another frame than
 ``navigation_frame``, non-finite samples and navigation jumps are ignored with the reason on
@@ -35,24 +35,24 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from moor_ros.model.assess import assess_near, MIN_BUDGET
-from moor_ros.model.conditions import damaged_scenario
-from moor_ros.model.distances import check_parameters
+from moor_ros.model.catastrophe.distances import check_parameters
 from moor_ros.model.errors import ModelError
+from moor_ros.model.integrity.conditions import damaged_scenario
 from moor_ros.model.scenario import load, parse
 from moor_ros.model.system import MooringSystem
+from moor_ros.monitor.current import CurrentInUse
+from moor_ros.monitor.distances import LiveDistances
+from moor_ros.monitor.integrity import Integrity
+from moor_ros.monitor.integrity_status import integrity_status
+from moor_ros.monitor.stability_status import stability_status
+from moor_ros.monitor.utilisation import line_utilisation, raise_status
 from moor_ros.ros import convert, topics
-from moor_ros.ros.current import CurrentInUse
-from moor_ros.ros.integrity import Integrity
-from moor_ros.ros.integrity_status import integrity_status
-from moor_ros.ros.live_distances import LiveDistances
 from moor_ros.ros.live_input import LiveInput, state_vector
 from moor_ros.ros.monitor_params import (check_setup, declare_parameters, identify_settings,
                                          MonitorSetupError, mooring_frame, rates_refused,
                                          safety_factors)
 from moor_ros.ros.run import run_node
 from moor_ros.ros.sensors import SensorInputs
-from moor_ros.ros.stability_status import stability_status
-from moor_ros.ros.utilisation import line_utilisation, raise_status
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node

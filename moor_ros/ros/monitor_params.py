@@ -7,12 +7,12 @@ is made of them (the mooring frame, the safety factors, the identifier's tuning)
 takes the node, or ``value(name)`` giving a parameter's value.
 """
 
-from moor_ros.model.distances import check_parameters
+from moor_ros.model.catastrophe.distances import check_parameters
 from moor_ros.model.errors import SetupError
-from moor_ros.model.identify_settings import IdentifySettings
+from moor_ros.model.integrity.settings import IdentifySettings
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
+from moor_ros.monitor.current import CURRENT_SOURCES
 from moor_ros.ros import convert
-from moor_ros.ros.current import CURRENT_SOURCES
 from moor_ros.ros.params import distance_warn_descriptor, double, text, text_array
 
 INTEGRITY_SETTINGS = {  # parameter: (IdentifySettings field, description)

@@ -4,7 +4,7 @@
 
 import math
 
-from moor_ros.model.field import ModelMismatch, SensorNoise
+from moor_ros.model.integrity.field import ModelMismatch, SensorNoise
 from moor_ros.model.parameters import CANONICAL, PARAMETERS, read_values
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 

@@ -15,7 +15,7 @@ ignored; none of them reaches the analysis or the identifier.
 import math
 import time
 
-from moor_ros.model.lowpass import LowPass
+from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.ros import convert
 
 

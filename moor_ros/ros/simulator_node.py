@@ -10,8 +10,8 @@ taut), the node stops integrating, publishes no further state and reports ERROR 
 
 Naming lines in ``failed_lines`` / ``lost_buoys`` breaks them at the fairlead / detaches their
 buoys from that moment (never undone). With ``sensors_only`` the node plays a real vessel
-(:class:`moor_ros.model.field.FieldVessel`): it publishes only noisy odometry, current and
-fairlead tensions, and ``/moor/scenario`` stays the nominal intact one whatever fails;
+(:class:`moor_ros.model.integrity.field.FieldVessel`): it publishes only noisy odometry, current
+and fairlead tensions, and ``/moor/scenario`` stays the nominal intact one whatever fails;
 otherwise a failure re-publishes the damaged scenario with the full state.
 """
 
@@ -21,18 +21,18 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
-from moor_ros.model.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
-from moor_ros.model.field import FieldVessel, next_condition, Restart, SensorNoise
 from moor_ros.model.integrate import Simulation
+from moor_ros.model.integrity.conditions import damaged_scenario, INTACT, map_state
+from moor_ros.model.integrity.field import FieldVessel, next_condition, Restart, SensorNoise
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.ros import convert, topics
-from moor_ros.ros.params import (canonical_descriptor, changed_overrides, double,
-                                 field_settings, MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS,
-                                 scenario_defaults, text, text_array)
+from moor_ros.ros.params import (canonical_descriptor, changed_overrides, double, field_settings,
+                                 MODEL_ERROR_PARAMETERS, NOISE_PARAMETERS, scenario_defaults, text,
+                                 text_array)
 from moor_ros.ros.run import run_node
 from nav_msgs.msg import Odometry
 import numpy as np

@@ -18,7 +18,7 @@ def figure4(results):
     set without any boundary is named in the legend with the region it lies in.
 
     Args:
-        results: finished :class:`moor_ros.model.catastrophe.CatastropheSet` s sharing axes.
+        results: finished :class:`moor_ros.model.catastrophe.plane.CatastropheSet` s sharing axes.
 
     Returns:
         The matplotlib Figure (Agg canvas).

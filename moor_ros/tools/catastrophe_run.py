@@ -4,7 +4,7 @@
 
 Like the paper's Figure 4 (the options: :mod:`moor_ros.cli.catastrophe`).
 
-The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe_plan`
+The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catastrophe.plan`
 (imported when the command runs, so `moor --help` stays fast), their tasks run on a Dask
 cluster (:mod:`moor_ros.tools.sweep`: a local one, or ``--scheduler``). Everything is checked
 before the cluster starts. Each set's CSV files are written here, as soon as it is finished, so
@@ -37,8 +37,8 @@ class CatastropheUsageError(ModelError):
 # --- arguments ------------------------------------------------------------------------------
 
 def parse_axis(text: str, option: str, count: int):
-    """``NAME:MIN:MAX`` to an :class:`~moor_ros.model.catastrophe.Axis` of ``count`` values."""
-    from moor_ros.model.catastrophe import Axis
+    """``NAME:MIN:MAX`` to an :class:`~.catastrophe.plane.Axis` of ``count`` values."""
+    from moor_ros.model.catastrophe.plane import Axis
     parts = text.split(':')
     if len(parts) != 3:
         raise CatastropheUsageError(f'{option} {text!r}: expected NAME:MIN:MAX')
@@ -104,8 +104,8 @@ def scenario_names(items) -> list:
 
 
 def build_specs(args) -> list:
-    """Every set to compute, as :class:`~moor_ros.model.catastrophe.PlaneSpec` s, in order."""
-    from moor_ros.model.catastrophe import PlaneSpec
+    """Every set to compute, as :class:`~.catastrophe.plane.PlaneSpec` s, in order."""
+    from moor_ros.model.catastrophe.plane import PlaneSpec
     nx, ny = parse_resolution(args.resolution or DEFAULT_RESOLUTION)
     x = parse_axis(args.x, '--x', nx)
     y = parse_axis(args.y, '--y', ny)
@@ -188,13 +188,13 @@ def run_sets(specs, client, on_done, progress: Progress = None, boundaries: str 
         client: a :class:`distributed.Client` (see :func:`moor_ros.tools.sweep.sweep_client`).
         on_done: called with (index, set) as each set finishes.
         progress: the progress bar, or None.
-        boundaries: as :class:`~moor_ros.model.catastrophe_plan.SetPlanner`'s.
+        boundaries: as :class:`~moor_ros.model.catastrophe.plan.SetPlanner`'s.
 
     Returns:
         ``(results, interrupted)``: the finished sets by index (None where unfinished) and
         whether Ctrl-C stopped the run (its outstanding tasks are cancelled).
     """
-    from moor_ros.model.catastrophe_plan import SetPlanner
+    from moor_ros.model.catastrophe.plan import SetPlanner
     planners = [SetPlanner(spec, k, boundaries) for k, spec in enumerate(specs)]
     results = [None] * len(specs)
 

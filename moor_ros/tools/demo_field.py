@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import math
 import re
 
-from moor_ros.model.conditions import check_condition, Condition, INTACT
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.field import combined
+from moor_ros.model.integrity.conditions import check_condition, Condition, INTACT
+from moor_ros.model.integrity.field import combined
 
 INTEGRITY_STATUS = 'moor_monitor: integrity'
 _SPEC = re.compile(r'^(buoy:)?([^@\s:]+)@(.+)$')

@@ -2,15 +2,15 @@
 # Licensed under the Apache License, Version 2.0
 """`moor field-eval`: the integrity identification on a simulated vessel, without ROS.
 
-Each run integrates a :class:`~moor_ros.model.field.FieldVessel` (noise, model error, failures
-injected at given times), samples its sensors at ``--rate`` and feeds them to the
-:class:`~moor_ros.model.identify.Identifier` exactly as the monitor does: the measured current
-through a :class:`~moor_ros.model.lowpass.LowPass` of ``current_time_constant`` (the filtered
-current is what the identifier gets), the signatures of the NOMINAL scenario under that filtered
-current (requested at the first update, recomputed when the current moves as far as the monitor
-allows, never during an event), ``heading_length`` half the hull length, a verdict every
-``UPDATE_INTERVAL`` seconds of sensor time. The outcome of a run (:func:`run_one`) is compared
-with what was injected.
+Each run integrates a :class:`~moor_ros.model.integrity.field.FieldVessel` (noise, model error,
+failures injected at given times), samples its sensors at ``--rate`` and feeds them to the
+:class:`~moor_ros.model.integrity.identify.Identifier` exactly as the monitor does: the measured
+current through a :class:`~moor_ros.model.integrity.lowpass.LowPass` of ``current_time_constant``
+(the filtered current is what the identifier gets), the signatures of the NOMINAL scenario under
+that filtered current (requested at the first update, recomputed when the current moves as far as
+the monitor allows, never during an event), ``heading_length`` half the hull length, a verdict
+every ``UPDATE_INTERVAL`` seconds of sensor time. The outcome of a run (:func:`run_one`) is
+compared with what was injected.
 """
 
 import dataclasses
@@ -18,15 +18,15 @@ import json
 import math
 import time
 
-from moor_ros.model import signatures
-from moor_ros.model.conditions import INTACT, single_conditions
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.field import FieldVessel, ModelMismatch, SensorNoise
-from moor_ros.model.identify import Identifier
-from moor_ros.model.identify_settings import IdentifySettings
-from moor_ros.model.lowpass import LowPass
-from moor_ros.ros.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
-                                    SIGNATURE_INTERVAL)
+from moor_ros.model.integrity import signatures
+from moor_ros.model.integrity.conditions import INTACT, single_conditions
+from moor_ros.model.integrity.field import FieldVessel, ModelMismatch, SensorNoise
+from moor_ros.model.integrity.identify import Identifier
+from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.settings import IdentifySettings
+from moor_ros.monitor.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
+                                        SIGNATURE_INTERVAL)
 from moor_ros.tools.demo_field import Injection
 
 CURRENT_TIME_CONSTANT = 300.0  # [s] the monitor's default current_time_constant
@@ -208,7 +208,7 @@ def _samples(vessel, injections, settings, current_filter):
 
 
 def _verdicts(identifier, samples):
-    """Yield ``(t, Verdict)`` as :func:`~moor_ros.model.identify.identify_stream` does.
+    """Yield ``(t, Verdict)`` as :func:`~moor_ros.model.integrity.identify.identify_stream` does.
 
     Feed the samples and yield every :data:`UPDATE_INTERVAL` of sensor time; except that once
     the state is ``identified`` only the last sample's update is made (a verdict is never

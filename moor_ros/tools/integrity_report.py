@@ -17,7 +17,7 @@ The functions here take the :class:`moor_ros.tools.report.Run` series (lists of
 
 import math
 
-from moor_ros.model.conditions import Condition, INTACT
+from moor_ros.model.integrity.conditions import Condition, INTACT
 import numpy as np
 
 STATUS_NAME = 'moor_monitor: integrity'

@@ -4,11 +4,11 @@
 
 import math
 
-from moor_ros.model.conditions import ConditionResult, line_utilisations
 from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.equilibrium import Equilibrium
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.lines_report import line_report
+from moor_ros.model.integrity.conditions import ConditionResult, line_utilisations
+from moor_ros.model.lines.report import line_report
 from moor_ros.model.stability import Stability
 from moor_ros.model.system import MooringSystem
 import numpy as np

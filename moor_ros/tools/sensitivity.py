@@ -125,7 +125,7 @@ def _margin(spec, raw, s, t, start=None):
     Newton from ``start`` (the node's state at the previous knob value) when given, else (or
     when that fails) the search from the default start.
     """
-    from moor_ros.model.catastrophe import classify
+    from moor_ros.model.catastrophe.plane import classify
     from moor_ros.model.equilibrium import find_equilibrium, newton
     from moor_ros.model.system import MooringSystem
     system = MooringSystem(parse(apply_overrides(raw, spec.overrides(s, t))))
@@ -211,7 +211,7 @@ def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
     Returns:
         The JSON document; ``doc['interrupted']`` when Ctrl-C stopped it.
     """
-    from moor_ros.model.catastrophe import PlaneSpec
+    from moor_ros.model.catastrophe.plane import PlaneSpec
     from moor_ros.tools.catastrophe_run import (CatastropheUsageError, check_depth, parse_axis,
                                                 parse_depths, parse_resolution, prepare_output,
                                                 Progress, run_sets, scenario_names, _write_text)
@@ -310,7 +310,7 @@ def _thresholds(client, name, raw, x, y, depths) -> list:
 
     One Dask task per depth and search.
     """
-    from moor_ros.model.catastrophe import PlaneSpec
+    from moor_ros.model.catastrophe.plane import PlaneSpec
     from moor_ros.tools.sweep import map_ordered
     start = {'nr_scale': 1.0, 'nr_scale_no_line_drag': 1.0,
              'current_speed': parse(raw).current_speed}

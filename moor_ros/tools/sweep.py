@@ -3,7 +3,7 @@
 """Sweeps on Dask distributed: the one way `moor catastrophe` and `moor sensitivity` run.
 
 This process, the client, plans the sets, submits their tasks (grid column 0, a grid row, the
-crossings along a row of grid edges, a boundary trace: :mod:`moor_ros.model.catastrophe_plan`),
+crossings along a row of grid edges, a boundary trace: :mod:`moor_ros.model.catastrophe.plan`),
 assembles the results as they arrive and writes every output file. The tasks run on the
 workers of a Dask cluster: by default a :class:`distributed.LocalCluster` of worker processes
 started here for the run (bound to 127.0.0.1, no dashboard, one thread and one BLAS thread per
@@ -181,7 +181,7 @@ def run_planners(client, planners, accept, report=None):
 
     Args:
         client: a :class:`distributed.Client`.
-        planners: :class:`~moor_ros.model.catastrophe_plan.SetPlanner` s; a task's
+        planners: :class:`~moor_ros.model.catastrophe.plan.SetPlanner` s; a task's
             ``set_index`` is its planner's position in the list.
         accept: called with ``(task, result, evaluations, restarts, seconds)`` of each task.
         report: called after each result (a progress bar), or None.
@@ -191,7 +191,7 @@ def run_planners(client, planners, accept, report=None):
         KeyboardInterrupt: Ctrl-C; every outstanding task has been cancelled.
     """
     from distributed import as_completed
-    from moor_ros.model.catastrophe_plan import run_task
+    from moor_ros.model.catastrophe.plan import run_task
     running = {}  # future key -> (future, task)
     # on this client's loop, not the default client's: another client may be the default
     arrivals = as_completed(loop=client.loop, with_results=True, raise_errors=False)
@@ -287,7 +287,7 @@ def _failure(task, error) -> str:
     Its own message (it names the grid point) or the cluster's (a worker that died too often, a
     worker without moor_ros), prefixed with the task.
     """
-    from moor_ros.model.catastrophe_plan import describe, TaskError
+    from moor_ros.model.catastrophe.plan import describe, TaskError
     exc = error[1] if isinstance(error, tuple) else error
     if isinstance(exc, TaskError):
         return _one_line(exc)

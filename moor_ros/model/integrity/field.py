@@ -1,0 +1,356 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""A vessel in the field: the "real" moored vessel as its sensors see it.
+
+The **truth** is the scenario as built, with its anchors pinned where the intact nominal design
+placed them, optionally differing from the nominal model (:class:`ModelMismatch`: hull and chain
+weight scales, a steady external load). :class:`FieldVessel` integrates the truth, lets lines
+fail and buoys detach at any moment (:meth:`FieldVessel.fail`) and samples what a vessel's
+sensors give (:class:`SensorSample`): DGPS pose and velocity over ground, a current meter and
+fairlead load cells, each with seeded Gaussian white noise (:class:`SensorNoise`). Buoy
+positions are never sampled.
+"""
+
+import copy
+from dataclasses import dataclass
+import math
+
+from moor_ros.model import errors
+from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.integrate import Simulation
+from moor_ros.model.integrity.conditions import (check_condition, Condition, damaged_raw,
+                                                 fairlead_tensions, INTACT, map_state)
+from moor_ros.model.scenario import parse
+from moor_ros.model.system import MooringSystem
+import numpy as np
+
+HULL_COEFFICIENTS = ('x0', 'xvr', 'yv', 'yr', 'nv', 'nr', 'cross_flow_drag')
+"""The hull coefficients :attr:`ModelMismatch.hull_scale` multiplies (the whole hull force)."""
+LOAD_AXES = ('surge', 'sway', 'yaw')
+MAX_ADVANCE_STEPS = 10 ** 6  # bound on integrator steps of one FieldVessel.advance
+
+
+def _check_levels(owner, names):
+    for name in names:
+        value = getattr(owner, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value) or value < 0.0:
+            raise errors.ModelError(f'noise.{name} = {value!r}: must be a finite number >= 0')
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the sensors' Gaussian white noise, per sample and axis.
+
+    Attributes:
+        position: DGPS horizontal position, each of x and y [m].
+        heading: gyro compass heading [deg].
+        current: current meter, each of the two horizontal components [m/s].
+        tension: fairlead load cells, relative to the line's intact fairlead tension at the
+            start (the load cell's working range), so a failed line reads 0 plus noise [-].
+        velocity: DGPS velocity over ground, each of surge and sway [m/s].
+        yaw_rate: rate gyro [deg/s].
+    """
+
+    position: float = 1.0
+    heading: float = 0.2
+    current: float = 0.05
+    tension: float = 0.02
+    velocity: float = 0.02
+    yaw_rate: float = 0.005
+
+    def __post_init__(self):
+        """Refuse negative or non-finite levels (ModelError naming the level)."""
+        _check_levels(self, ('position', 'heading', 'current', 'tension', 'velocity',
+                             'yaw_rate'))
+
+
+NO_NOISE = SensorNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ModelMismatch:
+    """How the real vessel differs from the nominal model.
+
+    Attributes:
+        hull_scale: factor on every hull coefficient (:data:`HULL_COEFFICIENTS`) [-], > 0.
+        chain_weight_scale: factor on every chain's weight in water [-], > 0.
+        external_load: steady load added to the scenario's (surge [N], sway [N], yaw [N m]),
+            body frame.
+    """
+
+    hull_scale: float = 1.0
+    chain_weight_scale: float = 1.0
+    external_load: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        """Normalise the load to a float triple; refuse non-positive scales (ModelError)."""
+        for name in ('hull_scale', 'chain_weight_scale'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise errors.ModelError(f'model_error.{name} = {value!r}: must be a finite '
+                                        f'number > 0')
+        load = tuple(float(v) for v in self.external_load)
+        if len(load) != 3 or not all(math.isfinite(v) for v in load):
+            raise errors.ModelError(f'model_error.external_load = {self.external_load!r}: '
+                                    f'must be three finite numbers (surge, sway, yaw)')
+        object.__setattr__(self, 'external_load', load)
+
+    @property
+    def none(self) -> bool:
+        """The truth is the nominal model."""
+        return (self.hull_scale == 1.0 and self.chain_weight_scale == 1.0
+                and not any(self.external_load))
+
+
+def _mapping(data, key):
+    if not isinstance(data.get(key), dict):
+        data[key] = {}
+    return data[key]
+
+
+def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
+    """Return the raw scenario of the real vessel.
+
+    A copy of ``raw`` with every anchor pinned at the nominal intact position
+    (``anchor.position``), the hull coefficients times ``hull_scale``, the chain weights times
+    ``chain_weight_scale`` and the external load added to the vessel's.
+
+    Raises:
+        ScenarioError: the nominal scenario is invalid.
+    """
+    nominal = MooringSystem(parse(raw))
+    data = copy.deepcopy(raw)
+    for line, built in zip(data['lines'], nominal.lines):
+        line['anchor'] = {'position': [float(c) for c in built.anchor]}
+    vessel = data['vessel']
+    hull = vessel['hull']
+    for key in HULL_COEFFICIENTS:
+        hull[key] = float(hull[key]) * model_error.hull_scale
+    for chain in data['chains'].values():
+        chain['weight'] = float(chain['weight']) * model_error.chain_weight_scale
+    load = _mapping(vessel, 'external_load')
+    for axis, extra in zip(LOAD_AXES, model_error.external_load):
+        load[axis] = float(load.get(axis) or 0.0) + extra
+    parse(data)  # the scaled truth is validated like any scenario
+    return data
+
+
+def combined(condition: Condition, more: Condition) -> Condition:
+    """Both conditions' failed lines and lost buoys together."""
+    return Condition(condition.failed_lines + more.failed_lines,
+                     condition.lost_buoys + more.lost_buoys)
+
+
+def next_condition(scenario, present: Condition, failed_lines, lost_buoys) -> Condition:
+    """Return the condition that live ``failed_lines`` / ``lost_buoys`` lists ask for.
+
+    Raises:
+        ScenarioError: an unknown line, a line without buoys, every line failed, or a name
+            removed again (a broken line or a lost buoy does not come back).
+    """
+    wanted = Condition(tuple(n for n in failed_lines if n), tuple(n for n in lost_buoys if n))
+    check_condition(scenario, wanted)
+    healed = [f'{n} failed' for n in present.failed_lines if n not in wanted.failed_lines]
+    healed += [f'buoy on {n} lost' for n in present.lost_buoys if n not in wanted.lost_buoys]
+    if healed:
+        raise errors.ScenarioError(f'{", ".join(healed)}: damage cannot be undone (a broken '
+                                   f'line does not heal; restart the simulator for an intact '
+                                   f'mooring)')
+    return wanted
+
+
+@dataclass(frozen=True)
+class SensorSample:
+    """What the vessel's sensors read at one time (noisy).
+
+    Attributes:
+        t: time [s].
+        pose: (x [m], y [m], psi [rad]) in the mooring (odom) frame.
+        velocity: (u_og [m/s], v_og [m/s], r [rad/s]) over ground, body frame (base_link).
+        current: (cx, cy) [m/s] current velocity in odom.
+        tensions: ``{line: fairlead tension [N]}`` for every line of the nominal scenario
+            (0 plus noise for a failed line); empty when not sampled.
+    """
+
+    t: float
+    pose: tuple
+    velocity: tuple
+    current: tuple
+    tensions: dict
+
+
+@dataclass(frozen=True)
+class Restart:
+    """A checked change of the field vessel, ready for :meth:`FieldVessel.apply`."""
+
+    raw: dict
+    condition: Condition
+    system: MooringSystem
+    simulation: Simulation
+
+
+class FieldVessel:
+    """The real vessel: integrates the truth and samples its sensors.
+
+    Args:
+        raw: the nominal raw scenario (canonical overrides applied).
+        model_error: how the truth differs from the nominal model.
+        noise: the sensors' noise levels.
+        seed: seed of the noise (numpy Generator); equal seeds give equal samples.
+        offset: ``{state label: value}`` added to the truth's equilibrium at the start.
+        t0: time of the start [s].
+
+    Raises:
+        ModelError: an invalid scenario, no equilibrium of the truth, or a bad offset.
+    """
+
+    def __init__(self, raw: dict, model_error: ModelMismatch = ModelMismatch(),
+                 noise: SensorNoise = SensorNoise(), seed: int = 0, offset=None,
+                 t0: float = 0.0):
+        self.model_error = model_error
+        self.noise = noise
+        self._rng = np.random.default_rng(seed)
+        self.raw = copy.deepcopy(raw)
+        self.nominal = parse(self.raw)
+        self.line_names = tuple(spec.name for spec in self.nominal.lines)
+        self.condition = INTACT
+        self.failure = None
+        system = MooringSystem(parse(truth_raw(self.raw, model_error)))
+        eq = find_equilibrium(system)
+        if not eq.converged:
+            raise errors.ModelError(f'the real vessel has no equilibrium to start from: '
+                                    f'{eq.message}')
+        state = eq.state.copy()
+        labels = system.labels()
+        for label, value in (offset or {}).items():
+            if label not in labels or not math.isfinite(value):
+                raise errors.ModelError(f'offset {label}={value!r}: needs a state label '
+                                        f'({", ".join(labels[:6])}, ...) and a finite number')
+            state[labels.index(label)] += value
+        self._range = fairlead_tensions(system, eq.state)  # the load cells' working range
+        self.system = system
+        self._t, self._state = float(t0), state
+        self._sim = self._simulation(system, state)
+        self._steps0 = 0
+
+    # --- state ---------------------------------------------------------------------------
+
+    @property
+    def t(self) -> float:
+        """Time of :attr:`state` [s]."""
+        return self._t
+
+    @property
+    def state(self) -> np.ndarray:
+        """The truth's state at :attr:`t` (a copy; labels of :attr:`system`)."""
+        return self._state.copy()
+
+    @property
+    def status(self) -> str:
+        """``running`` or ``failed`` (integration stopped, see :attr:`failure`)."""
+        return 'running' if self.failure is None else 'failed'
+
+    @property
+    def message(self) -> str:
+        """Why integration stopped ('' while running)."""
+        return self.failure or ''
+
+    @property
+    def n_steps(self) -> int:
+        """Integrator steps since the start [-]."""
+        return self._steps0 + self._sim.n_steps
+
+    def _simulation(self, system, state):
+        try:
+            system.solve_lines(state)
+            return Simulation(system, state, self._t)
+        except errors.ModelError as err:
+            raise errors.ModelError(f'cannot integrate from the present state: {err}') from None
+
+    def advance(self, t: float, max_steps: int = MAX_ADVANCE_STEPS) -> np.ndarray:
+        """Integrate to ``t`` [s] (at most ``max_steps`` steps); returns the state there.
+
+        When the step bound ends it early, :attr:`t` stays where it was; when integration
+        fails, :attr:`failure` says why and the state stays at the last good time.
+        """
+        if self.failure is not None or t <= self._t:
+            return self.state
+        state = self._sim.advance(t, max_steps=max_steps)
+        if self._sim.status != 'running':
+            self.failure = self._sim.message
+        elif self._sim.t >= t:
+            self._t, self._state = float(t), np.asarray(state, dtype=float)
+        return self.state
+
+    # --- failures and live changes -------------------------------------------------------
+
+    def prepare(self, condition: Condition = None, raw: dict = None) -> Restart:
+        """Check a change and build its integration from the present state.
+
+        The present state is mapped by label. The change: the total ``condition`` (default: as
+        now) and a new nominal ``raw`` (default: as now, e.g. a changed current). Nothing
+        changes until :meth:`apply`.
+
+        Raises:
+            ModelError: an impossible condition or scenario, or no line solution from the
+                present state.
+        """
+        condition = self.condition if condition is None else condition
+        raw = self.raw if raw is None else copy.deepcopy(raw)
+        nominal = parse(raw) if raw is not self.raw else self.nominal
+        if [spec.name for spec in nominal.lines] != list(self.line_names):
+            raise errors.ScenarioError('the lines of a field vessel cannot change')
+        check_condition(nominal, condition)
+        system = MooringSystem(parse(damaged_raw(truth_raw(raw, self.model_error), condition)))
+        state = map_state(self.system.labels(), system.labels(), self._state)
+        return Restart(raw, condition, system, self._simulation(system, state))
+
+    def apply(self, restart: Restart) -> None:
+        """Continue with a prepared change (from the time it was prepared at)."""
+        if restart.raw is not self.raw:
+            self.nominal = parse(restart.raw)
+        self._steps0 += self._sim.n_steps
+        self.raw, self.condition, self.system, self._sim = (restart.raw, restart.condition,
+                                                            restart.system, restart.simulation)
+        self._state = restart.simulation.state
+        self.failure = None
+
+    def fail(self, condition: Condition) -> None:
+        """Fail the condition's lines and drop its buoys, now, in addition to earlier damage.
+
+        Raises:
+            ModelError: unknown names, every line failed, or no line solution afterwards.
+        """
+        self.apply(self.prepare(combined(self.condition, condition)))
+
+    # --- sensors -------------------------------------------------------------------------
+
+    def sample(self, tensions: bool = True) -> SensorSample:
+        """Return the sensors' readings at :attr:`t`.
+
+        With seeded Gaussian noise; the same number of draws with or without ``tensions``, so
+        the sequence does not depend on it.
+        """
+        n = self.noise
+        e = self._rng.standard_normal(8 + len(self.line_names))
+        x = self._state
+        psi = float(x[5])
+        c, s = math.cos(psi), math.sin(psi)
+        cx, cy = float(self.system.current[0]), float(self.system.current[1])
+        pose = (float(x[3]) + n.position * e[0], float(x[4]) + n.position * e[1],
+                psi + math.radians(n.heading) * e[2])
+        velocity = (float(x[0]) + c * cx + s * cy + n.velocity * e[3],
+                    float(x[1]) - s * cx + c * cy + n.velocity * e[4],
+                    float(x[2]) + math.radians(n.yaw_rate) * e[5])
+        current = (cx + n.current * e[6], cy + n.current * e[7])
+        readings = {}
+        if tensions:
+            true = dict(zip((line.name for line in self.system.lines),
+                            self.system.fairlead_tensions(x)))
+            for k, name in enumerate(self.line_names):
+                readings[name] = (true.get(name, 0.0)
+                                  + n.tension * self._range[name] * float(e[8 + k]))
+        return SensorSample(t=self._t, pose=tuple(float(v) for v in pose),
+                            velocity=tuple(float(v) for v in velocity),
+                            current=tuple(float(v) for v in current), tensions=readings)

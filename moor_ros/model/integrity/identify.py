@@ -1,0 +1,430 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Which condition is the mooring in? Identification from a vessel's sensor stream.
+
+The identifier sees what a real vessel gives: position and heading (navigation), the current
+(a current meter) and, where fitted, fairlead tensions (load cells). It never sees buoys. The
+model is wrong by some per cent in its hull coefficients and chain weight and knows nothing of
+an unmodelled steady load, so the absolute position says little; what survives is the *shift*
+of the mean position, heading and tensions against a baseline, compared with each condition's
+predicted shift history (:mod:`moor_ros.model.integrity.signatures`).
+
+1. **Filters.** Position, heading and tensions are low-pass filtered (time constant
+   ``pose_time_constant``, exact for irregular sampling); a sample that jumps further than a
+   vessel can move is rejected (``jump_gate``), and a jump that persists restarts the baseline.
+2. **Baseline.** The filtered pose ``baseline_lag`` seconds ago, corrected for the change of the
+   measured current since then with the model's sensitivity of the intact equilibrium.
+3. **Event.** When the shift from the baseline exceeds ``min_shift`` (position, heading scaled by
+   ``heading_length``) or a tension changes by more than ``min_tension_change``, the baseline is
+   frozen.
+4. **Residuals.** For each condition, the observed shift history since shortly before the event
+   is fitted by the predicted transient with a free onset time (up to ``max_onset_lead`` before
+   the event) and a free time scale (``time_scales``: the model's damping is uncertain); the
+   residual is the largest normalised misfit over the history (:mod:`moor_ros.model.integrity.fit`:
+   the model's error grows with the shift it predicts). The intact condition predicts no shift.
+   Residual <= ``accept``: the data are consistent with the condition.
+5. **Verdict.** A condition is identified when it is consistent and every other condition has
+   a residual above ``reject`` and above ``separation`` times its own, for ``confirm_time``
+   seconds on end. A shift that no
+   condition explains for ``unexplained_after`` seconds is reported as unexplained. A verdict is
+   never revised automatically (a broken line does not heal).
+6. **Undetectable** conditions (a predicted peak shift below twice ``min_shift`` and, without
+   load cells, no tension signature) are reported as such with their numbers, never guessed.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+from moor_ros.model.integrity.fit import pose_weights, SignatureFit
+from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.settings import IdentifySettings
+from moor_ros.model.integrity.signatures import Signatures
+import numpy as np
+
+STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
+REFRESH_IDENTIFIED = 60.0  # [s] residuals of an identified condition are refreshed this often
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The identifier's answer at one time.
+
+    Attributes:
+        state: one of :data:`STATES`.
+        label: ``intact``, a condition's label, or ``unknown`` (learning, during an event, or
+            unexplained).
+        key: the condition's key (``intact``, ``line3_failed``, ...) or ``unknown``.
+        residuals: ``{condition key: residual}`` (NaN before an event).
+        first_reached: sensor time from which the data singled the verdict out [s] (NaN when
+            none).
+        declared: sensor time the verdict was declared, ``confirm_time`` or more later [s].
+        event_time: sensor time of the event [s] (NaN when none).
+        shift: present shift from the baseline (x [m], y [m], yaw [rad]).
+        tension_change: present relative fairlead tension change per line (NaN without data).
+        candidates: keys of the conditions consistent with the data.
+        undetectable: ``{key: reason}`` of conditions the sensors cannot reveal.
+        confusable: ``{key: {other key: residual}}``: conditions the model cannot tell apart
+            with the sensors present (:meth:`.SignatureFit.confusions`).
+        message: one sentence for people.
+    """
+
+    state: str
+    label: str
+    key: str
+    residuals: dict
+    first_reached: float
+    declared: float
+    event_time: float
+    shift: tuple
+    tension_change: tuple
+    candidates: tuple
+    undetectable: dict
+    confusable: dict
+    message: str
+
+
+@dataclass
+class _Event:
+    time: float
+    baseline_time: float
+    pose: np.ndarray
+    tensions: np.ndarray
+    current: np.ndarray
+    candidate: str = None
+    candidate_since: float = math.nan
+    quiet_since: float = math.nan
+    residuals: dict = field(default_factory=dict)
+    residuals_time: float = -math.inf
+
+
+class Identifier:
+    """Streaming identification of the mooring's condition from sensor samples.
+
+    Feed it with :meth:`add_pose`, :meth:`add_current` and :meth:`add_tensions` as the samples
+    arrive (sensor times in seconds, increasing) and ask :meth:`update` for the verdict. It needs
+    the :class:`~moor_ros.model.integrity.signatures.Signatures` of the mooring
+    (:meth:`set_signatures`).
+
+    Args:
+        line_names: the intact scenario's lines, in the order of the tensions.
+        settings: the tuning.
+    """
+
+    def __init__(self, line_names, settings: IdentifySettings = IdentifySettings()):
+        self.line_names = tuple(line_names)
+        self.settings = settings
+        self.signatures = None
+        self.fit = None  # the signatures ready to be fitted (:class:`SignatureFit`)
+        self._confusions = {True: {}, False: {}}
+        self._weights = pose_weights(settings)
+        self.restart('started')
+
+    def restart(self, reason: str):
+        """Forget the history and learn a new baseline (a verdict already reached stays)."""
+        s = self.settings
+        self._pose = LowPass(s.pose_time_constant)
+        self._tension = LowPass(s.pose_time_constant)
+        self._pending_tension = None
+        self._current = None
+        self._first = None
+        self._hist_t, self._hist_pose, self._hist_tension, self._hist_current = [], [], [], []
+        self._next_history = -math.inf
+        self._last_accepted = None
+        self._jump_since = None
+        self._event = None
+        self._restart_reason = reason
+        self._unexplained_since = math.nan
+        if not hasattr(self, '_verdict'):
+            self._verdict = None  # (label, key, first_reached)
+
+    def set_signatures(self, signatures: Signatures, confusions=None):
+        """Use new signatures (kept while an event is being identified).
+
+        ``confusions``: :meth:`.SignatureFit.confusions` for both sensor sets, ``{True: ...,
+        False: ...}`` (with and without load cells), if already computed (e.g. by a worker
+        process); computed here otherwise.
+        """
+        if tuple(signatures.line_names) != self.line_names:
+            raise ValueError(f'signatures for lines {signatures.line_names}, the identifier '
+                             f'has {self.line_names}')
+        self.signatures = signatures
+        self.fit = SignatureFit(signatures, self.settings)
+        self._confusions = confusions if confusions is not None else \
+            self.fit.both_confusions()
+
+    # --- samples -------------------------------------------------------------------------------
+
+    def add_pose(self, t: float, x: float, y: float, yaw: float) -> str:
+        """Add a navigation sample (mooring frame [m, m, rad]).
+
+        Returns None, or why it was rejected.
+        """
+        s = self.settings
+        sample = np.array([x, y, yaw], dtype=float)
+        if not np.all(np.isfinite(sample)) or not math.isfinite(t):
+            return 'non-finite position or heading'
+        if self._pose.value is not None:
+            if t < self._pose.t:
+                return f'time {t:.3f} s goes back (last {self._pose.t:.3f} s)'
+            sample[2] = self._pose.value[2] + _wrap(sample[2] - self._pose.value[2])
+            last_t, last = self._last_accepted
+            reach = s.jump_gate + s.max_speed * (t - last_t)
+            jump = float(np.hypot(*(sample[:2] - last[:2])))
+            turn = abs(sample[2] - last[2])
+            if jump > reach or turn > s.jump_gate / s.heading_length + 0.05 * (t - last_t):
+                self._jump_since = t if self._jump_since is None else self._jump_since
+                if t - self._jump_since >= s.jump_reset:
+                    self.restart(f'navigation jumped by {jump:.0f} m and stayed: baseline '
+                                 f'restarted')
+                    return self.add_pose(t, x, y, yaw)
+                return (f'position jumped {jump:.1f} m / heading {math.degrees(turn):.1f} deg in '
+                        f'{t - last_t:.2f} s (gate {reach:.0f} m)')
+        self._jump_since = None
+        self._last_accepted = (t, sample)
+        if self._first is None:
+            self._first = t
+        self._pose.add(t, sample)
+        if self._pending_tension is not None:
+            self._tension.add(t, self._pending_tension)
+            self._pending_tension = None
+        if t >= self._next_history and t - self._first >= 3.0 * s.pose_time_constant:
+            self._record(t)
+        return None
+
+    def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0):
+        """Return the current the analysis uses now and the standard error of that value.
+
+        The current is the filtered one in the mooring frame [m/s]; the standard error of that
+        filtered value is in m/s (:attr:`LowPass.uncertainty`).
+        """
+        self._current = np.array([cx, cy, uncertainty], dtype=float)
+
+    def add_tensions(self, t: float, tensions: dict) -> str:
+        """Fairlead tensions [N] by line name (load cells); returns None, or why rejected.
+
+        They enter the filter with the next navigation sample's time (load cells carry no
+        stamp of their own, and their order against the navigation is not guaranteed).
+        """
+        values = np.array([tensions.get(name, math.nan) for name in self.line_names],
+                          dtype=float)
+        bad = [n for n, v in zip(self.line_names, values) if not (math.isfinite(v) and v >= 0)
+               and n in tensions]
+        if bad:
+            return f'tension of {", ".join(bad)} not a finite non-negative number'
+        if np.isnan(values).all():
+            return 'no tension of a known line'
+        if self._tension.value is not None:  # a line without a reading keeps its mean
+            values = np.where(np.isnan(values), self._tension.value, values)
+        self._pending_tension = values
+        return None
+
+    def _record(self, t):
+        s = self.settings
+        self._next_history = t + s.history_interval
+        self._hist_t.append(t)
+        self._hist_pose.append(self._pose.value.copy())
+        self._hist_tension.append(self._tension.value.copy() if self._tension.value is not None
+                                  else np.full(len(self.line_names), math.nan))
+        self._hist_current.append(self._current.copy() if self._current is not None
+                                  else np.full(3, math.nan))
+        while self._hist_t and self._hist_t[0] < t - s.history_length:
+            for h in (self._hist_t, self._hist_pose, self._hist_tension, self._hist_current):
+                h.pop(0)
+
+    # --- the verdict ---------------------------------------------------------------------------
+
+    def update(self, t: float = None) -> Verdict:
+        """Return the verdict from the samples so far.
+
+        ``t``: the present sensor time, default the newest sample's.
+        """
+        s = self.settings
+        t = self._pose.t if t is None else t
+        undetectable = self.undetectable()
+        if self._verdict is not None and self._verdict[1] != 'unknown':
+            state = 'identified'
+        else:
+            state = None
+        if self._pose.value is None or self.signatures is None or not self._hist_t \
+                or t - self._first < 3.0 * s.pose_time_constant:
+            why = 'waiting for the model signatures' if self.signatures is None else \
+                f'learning the baseline ({self._restart_reason})'
+            return self._answer(state or 'learning', why, undetectable)
+        shift, tension_change = self._present_shift()
+        if self._event is None:
+            r = self._intact_residual(shift, tension_change)
+            if r <= s.accept:
+                return self._answer(state or 'intact', 'no shift beyond the tolerance',
+                                    undetectable, shift=shift, tension_change=tension_change)
+            self._start_event(t)
+            shift, tension_change = self._present_shift()
+        ev = self._event
+        if state != 'identified' or t - ev.residuals_time >= REFRESH_IDENTIFIED:
+            ev.residuals, ev.residuals_time = self._residuals(), t
+        candidates = tuple(k for k, r in ev.residuals.items() if r <= s.accept)
+        if state == 'identified':
+            return self._answer(state, f'identified at {self._verdict[2]:.0f} s',
+                                undetectable, shift, tension_change, candidates)
+        best = min(ev.residuals, key=ev.residuals.get)
+        others = [r for k, r in ev.residuals.items() if k != best]
+        bar = max(s.reject, s.separation * ev.residuals[best])
+        clear = ev.residuals[best] <= s.accept and all(r > bar for r in others)
+        if clear and best == 'intact':
+            if math.isnan(ev.quiet_since):
+                ev.quiet_since = t
+            if t - ev.quiet_since >= s.confirm_time:
+                self._event = None  # the shift went away: back to watching
+                return self._answer('intact', 'the shift returned within the tolerance',
+                                    undetectable, shift, tension_change, candidates)
+        else:
+            ev.quiet_since = math.nan
+        if clear and best != 'intact' and best not in undetectable:
+            if ev.candidate != best:
+                ev.candidate, ev.candidate_since = best, t
+            if t - ev.candidate_since >= s.confirm_time:
+                label = self.signatures.by_key(best).summary.label
+                self._verdict = (label, best, ev.candidate_since, t)
+                return self._answer('identified', f'{label}: the only consistent condition '
+                                                  f'(residual {ev.residuals[best]:.2f})',
+                                    undetectable, shift, tension_change, candidates)
+        else:
+            ev.candidate, ev.candidate_since = None, math.nan
+        if t - ev.time >= s.unexplained_after and not candidates:
+            self._verdict = ('unknown', 'unknown', t, t)
+            return self._answer('unexplained', f'a shift of {math.hypot(*shift[:2]):.1f} m no '
+                                               f'condition explains', undetectable, shift,
+                                tension_change, candidates)
+        names = ', '.join(candidates) if candidates else 'none yet'
+        return self._answer('event', f'shift of {math.hypot(*shift[:2]):.1f} m, '
+                                     f'{math.degrees(shift[2]):.2f} deg since '
+                                     f'{ev.time:.0f} s; consistent: {names}',
+                            undetectable, shift, tension_change, candidates)
+
+    def _answer(self, state, message, undetectable, shift=(math.nan,) * 3,
+                tension_change=None, candidates=()):
+        if tension_change is None:
+            tension_change = (math.nan,) * len(self.line_names)
+        residuals = dict(self._event.residuals) if self._event is not None else {}
+        if self.signatures is not None:
+            residuals = {item.summary.key: residuals.get(item.summary.key, math.nan)
+                         for item in self.signatures.items}
+        label, key, first, declared = (self._verdict if self._verdict is not None
+                                       else ('unknown', 'unknown', math.nan, math.nan))
+        if state == 'intact' and self._verdict is None:
+            label, key = 'intact', 'intact'
+        return Verdict(state=state, label=label, key=key, residuals=residuals,
+                       first_reached=first, declared=declared,
+                       event_time=self._event.time if self._event is not None else math.nan,
+                       shift=tuple(float(v) for v in shift),
+                       tension_change=tuple(float(v) for v in tension_change),
+                       candidates=candidates, undetectable=undetectable,
+                       confusable=self._confusions[self._tension.value is not None],
+                       message=message)
+
+    def _baseline_index(self, t):
+        """Return the index of the history sample the baseline is taken from.
+
+        The sample at ``t - baseline_lag``, never before the filter has settled.
+        """
+        s = self.settings
+        target = t - s.baseline_lag
+        times = np.asarray(self._hist_t)
+        k = int(np.searchsorted(times, target))
+        return min(k, len(times) - 1)
+
+    def _present_shift(self):
+        if self._event is not None:
+            pose, tensions, current = self._event.pose, self._event.tensions, \
+                self._event.current
+        else:
+            k = self._baseline_index(self._pose.t)
+            pose, tensions, current = (self._hist_pose[k], self._hist_tension[k],
+                                       self._hist_current[k])
+        now_current = self._current if self._current is not None else current
+        shift = self._pose.value - pose - self._current_effect(now_current, current)
+        now_t = self._tension.value if self._tension.value is not None else \
+            np.full(len(self.line_names), math.nan)
+        return shift, now_t / tensions - 1.0
+
+    def _current_effect(self, current, baseline_current):
+        if self.signatures is None or current is None or baseline_current is None:
+            return np.zeros(3)
+        delta = np.asarray(current[:2]) - np.asarray(baseline_current[:2])
+        size = float(np.linalg.norm(delta))
+        band = max(self.settings.current_deadband,
+                   5.0 * math.hypot(current[2], baseline_current[2]))  # noise is no change
+        if not math.isfinite(size) or size <= band:
+            return np.zeros(3)
+        delta *= 1.0 - band / size
+        return self.signatures.current_sensitivity @ delta
+
+    def _intact_residual(self, shift, tension_change) -> float:
+        s = self.settings
+        r = float(np.linalg.norm(shift * self._weights)) / s.min_shift
+        known = tension_change[np.isfinite(tension_change)]
+        if known.size:
+            r = max(r, float(np.abs(known).max()) / s.min_tension_change)
+        return r
+
+    def _start_event(self, t):
+        k = self._baseline_index(t)
+        self._event = _Event(time=t, baseline_time=self._hist_t[k],
+                             pose=self._hist_pose[k].copy(),
+                             tensions=self._hist_tension[k].copy(),
+                             current=self._hist_current[k].copy())
+
+    def _residuals(self) -> dict:
+        """Residual of each condition over the history since the event's window start."""
+        s = self.settings
+        ev = self._event
+        times = np.asarray(self._hist_t)
+        start = ev.time - s.max_onset_lead
+        keep = times >= start
+        if self._pose.t > times[-1]:  # the newest filtered value too
+            times = np.append(times, self._pose.t)
+            keep = np.append(keep, True)
+            poses = np.vstack(self._hist_pose + [self._pose.value])
+            tens = np.vstack(self._hist_tension + [self._tension.value if self._tension.value
+                                                   is not None else self._hist_tension[-1]])
+            currents = np.vstack(self._hist_current + [self._current if self._current is not
+                                                       None else self._hist_current[-1]])
+        else:
+            poses, tens = np.vstack(self._hist_pose), np.vstack(self._hist_tension)
+            currents = np.vstack(self._hist_current)
+        times, poses, tens, currents = times[keep], poses[keep], tens[keep], currents[keep]
+        effect = np.array([self._current_effect(c, ev.current) for c in currents])
+        shifts = (poses - ev.pose - effect) * self._weights  # (n, 3) [m]
+        changes = tens / ev.tensions - 1.0  # (n, lines)
+        onsets = np.arange(ev.time, start - 1e-9, -s.onset_step)
+        return self.fit.residuals(times, shifts, changes, onsets)
+
+    def undetectable(self) -> dict:
+        """Return ``{key: reason}`` of the conditions whose signature the sensors cannot show.
+
+        See :meth:`SignatureFit.undetectable`.
+        """
+        if self.fit is None:
+            return {}
+        return self.fit.undetectable(self._tension.value is not None)
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):
+    """Feed sensor samples and yield ``(t, Verdict)`` every ``update_interval`` seconds.
+
+    The samples are :class:`~moor_ros.model.integrity.field.SensorSample`-like (attributes ``t``,
+    ``pose``, ``current``, ``tensions``).
+    """
+    next_update = -math.inf
+    for sample in samples:
+        identifier.add_current(sample.t, *sample.current[:2],
+                               *(sample.current[2:] or (0.0,)))
+        if sample.tensions:
+            identifier.add_tensions(sample.t, sample.tensions)
+        identifier.add_pose(sample.t, *sample.pose)
+        if sample.t >= next_update:
+            next_update = sample.t + update_interval
+            yield sample.t, identifier.update(sample.t)

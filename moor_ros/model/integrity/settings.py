@@ -1,0 +1,48 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Hold the tuning of the identifier of a failed line or a lost buoy.
+
+The tuning of :mod:`moor_ros.model.integrity.identify` and of the fit of the conditions' transients
+(:mod:`moor_ros.model.integrity.fit`); the monitor's ``integrity.*`` parameters set some of them.
+"""
+
+from dataclasses import dataclass
+import math
+
+
+@dataclass(frozen=True)
+class IdentifySettings:
+    """Tuning of the identifier (times in the sensor clock)."""
+
+    pose_time_constant: float = 60.0  # [s] low-pass of position, heading, tensions
+    baseline_lag: float = 1200.0  # [s] how far back the baseline is taken
+    min_shift: float = 2.0  # [m] smallest shift that is an event; the pose tolerance
+    heading_length: float = 130.0  # [m/rad] weight of heading against position (~ L/2)
+    min_tension_change: float = 0.05  # [-] relative fairlead tension change that is an event
+    model_allowance: float = 0.35  # [-] tolerated error of a predicted shift's size, relative
+    direction_allowance: float = 0.15  # [-] tolerated error across a predicted shift, relative
+    accept: float = 1.0  # residual up to which a condition is consistent
+    reject: float = 1.5  # residual from which a condition is ruled out ...
+    separation: float = 3.0  # ... and which must exceed this many times the best one's
+    confirm_time: float = 60.0  # [s] a verdict must hold this long
+    unexplained_after: float = 1800.0  # [s] after the event with no consistent condition
+    max_onset_lead: float = 900.0  # [s] the failure may precede the event by this much
+    onset_step: float = 30.0  # [s] grid of the onset time
+    time_scales: tuple = (0.8, 1.0, 1.25)  # [-] the model's transient may run slower/faster
+    current_deadband: float = 0.01  # [m/s] current changes below this (or below five times
+    # the filtered current's own standard error) are not corrected for
+    history_interval: float = 10.0  # [s] decimation of the filtered history
+    history_length: float = 7200.0  # [s] history kept
+    jump_gate: float = 30.0  # [m] a sample this far beyond where the vessel can be is rejected
+    max_speed: float = 3.0  # [m/s] fastest a moored vessel moves (for the jump gate)
+    jump_reset: float = 30.0  # [s] a jump persisting this long restarts the baseline
+
+    def __post_init__(self):
+        """Every number must be finite and positive (ValueError naming it)."""
+        for name, value in self.__dict__.items():
+            values = value if isinstance(value, tuple) else (value,)
+            if not values or not all(isinstance(v, (int, float)) and math.isfinite(v)
+                                     and v > 0 for v in values):
+                raise ValueError(f'{name} = {value!r}: must be finite and > 0')
+        if self.reject < self.accept:
+            raise ValueError(f'reject = {self.reject}: must be >= accept = {self.accept}')

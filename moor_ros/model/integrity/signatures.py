@@ -1,0 +1,265 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""What each failure condition would look like on a vessel's sensors (its signature).
+
+For every condition of :func:`~moor_ros.model.integrity.conditions.single_conditions`, under the
+present current, the model gives the damaged mooring's equilibrium (region, margin, line
+utilisation, offset from the intact equilibrium) and the transient that leads there: the damaged
+system is integrated from the intact equilibrium (the state mapped by label: a failed line's buoys
+leave the state) and sampled as the vessel's pose shift and every line's fairlead tension change.
+The identifier (:mod:`moor_ros.model.integrity.identify`) compares the observed shift history with
+these transients; comparing shifts rather than absolute positions is what survives the model's
+errors.
+
+Building the signatures of the paper systems takes about 3 s (the transients dominate), so the
+monitor computes them in a worker process (:func:`serve`).
+"""
+
+from dataclasses import dataclass
+import math
+import time
+
+from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.errors import LineSolveError, ModelError
+from moor_ros.model.integrate import Simulation
+from moor_ros.model.integrity.conditions import (analyse_conditions, fairlead_tensions, map_state,
+                                                 most_loaded, SAFETY_FACTORS, single_conditions)
+from moor_ros.model.jobs import serve_jobs
+from moor_ros.model.scenario import parse, Scenario
+from moor_ros.model.system import MooringSystem
+import numpy as np
+
+REGION_CODES = {'I': 1.0, 'II': 2.0, 'III': 3.0}
+"""Region code of ``/moor/integrity/conditions`` (0: unknown or no equilibrium)."""
+
+
+@dataclass(frozen=True)
+class ConditionSummary:
+    """The model's answer for one condition, as plain numbers (picklable, small).
+
+    Attributes:
+        key: the condition's key (``intact``, ``line3_failed``, ``buoy_line1_lost``).
+        label: its label (``intact``, ``line3 failed``, ``buoy on line1 lost``).
+        failed_lines: names of the failed lines.
+        lost_buoys: names of the lines whose buoys are lost.
+        converged: an equilibrium was found.
+        reason: the equilibrium search's message.
+        state: the equilibrium state (in the damaged system's layout).
+        vessel: (x [m], y [m], yaw [rad]) at the equilibrium.
+        offset: horizontal distance from the intact equilibrium [m].
+        heading_change: yaw minus the intact equilibrium's [rad].
+        region: ``I``, ``II``, ``III`` or ``unknown``.
+        margin: stability margin [1/s] (NaN without equilibrium).
+        utilisation: ``{line: tension / breaking strength}`` of the remaining lines.
+        allowed_utilisation: 1 / safety factor of the condition.
+    """
+
+    key: str
+    label: str
+    failed_lines: tuple
+    lost_buoys: tuple
+    converged: bool
+    reason: str
+    state: np.ndarray
+    vessel: tuple
+    offset: float
+    heading_change: float
+    region: str
+    margin: float
+    utilisation: dict
+    allowed_utilisation: float
+
+    @property
+    def damaged(self) -> bool:
+        """Any line failed or buoy lost."""
+        return bool(self.failed_lines or self.lost_buoys)
+
+    @property
+    def max_utilisation(self) -> tuple:
+        """(line, utilisation) of the most loaded line; (None, NaN) when unknown."""
+        return most_loaded(self.utilisation)
+
+
+@dataclass(frozen=True)
+class Signature:
+    """The predicted transient of one condition, from the intact equilibrium.
+
+    Attributes:
+        summary: the condition's equilibrium and loads.
+        times: sample times after the failure [s], shape (n,).
+        pose: vessel (x, y, yaw) minus the intact equilibrium's [m, m, rad], shape (n, 3).
+        tension: fairlead tension / intact fairlead tension - 1 per line of the intact system
+            (-1 for a failed line), shape (n, n_lines).
+        message: how the transient ended (whole duration, or why it stopped early).
+    """
+
+    summary: ConditionSummary
+    times: np.ndarray
+    pose: np.ndarray
+    tension: np.ndarray
+    message: str
+
+    @property
+    def peak_shift(self) -> np.ndarray:
+        """Largest |shift| over the transient per component (x [m], y [m], yaw [rad])."""
+        return np.abs(self.pose).max(axis=0)
+
+    @property
+    def peak_tension_change(self) -> float:
+        """Largest |relative fairlead tension change| over the transient and the lines."""
+        return float(np.abs(self.tension).max()) if self.tension.size else 0.0
+
+
+@dataclass(frozen=True)
+class Signatures:
+    """The signatures of every condition under one current.
+
+    Attributes:
+        scenario_name: the scenario's name.
+        current: (speed [m/s], direction [rad]) they were computed for.
+        line_names: the intact scenario's lines, in order.
+        intact_tensions: intact fairlead tensions [N], per line.
+        items: one :class:`Signature` per condition, intact first.
+        current_sensitivity: d(intact equilibrium x, y, yaw)/d(current x, y), shape (3, 2)
+            [m / (m/s), rad / (m/s)], to correct observed shifts for a changing current.
+        elapsed: wall time the computation took [s].
+    """
+
+    scenario_name: str
+    current: tuple
+    line_names: tuple
+    intact_tensions: np.ndarray
+    items: tuple
+    current_sensitivity: np.ndarray
+    elapsed: float
+
+    @property
+    def intact(self) -> ConditionSummary:
+        """The intact condition's summary."""
+        return self.items[0].summary
+
+    def by_key(self, key: str) -> Signature:
+        """Return the signature of a condition key; KeyError when unknown."""
+        for item in self.items:
+            if item.summary.key == key:
+                return item
+        raise KeyError(key)
+
+
+def summarise(result) -> ConditionSummary:
+    """Summarise a :class:`~moor_ros.model.integrity.conditions.ConditionResult`."""
+    st = result.stability
+    c = result.condition
+    return ConditionSummary(
+        key=c.key, label=c.label, failed_lines=c.failed_lines, lost_buoys=c.lost_buoys,
+        converged=result.converged, reason=result.reason,
+        state=np.array(result.equilibrium.state, dtype=float), vessel=result.vessel,
+        offset=result.offset, heading_change=result.heading_change,
+        region=st.region if st is not None else 'unknown',
+        margin=st.margin if st is not None else math.nan,
+        utilisation=dict(result.utilisation), allowed_utilisation=result.allowed_utilisation)
+
+
+def with_current(scenario: Scenario, speed: float, direction: float) -> Scenario:
+    """Return the scenario under another current (speed [m/s], direction [rad], flowing toward)."""
+    return scenario.with_values(current_speed=float(speed),
+                                current_direction=math.degrees(direction))
+
+
+def _tension_changes(system, state, names, intact_tensions) -> np.ndarray:
+    tensions = fairlead_tensions(system, state)
+    out = np.full(len(names), -1.0)  # a line the system lacks has failed
+    for k, name in enumerate(names):
+        if name in tensions:
+            out[k] = tensions[name] / intact_tensions[k] - 1.0
+    return out
+
+
+def transient(result, intact, names, intact_tensions, duration: float, interval: float):
+    """Integrate one condition from the intact equilibrium; (times, pose, tension, message)."""
+    system = result.system
+    start = map_state(intact.system.labels(), system.labels(), intact.equilibrium.state)
+    times = [0.0]
+    pose = [start[3:6] - intact.equilibrium.state[3:6]]
+    tension = [_tension_changes(system, start, names, intact_tensions)]
+    message = 'integrated the whole duration'
+    try:
+        sim = Simulation(system, start)
+        n = int(math.floor(duration / interval + 1e-9))
+        for k in range(1, n + 1):
+            state = sim.advance(k * interval, max_steps=5000)
+            if sim.status != 'running' or sim.t < k * interval:
+                message = sim.message or 'step limit reached'
+                break
+            times.append(k * interval)
+            pose.append(state[3:6] - intact.equilibrium.state[3:6])
+            tension.append(_tension_changes(system, state, names, intact_tensions))
+    except LineSolveError as err:
+        message = f'no transient: {err}'
+    return np.array(times), np.array(pose), np.array(tension), message
+
+
+def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0,
+            safety_factors=SAFETY_FACTORS, conditions=None) -> Signatures:
+    """Return the signatures of every single-failure condition under the scenario's current.
+
+    Args:
+        scenario: the intact scenario, with the current to predict for.
+        duration: length of each predicted transient [s].
+        interval: its sampling interval [s].
+        safety_factors: (intact, damaged) factors on the breaking strength.
+        conditions: the conditions (default :func:`single_conditions`).
+
+    Raises:
+        ModelError: the intact mooring has no equilibrium.
+    """
+    started = time.monotonic()
+    conditions = single_conditions(scenario) if conditions is None else conditions
+    results = analyse_conditions(scenario, conditions, safety_factors)
+    intact = results[0]
+    if not intact.converged:
+        raise ModelError(f'the intact mooring has no equilibrium: {intact.reason}')
+    names = tuple(line.name for line in intact.system.lines)
+    tensions = fairlead_tensions(intact.system, intact.equilibrium.state)
+    intact_tensions = np.array([tensions[name] for name in names])
+    n_lines = len(names)
+    items = [Signature(summarise(intact), np.array([0.0, duration]), np.zeros((2, 3)),
+                       np.zeros((2, n_lines)), 'intact: no change')]
+    for result in results[1:]:
+        times, pose, tension, message = transient(result, intact, names, intact_tensions,
+                                                  duration, interval)
+        items.append(Signature(summarise(result), times, pose, tension, message))
+    return Signatures(scenario_name=scenario.name,
+                      current=(scenario.current_speed, scenario.current_direction),
+                      line_names=names, intact_tensions=intact_tensions, items=tuple(items),
+                      current_sensitivity=_current_sensitivity(scenario, intact),
+                      elapsed=time.monotonic() - started)
+
+
+def _current_sensitivity(scenario: Scenario, intact, step: float = 0.02) -> np.ndarray:
+    """d(intact x, y, yaw)/d(current x, y) by one-sided differences (zero where they fail)."""
+    speed, direction = scenario.current_speed, scenario.current_direction
+    cx, cy = speed * math.cos(direction), speed * math.sin(direction)
+    out = np.zeros((3, 2))
+    for k, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
+        nx, ny = cx + dx, cy + dy
+        system = MooringSystem(with_current(scenario, math.hypot(nx, ny), math.atan2(ny, nx)))
+        eq = find_equilibrium(system, start=intact.equilibrium.state)
+        if eq.converged:
+            out[:, k] = (eq.state[3:6] - intact.equilibrium.state[3:6]) / step
+    return out
+
+
+def serve(connection) -> None:
+    """Loop of a worker process: answer signature jobs received on a ``multiprocessing`` pipe.
+
+    A job is ``(raw scenario, duration [s], interval [s], safety factors)``; the answer is
+    ``('done', Signatures, elapsed_s)`` or ``('failed', reason, elapsed_s)``
+    (:func:`moor_ros.model.jobs.serve_jobs`).
+    """
+    serve_jobs(connection, _answer)
+
+
+def _answer(job, connection):
+    raw, duration, interval, factors = job
+    return compute(parse(raw), duration, interval, factors)

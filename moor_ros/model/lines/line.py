@@ -1,0 +1,172 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""A mooring line: anchor, chain segments, zero or more buoys, fairlead on the vessel."""
+
+from dataclasses import dataclass
+import math
+
+from moor_ros.model.errors import LineSolveError
+from moor_ros.model.lines.catenary import (_make_solution, segment_raw, SegmentSolution,
+                                           stiffness_rows)
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Chain properties of a line.
+
+    Attributes:
+        weight: weight in water per unit length w [N/m].
+        axial_stiffness: EA [N]; ``math.inf`` for inextensible.
+        diameter: nominal (drag) diameter d [m].
+        cd_normal: normal drag coefficient on d [-].
+        cd_tangential: tangential drag coefficient on d [-].
+        breaking_strength: minimum breaking strength MBS [N]; None when not given.
+    """
+
+    weight: float
+    axial_stiffness: float
+    diameter: float
+    cd_normal: float
+    cd_tangential: float
+    breaking_strength: float = None
+
+
+@dataclass(frozen=True)
+class Buoy:
+    """A spherical subsurface buoy; both neighbouring segments attach at its lowest point.
+
+    Attributes:
+        diameter: D_B [m].
+        weight: dry weight W_B [N].
+        drag_coefficient: C_D on the frontal area pi R_B^2 [-].
+    """
+
+    diameter: float
+    weight: float
+    drag_coefficient: float
+
+    @property
+    def radius(self) -> float:
+        """R_B [m]."""
+        return 0.5 * self.diameter
+
+    @property
+    def volume(self) -> float:
+        """Displaced volume pi D^3 / 6 [m^3]."""
+        return math.pi * self.diameter ** 3 / 6.0
+
+    def net_buoyancy(self, rho: float, g: float) -> float:
+        """F_B = rho g V - W_B [N]."""
+        return rho * g * self.volume - self.weight
+
+    def mass(self, g: float) -> float:
+        """m_B = W_B / g [kg]."""
+        return self.weight / g
+
+    def added_mass(self, rho: float) -> float:
+        """Return the added mass A = rho V / 2 [kg], the same in every direction (sphere)."""
+        return 0.5 * rho * self.volume
+
+
+@dataclass(frozen=True)
+class Line:
+    """One line from anchor to fairlead.
+
+    Attributes:
+        name: line name.
+        anchor: anchor position (x, y, z) [m], inertial.
+        fairlead: fairlead position (x, y, z) [m] in the vessel body frame.
+        chain: chain properties.
+        segment_lengths: unstretched segment lengths [m], from the anchor to the fairlead.
+        buoys: buoys between the segments, from the anchor to the fairlead
+            (``len(buoys) == len(segment_lengths) - 1``).
+    """
+
+    name: str
+    anchor: tuple
+    fairlead: tuple
+    chain: Chain
+    segment_lengths: tuple
+    buoys: tuple
+
+    @property
+    def length(self) -> float:
+        """Total unstretched length [m]."""
+        return sum(self.segment_lengths)
+
+
+@dataclass(frozen=True)
+class LineSolution:
+    """Static state of one line for given node positions.
+
+    Attributes:
+        segments: the segment solutions, anchor to fairlead.
+        nodes: node positions (anchor, buoy attachment points, fairlead) [m], shape (n+2, 3).
+    """
+
+    segments: tuple
+    nodes: np.ndarray
+
+    def node_forces(self) -> np.ndarray:
+        """Force of the line on each node [N], shape (n_nodes, 3)."""
+        forces = [[0.0, 0.0, 0.0] for _ in range(len(self.nodes))]
+        for k, seg in enumerate(self.segments):
+            ex, ey = seg.direction
+            h = seg.horizontal_tension
+            a, b = forces[k], forces[k + 1]
+            a[0] += h * ex
+            a[1] += h * ey
+            a[2] += seg.vertical_a
+            b[0] += -h * ex
+            b[1] += -h * ey
+            b[2] += -seg.vertical_b
+        return np.array(forces, dtype=float).reshape(-1, 3)
+
+    def node_stiffness(self) -> np.ndarray:
+        """d(node forces)/d(node positions) [N/m], shape (3 n_nodes, 3 n_nodes)."""
+        n = len(self.nodes)
+        k = np.zeros((3 * n, 3 * n))
+        for i, seg in enumerate(self.segments):
+            ex, ey = seg.direction
+            k[3 * i:3 * i + 6, 3 * i:3 * i + 6] += stiffness_rows(
+                seg.horizontal_tension, ex, ey, seg.span, *seg.partials.ravel().tolist())
+        return k
+
+    @property
+    def fairlead_segment(self) -> SegmentSolution:
+        """The segment ending at the fairlead."""
+        return self.segments[-1]
+
+
+def solve_line(line: Line, buoy_attachments, fairlead_position, seabed_z: float) -> LineSolution:
+    """Solve every segment of a line for given buoy attachment points and fairlead position.
+
+    Args:
+        line: the line.
+        buoy_attachments: attachment points (lowest points) of its buoys [m], anchor to
+            fairlead, shape (n_buoys, 3).
+        fairlead_position: inertial fairlead position (x, y, z) [m].
+        seabed_z: seabed height (-water depth) [m].
+
+    Raises:
+        LineSolveError: a segment has no static solution; the message names the line.
+    """
+    nodes = np.vstack((np.asarray(line.anchor, dtype=float).reshape(1, 3),
+                       np.asarray(buoy_attachments, dtype=float).reshape(-1, 3),
+                       np.asarray(fairlead_position, dtype=float).reshape(1, 3)))
+    chain = line.chain
+    ea = chain.axial_stiffness
+    compliance = 0.0 if math.isinf(ea) else 1.0 / ea
+    weight, seabed_z = float(chain.weight), float(seabed_z)
+    points = nodes.tolist()
+    segments = []
+    for k, length in enumerate(line.segment_lengths):
+        a, b = points[k], points[k + 1]
+        try:
+            segments.append(_make_solution(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2],
+                                                       float(length), weight, seabed_z,
+                                                       compliance)))
+        except LineSolveError as err:
+            raise LineSolveError(f'{line.name} segment {k + 1}: {err}') from None
+    return LineSolution(tuple(segments), nodes)

@@ -1,0 +1,92 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Compute the stability monitor's distances to the stability boundary in a worker.
+
+The worker is a process of its own; no ROS here but the logger it is given.
+
+At ``distance_rate`` the monitor hands its newest equilibrium (and the scenario object it was
+analysed under: nothing is parsed again) to :func:`moor_ros.model.catastrophe.distances.serve` when
+the worker is idle, warm-started from the previous answers (``hints``). An answer for a system the
+monitor no longer analyses (another scenario or condition) is dropped.
+"""
+
+import time
+
+from moor_ros.model.catastrophe.distances import present_value, serve
+from moor_ros.model.errors import ModelError
+from moor_ros.monitor.worker import ModelWorker
+
+
+class LiveDistances:
+    """The worker, its newest answer and the hints of the next request.
+
+    Args:
+        logger: the node's logger.
+        analysed: ``analysed()`` gives the system the monitor analyses now, or None.
+        publish: ``publish(results, present values, elapsed [s])`` of a new answer (called
+            from the worker's thread).
+    """
+
+    def __init__(self, logger, analysed, publish):
+        self._analysed = analysed
+        self._publish = publish
+        self.newest = None  # (results, present values, wall time, elapsed)
+        self.updates = 0
+        self._hints = {}
+        self._worker = ModelWorker(serve, self._on_answer, logger, 'moor_monitor distances')
+
+    def close(self):
+        """Stop the worker process (a computation in progress is abandoned)."""
+        self._worker.close()
+
+    def forget(self, hints: bool = True):
+        """Drop the newest answer (and, with ``hints``, what the next one starts from)."""
+        self.newest = None
+        if hints:
+            self._hints = {}
+
+    def request(self, system, equilibrium, parameters):
+        """Hand an equilibrium of ``system`` to the worker if it is idle.
+
+        ``parameters``: canonical parameter names.
+        """
+        if self._worker.busy:
+            return
+        self._worker.submit(system, (system.scenario, equilibrium.state, tuple(parameters),
+                                     dict(self._hints)))
+
+    def _on_answer(self, system, results, elapsed):
+        present = {}
+        for d in results:
+            try:
+                present[d.parameter] = present_value(system.scenario, d.parameter)
+            except ModelError:
+                present[d.parameter] = float('nan')
+        now = self._analysed()
+        if system is not now and (now is None or now.dimension != system.dimension
+                                  or now.scenario.name != system.scenario.name):
+            return  # the scenario or the condition was replaced meanwhile
+        self._hints = {(d.parameter, d.direction): d for d in results}
+        self.newest = (results, present, time.monotonic(), elapsed)
+        self._publish(results, present, elapsed)
+        self.updates += 1
+
+    def near(self, threshold) -> list:
+        """Return the texts of the newest distances below their WARN threshold.
+
+        ``threshold(parameter)`` gives the threshold, in the parameter's unit.
+        """
+        if self.newest is None:
+            return []
+        return [f'{d.parameter} {d.direction}: {d.message}' for d in self.newest[0]
+                if d.delta is not None and abs(d.delta) < threshold(d.parameter)]
+
+    def values(self) -> dict:
+        """Diagnostic values of the newest answer."""
+        if self.newest is None:
+            return {}
+        results, _, when, elapsed = self.newest
+        values = {f'distance.{d.parameter}.{d.direction}': d.message for d in results}
+        values['distances_age_s'] = f'{time.monotonic() - when:.3f}'
+        values['distances_time_s'] = f'{elapsed:.3f}'
+        return values

@@ -1,0 +1,56 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""Make the stability monitor's ``moor_monitor: integrity`` status.
+
+Level, message and values of the identifier's verdict (no ROS here;
+:mod:`moor_ros.monitor.integrity` holds the verdict).
+
+ERROR when a damaged condition is identified (with the damaged mooring's region and margin)
+or the condition signatures could not be computed, WARN during an event or for an unexplained
+shift, STALE while learning or without a verdict, else OK.
+"""
+
+import math
+
+LEVELS = {'identified': 'ERROR', 'unexplained': 'WARN', 'event': 'WARN', 'learning': 'STALE'}
+
+
+def integrity_status(verdict, signatures, failure, stability, why: str) -> tuple:
+    """(level, message, values) of the identification.
+
+    Args:
+        verdict: the :class:`~moor_ros.model.integrity.identify.Verdict`, or None.
+        signatures: the :class:`~moor_ros.model.integrity.signatures.Signatures` in use, or None.
+        failure: why the signatures could not be computed, or None.
+        stability: the last analysis' :class:`~moor_ros.model.stability.Stability`, or None.
+        why: the message without a verdict.
+    """
+    values = {'condition': verdict.label if verdict is not None else 'unknown',
+              'state': verdict.state if verdict is not None else 'learning'}
+    if verdict is None:
+        level, message = 'STALE', why
+    else:
+        values.update({
+            'first_reached_s': f'{verdict.first_reached:.3f}',
+            'declared_s': f'{verdict.declared:.3f}',
+            'event_s': f'{verdict.event_time:.3f}',
+            'shift_x_m': f'{verdict.shift[0]:.3f}', 'shift_y_m': f'{verdict.shift[1]:.3f}',
+            'shift_yaw_deg': f'{math.degrees(verdict.shift[2]):.4f}',
+            'candidates': ','.join(verdict.candidates)})
+        values.update({f'residual.{k}': f'{r:.4f}' for k, r in verdict.residuals.items()})
+        values['undetectable'] = '; '.join(f'{k}: {reason}' for k, reason in
+                                           verdict.undetectable.items()) or 'none'
+        values['confusable'] = '; '.join(
+            f'{k} ~ ' + ', '.join(f'{o} ({r:.2f})' for o, r in near.items())
+            for k, near in verdict.confusable.items()) or 'none'
+        level = LEVELS.get(verdict.state, 'OK')
+        message = verdict.message
+        if verdict.state == 'identified' and stability is not None:
+            message = (f'{verdict.label}: damaged mooring in region {stability.region}, '
+                       f'margin {stability.margin:.3e} 1/s')
+    if signatures is not None:
+        values['signatures_current_speed'] = f'{signatures.current[0]:.4f}'
+        values['signatures_time_s'] = f'{signatures.elapsed:.2f}'
+    elif failure:
+        level, message = 'ERROR', f'no condition signatures: {failure}'
+    return level, message, values

@@ -1,0 +1,105 @@
+# Copyright 2026 moor_ros maintainers
+# Licensed under the Apache License, Version 2.0
+"""A model computation in a worker process of its own, fed by a thread of the node."""
+
+import multiprocessing
+import threading
+
+
+class ModelWorker:
+    """Runs model jobs in a process of its own, the newest job only.
+
+    One job at a time; its own process means no contention with the node for Python's lock.
+
+    A thread of the node hands each job to the process over a pipe and waits for the answer
+    (waiting releases the lock), then calls ``done(context, payload, elapsed)``. The process is
+    started with ``spawn`` (never a fork of a process with DDS threads), runs ``serve`` (a model
+    function answering ``('done' | 'failed' | 'cancelled', payload, elapsed)`` per job; ``None``
+    ends it), imports the model only, and ends when the node closes the pipe or is gone.
+
+    Args:
+        serve: the model's loop, e.g. :func:`moor_ros.model.catastrophe.distances.serve`.
+        done: called with (context, payload, elapsed [s]) from the worker's thread.
+        logger: the node's logger.
+        name: what the process and thread are called.
+        failed: called with (context, reason) when a job failed (default: a warning).
+    """
+
+    def __init__(self, serve, done, logger, name: str, failed=None):
+        self._done, self._logger, self._name = done, logger, name
+        self._failed = failed
+        self._lock = threading.Lock()
+        self._send_lock = threading.Lock()
+        self._job = None
+        self._busy = False
+        self._wake = threading.Event()
+        self._closing = threading.Event()
+        context = multiprocessing.get_context('spawn')
+        self._pipe, child = context.Pipe()
+        self._process = context.Process(target=serve, args=(child,), daemon=True, name=name)
+        self._process.start()
+        child.close()
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    @property
+    def busy(self) -> bool:
+        """A job is waiting or running."""
+        with self._lock:
+            return self._busy or self._job is not None
+
+    def submit(self, context, job):
+        """Queue ``job`` with a ``context`` handed back to ``done``.
+
+        ``job`` is what ``serve`` receives; it replaces a job not yet started.
+        """
+        with self._lock:
+            self._job = (context, job)
+        self._wake.set()
+
+    def close(self, timeout: float = 5.0):
+        """End the thread and the process; a computation in progress is cancelled."""
+        self._closing.set()
+        self._wake.set()
+        with self._send_lock:
+            try:
+                self._pipe.send(None)  # cancels a computation, then ends the loop
+            except (OSError, ValueError):
+                pass
+        self._thread.join(timeout)
+        self._process.join(timeout)
+        if self._process.is_alive():
+            self._process.terminate()  # our own child, by its PID
+            self._process.join(timeout)
+        self._pipe.close()
+
+    def _run(self):
+        while not self._closing.is_set():
+            self._wake.wait()
+            self._wake.clear()
+            with self._lock:
+                job, self._job = self._job, None
+                self._busy = job is not None
+            if job is None:
+                continue
+            context, payload = job
+            try:
+                with self._send_lock:
+                    if self._closing.is_set():
+                        return
+                    self._pipe.send(payload)
+                kind, answer, elapsed = self._pipe.recv()
+                if kind == 'done' and not self._closing.is_set():
+                    self._done(context, answer, elapsed)
+                elif kind == 'failed':
+                    self._logger.warning(f'{self._name} failed: {answer}')
+                    if self._failed is not None:
+                        self._failed(context, answer)
+            except (EOFError, OSError, ValueError) as err:
+                if not self._closing.is_set():
+                    self._logger.error(f'{self._name} worker ended: {type(err).__name__}: '
+                                       f'{" ".join(str(err).split())}')
+                return
+            finally:
+                with self._lock:
+                    self._busy = False
