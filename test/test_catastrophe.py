@@ -446,7 +446,8 @@ def test_moor_sensitivity_runs_the_study_on_its_own_command(tmp_path):
     assert len((out / 'sensitivity.csv').read_text().splitlines()) == 1 + len(rows)
     base = rows[0]
     assert base['fractions'] == {'I': 1.0, 'II': 0.0, 'III': 0.0}
-    assert base['dynamic_margin'] == pytest.approx(1.5e-3, rel=0.1)  # README: G2 at 750 m
+    # G2 at 750 m, the baseline of docs/validation.md §6
+    assert base['dynamic_margin'] == pytest.approx(1.5e-3, rel=0.1)
     assert 0.0 < rows[-1]['dynamic_margin'] < base['dynamic_margin']
     nr = next(t for t in doc['thresholds'] if t['knob'].startswith("N'_r scale ("))
     assert len(doc['thresholds']) == 3 and -1.0 < nr['hopf_at'] < 1.0  # less yaw damping

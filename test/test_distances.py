@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Distance to the stability boundary (issue 7): continuation against independent references."""
+"""Distance to the stability boundary: continuation against independent references."""
 
 import json
 import math

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Live distances to the stability boundary (issue 7): the monitor against the offline answer.
+"""Live distances to the stability boundary: the monitor against the offline answer.
 
 Simulator and monitor run as separate processes on loopback DDS. The simulator's current is
 ramped up by live parameter changes; every ``/moor/stability/distances`` answer of the monitor

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The fast model paths (issue 5) agree with the straightforward reference implementation.
+"""The fast model paths agree with the straightforward reference implementation.
 
 `reference_model` (beside the tests) keeps the model as it was before the fast paths: one
 numpy object per segment, the line-drag shape partials by central differences of the whole

@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The stability monitor on a real vessel's sensors (issue 11), against the offline model.
+"""The stability monitor on a real vessel's sensors, against the offline model.
 
 - Sensors only equals full state: at model level for paper-g1/g2 at 700/750/800 m (the monitor's
   path: ``state_from_pose`` -> ``assess_near``), and end to end once (a noiseless

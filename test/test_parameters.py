@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """The registry of the canonical parameters: the only definition, and what is derived from it.
 
-The CLI help, the ROS descriptors, the docs tables and the README agree with the registry; no
+The CLI help, the ROS descriptors and the tables of docs/interface.md agree with the registry; no
 other module spells out a canonical parameter's unit, range or description; a scenario changed
 in a canonical value carries the source it is parsed from.
 """
@@ -21,7 +21,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 INTERFACE = (ROOT / 'docs' / 'interface.md').read_text(encoding='utf-8')
-README = (ROOT / 'README.md').read_text(encoding='utf-8')
 # a value to set per parameter on paper-g2, inside the physical range and the scenario's limits
 NEW_VALUES = {'water_depth': 800.0, 'buoy_diameter': 6.5, 'suspended_length': 620.0,
               'current_speed': 1.75, 'current_direction': 30.0}
@@ -64,20 +63,21 @@ def test_the_docs_table_is_the_generated_one():
             row.group(2) == p.unit
 
 
-def test_the_readme_lists_the_names_and_units_in_the_registry_order():
+def test_the_interface_lists_the_names_and_units_in_the_registry_order():
     names = ', '.join(f'`{name}`' for name in CANONICAL)
     units = ', '.join(p.unit for p in PARAMETERS.values())
-    assert f"| {names} | the scenario's | the canonical overrides [{units}];" in README
-    assert '`moor_ros/model/parameters.py`' in README
+    assert f"| {names} | the scenario's | §4 table | the canonical overrides [{units}];" \
+        in INTERFACE  # the simulator's parameters, docs/interface.md §5
+    assert '`moor_ros/model/parameters.py`' in INTERFACE
     speed = PARAMETERS['current_speed']
-    assert f'| `distance_warn.current_speed` | {speed.warn:g} |' in README
+    assert f'| `distance_warn.current_speed` | {speed.warn:g} |' in INTERFACE
 
 
 def test_no_other_module_spells_out_a_canonical_parameter():
     """No dictionary of canonical parameters outside the registry.
 
     That is, no dictionary keyed by a canonical name to a unit, range or description (the six
-    copies of issue 13 were such dictionaries).
+    copies the registry replaced were such dictionaries).
     """
     pattern = re.compile(r"""['"](%s)['"]: *[('"]""" % '|'.join(CANONICAL))
     found = []

@@ -6,7 +6,7 @@ State (docs/model.md §6): ``[u, v, r, x, y, psi]`` for the vessel (water-relati
 [m/s, m/s, rad/s], inertial position [m] and heading [rad]) followed, per buoy, by
 ``[vx, vy, vz, x, y, z]`` (inertial velocity [m/s] and centre position [m]).
 
-The evaluation is organised for speed (issue 5); ``test/reference_model.py`` keeps the
+The evaluation is organised for speed (the fast paths); ``test/reference_model.py`` keeps the
 straightforward version it must agree with:
 
 - segments are solved on plain floats (:func:`~moor_ros.model.lines.catenary.segment_raw`), and the

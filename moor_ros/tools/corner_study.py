@@ -6,7 +6,7 @@
 candidate explanation of why our forward suspended segment has no sag point at small D_B and
 short l_w2 in deep water, the sag s* (arc length from the buoy down to the segment's lowest
 point; < 0: none, the lowest point lies that far beyond the buoy) of a forward and an aft line
-and the stability, for ``paper-g2`` and ``paper-g2-published`` (README, "Region III").
+and the stability, for ``paper-g2`` and ``paper-g2-published`` (docs/validation.md §7).
 The candidates scale a scenario number (a study, like `moor sensitivity`; the numbers
 themselves stay in the scenario files).
 """

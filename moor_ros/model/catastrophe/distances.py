@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Distance to the stability boundary in one operating or design parameter at a time (issue 7).
+"""Distance to the stability boundary in one operating or design parameter at a time.
 
 From a given equilibrium, the principal branch is continued in one canonical parameter
 (natural-parameter continuation: step the parameter, rebuild the system through the scenario
