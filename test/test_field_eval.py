@@ -2,11 +2,18 @@
 # Licensed under the Apache License, Version 2.0
 """`moor field-eval`: the identification on a simulated sensor stream, without ROS."""
 
+import ast
 import json
+import math
+from pathlib import Path
 
 from moor_ros.cli.main import main
 from moor_ros.model.errors import ScenarioError
-from moor_ros.tools.field_eval import parse_model_error
+from moor_ros.model.integrity.identify import Identifier
+from moor_ros.model.scenario import load
+from moor_ros.monitor import integrity as integrity_module
+from moor_ros.tools import field_eval
+from moor_ros.tools.field_eval import parse_model_error, run_one, RunSettings
 import pytest
 
 ERROR_A = 'hull=1.15,weight=0.85,surge=50e3,sway=30e3,yaw=0'
@@ -78,3 +85,70 @@ def test_bad_input_exits_2_with_one_line(capsys, args, needle):
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert needle in lines[0] and 'Traceback' not in err and not out
+
+
+def test_a_run_goes_through_the_monitors_integrity_policy(monkeypatch):
+    """Check that a field-eval run is the monitor's integrity policy at work.
+
+    Every sample reaches the identifier through :meth:`Integrity.add`, every identifier update
+    is one of :meth:`Integrity.update` (whose last verdict is the run's), the far check is the
+    policy's, and the signature computations are exactly the ones :meth:`Integrity.request`
+    asked for.
+    """
+    policy = integrity_module.Integrity
+    calls = {'add': 0, 'update': [], 'request': [], 'far': 0, 'identifier': 0}
+    add, update, request = policy.add, policy.update, policy.request
+    far, identifier_update = integrity_module.far, Identifier.update
+
+    def counted_add(self, sample):
+        calls['add'] += 1
+        return add(self, sample)
+
+    def counted_update(self, t):
+        verdict = update(self, t)
+        calls['update'].append((t, verdict))
+        return verdict
+
+    def counted_request(self, scenario):
+        asked = request(self, scenario)
+        if asked:
+            calls['request'].append(scenario)
+        return asked
+
+    def counted_far(a, b):
+        calls['far'] += 1
+        return far(a, b)
+
+    def counted_identifier_update(self, t=None):
+        calls['identifier'] += 1
+        return identifier_update(self, t)
+
+    monkeypatch.setattr(policy, 'add', counted_add)
+    monkeypatch.setattr(policy, 'update', counted_update)
+    monkeypatch.setattr(policy, 'request', counted_request)
+    monkeypatch.setattr(integrity_module, 'far', counted_far)
+    monkeypatch.setattr(Identifier, 'update', counted_identifier_update)
+    result = run_one(load('paper-g2'), (), RunSettings(duration=60.0, rate=1.0))
+    assert calls['add'] == 61
+    assert [t for t, _ in calls['update']] == [10.0 * k for k in range(7)]
+    assert calls['identifier'] == len(calls['update'])  # no identifier beside the policy's
+    assert result.final_state == calls['update'][-1][1].state
+    assert calls['far'] >= len(calls['update']) - 1  # every request after the first
+    assert len(calls['request']) == len(result.signature_currents) >= 1
+    for scenario, (_, speed, direction) in zip(calls['request'], result.signature_currents):
+        assert (scenario.current_speed, scenario.current_direction) == pytest.approx(
+            (speed, math.radians(direction)), abs=1e-12)
+
+
+def test_the_monitor_node_and_field_eval_share_one_integrity_policy():
+    from moor_ros.ros import monitor_node
+    assert monitor_node.Integrity is integrity_module.Integrity
+    assert field_eval.Integrity is integrity_module.Integrity
+    tree = ast.parse(Path(field_eval.__file__).read_text(encoding='utf-8'))
+    names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+    names |= {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
+    copied = {'Identifier', 'set_signatures', 'compute', 'compute_with_confusions', 'far',
+              'RECOMPUTE_SPEED', 'RECOMPUTE_TURN', 'SIGNATURE_DURATION', 'add_pose',
+              'add_current', 'add_tensions'}
+    assert not names & copied  # no identifier, far check or signature cache of its own

@@ -66,8 +66,8 @@ def main(args) -> int:
     """Run `moor field-eval`; returns the exit status (1: a run stopped early, 130: Ctrl-C)."""
     from moor_ros.model.integrity.field import FieldVessel
     from moor_ros.model.scenario import load
-    from moor_ros.tools.field_eval import (_f, _Signatures, parse_model_error, result_dict,
-                                           run_one, RunSettings, summary_text)
+    from moor_ros.tools.field_eval import (number_text, parse_model_error, result_dict, run_one,
+                                           RunSettings, summary_text)
     scenario = load(args.scenario, overrides(args.set))
     plans = _plan(args, scenario)
     settings = RunSettings(duration=args.duration, rate=args.rate,
@@ -77,14 +77,15 @@ def main(args) -> int:
     if args.output:  # refuse an output that cannot be appended to before the first run
         with open(args.output, 'a', encoding='utf-8'):
             pass
-    cache, results, interrupted = _Signatures(scenario), [], False
+    results, interrupted = [], False
     try:
         for k, injections in enumerate(plans, 1):
-            result = run_one(scenario, injections, settings, cache)
+            result = run_one(scenario, injections, settings)
             results.append(result)
             print(f'moor field-eval: run {k}/{len(plans)} {scenario.name} '
                   f'{", ".join(c for _, c in result.injected) or "intact"}: '
-                  f'{result.final_state} {result.identified or ""} delay {_f(result.delay)} s, '
+                  f'{result.final_state} {result.identified or ""} delay '
+                  f'{number_text(result.delay)} s, '
                   f'{result.simulated:.0f} s simulated in {result.wall:.1f} s wall',
                   file=sys.stderr, flush=True)
             if args.output:

@@ -73,6 +73,6 @@ def state_vector(system, source: str, data, previous) -> tuple:
         return convert.state_from_message(system, data), None
     if source == 'odometry':
         return convert.state_from_odometry(system, *data), convert.seconds(data[0].header.stamp)
-    _, t, pose, velocity = data
-    return state_from_pose(system, pose, velocity,
-                           previous.state if previous is not None else None), t
+    _, sample = data  # the sensors' odometry: (wall receive time, SensorSample)
+    return state_from_pose(system, sample.pose, sample.velocity,
+                           previous.state if previous is not None else None), sample.t

@@ -213,21 +213,21 @@ class MonitorNode(Node):
                 self._publish_unknown('ERROR', self._followed[1])
 
     def _on_odom(self, msg):
-        accepted = self.sensors.add_odometry(msg, self.integrity.add_pose)
+        accepted = self.sensors.add_odometry(msg, self.integrity.add)
         if accepted is not None:
             self.inputs.add_odometry(msg)
 
     def _on_current(self, msg):
-        current = self.sensors.add_current(msg)
-        if current is not None and self.current.measured_used():
-            self.integrity.add_current(self.sensors.current[1], current)
+        sample = self.sensors.add_current(msg)
+        if sample is not None and self.current.measured_used():
+            self.integrity.add(sample)
 
     def _on_tensions(self, msg):
-        accepted = self.sensors.add_tensions(msg)
-        if accepted is not None:
-            reason = self.integrity.add_tensions(*accepted)
+        sample = self.sensors.add_tensions(msg)
+        if sample is not None:
+            reason = self.integrity.add(sample)
             if reason:
-                self.sensors._reject('tension', reason)
+                self.sensors.reject('tension', reason)
 
     # --- which system: the current in use, the identified condition ---------------------------
 
@@ -335,7 +335,7 @@ class MonitorNode(Node):
             return
         live = self.inputs.newest()
         odometry = self.sensors.odometry
-        t = odometry[1] if odometry is not None else None
+        t = odometry[1].t if odometry is not None else None
         if live is not None and live[0] != 'sensors':
             self._publish_condition('unknown', None)
             self._diagnose_integrity(None, None, t, f'identification runs on sensor input '

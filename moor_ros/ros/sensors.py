@@ -8,14 +8,17 @@ No ROS here but the messages it is handed through :mod:`moor_ros.ros.convert`.
 - Current: a low-pass filter of the measured current (time constant in the sensor clock) and
   the wall time of the last accepted sample; stale after ``current_timeout`` wall seconds.
 - Load cells: the newest fairlead tensions.
-Every rejected sample is counted with its reason, so ``/diagnostics`` can say what was
-ignored; none of them reaches the analysis or the identifier.
+Each accepted message becomes one :class:`~moor_ros.model.integrity.sample.SensorSample` (a
+current's with the filtered value), which the monitor hands to its integrity policy. Every
+rejected sample is counted with its reason, so ``/diagnostics`` can say what was ignored; none of
+them reaches the analysis or the identifier.
 """
 
 import math
 import time
 
 from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.sample import filter_current, SensorSample
 from moor_ros.ros import convert
 
 
@@ -30,55 +33,57 @@ class SensorInputs:
     def __init__(self, frame: convert.MooringFrame, current_time_constant: float):
         self.frame = frame
         self.current_filter = LowPass(current_time_constant)
-        self.odometry = None  # (wall, t, pose, velocity)
+        self.odometry = None  # (wall, SensorSample with t, pose and velocity)
         self.current = None  # (wall, t) of the last accepted current sample
         self.tensions = None  # (wall, t, {line: N})
         self.rejected = {}  # input: (count, last reason)
 
-    def _reject(self, what, reason):
+    def reject(self, what: str, reason: str) -> str:
+        """Count a rejected ``what`` input (``odometry``, ``current``, ``tension``) with why."""
         count = self.rejected.get(what, (0, ''))[0] + 1
         self.rejected[what] = (count, reason)
         return reason
 
-    def add_odometry(self, msg, check_pose=None):
-        """Accept an odometry message; returns (t, pose) or None when rejected.
+    def add_odometry(self, msg, check=None) -> SensorSample:
+        """Accept an odometry message; returns its sample (t, pose, velocity) or None.
 
-        ``check_pose(t, pose)`` may reject it further (returns a reason, e.g. a jump).
+        ``check(sample)`` may reject it further (returns a reason, e.g. a jump).
         """
         try:
             t, pose, velocity = convert.sensor_pose(msg, self.frame)
         except ValueError as err:
-            self._reject('odometry', str(err))
+            self.reject('odometry', str(err))
             return None
-        if check_pose is not None:
-            reason = check_pose(t, pose)
+        sample = SensorSample(t=t, pose=pose, velocity=velocity)
+        if check is not None:
+            reason = check(sample)
             if reason:
-                self._reject('odometry', reason)
+                self.reject('odometry', reason)
                 return None
-        self.odometry = (time.monotonic(), t, pose, velocity)
-        return t, pose
+        self.odometry = (time.monotonic(), sample)
+        return sample
 
-    def add_current(self, msg):
+    def add_current(self, msg) -> SensorSample:
         """Accept a current message into the filter.
 
-        Returns the filtered (cx, cy) and its standard error [m/s], or None.
+        Returns its sample with the filtered current (cx, cy) and its standard error [m/s]
+        (:func:`~moor_ros.model.integrity.sample.filter_current`), or None.
         """
         try:
             t, value = convert.sensor_current(msg, self.frame)
         except ValueError as err:
-            self._reject('current', str(err))
+            self.reject('current', str(err))
             return None
         if self.current_filter.t is not None and t <= self.current_filter.t:
-            self._reject('current', f'stamp {t:.3f} s not after the last '
-                                    f'({self.current_filter.t:.3f} s)')
+            self.reject('current', f'stamp {t:.3f} s not after the last '
+                                   f'({self.current_filter.t:.3f} s)')
             return None
-        self.current_filter.add(t, value)
+        sample = filter_current(SensorSample(t=t, current=value), self.current_filter)
         self.current = (time.monotonic(), t)
-        return tuple(float(v) for v in self.current_filter.value) + (
-            self.current_filter.uncertainty,)
+        return sample
 
-    def add_tensions(self, msg):
-        """Accept a tension message (load cells); returns (t, {line: N}) or None.
+    def add_tensions(self, msg) -> SensorSample:
+        """Accept a tension message (load cells); returns its sample (t, {line: N}) or None.
 
         An entry that is not a finite number is dropped (with the reason); a small negative
         reading (within 5 % of the largest reading of the message: a slack or broken line's
@@ -87,20 +92,20 @@ class SensorInputs:
         try:
             values = convert.fairlead_tensions(msg)
         except ValueError as err:
-            self._reject('tension', str(err))
+            self.reject('tension', str(err))
             return None
         finite = {k: v for k, v in values.items() if math.isfinite(v)}
         floor = -0.05 * max([abs(v) for v in finite.values()] or [0.0])
         accepted = {k: max(v, 0.0) for k, v in finite.items() if v >= floor}
         bad = sorted(set(values) - set(accepted))
         if bad:
-            self._reject('tension', f'tension of {", ".join(bad)} not a finite non-negative '
-                                    f'number')
+            self.reject('tension', f'tension of {", ".join(bad)} not a finite non-negative '
+                                   f'number')
         if not accepted:
             return None
-        t = self.odometry[1] if self.odometry is not None else 0.0
+        t = self.odometry[1].t if self.odometry is not None else 0.0
         self.tensions = (time.monotonic(), t, accepted)
-        return t, accepted
+        return SensorSample(t=t, tensions=accepted)
 
     def current_age(self) -> float:
         """Wall seconds since the last accepted current sample (inf when none)."""

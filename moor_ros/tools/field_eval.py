@@ -3,34 +3,32 @@
 """`moor field-eval`: the integrity identification on a simulated vessel, without ROS.
 
 Each run integrates a :class:`~moor_ros.model.integrity.field.FieldVessel` (noise, model error,
-failures injected at given times), samples its sensors at ``--rate`` and feeds them to the
-:class:`~moor_ros.model.integrity.identify.Identifier` exactly as the monitor does: the measured
-current through a :class:`~moor_ros.model.integrity.lowpass.LowPass` of ``current_time_constant``
-(the filtered current is what the identifier gets), the signatures of the NOMINAL scenario under
-that filtered current (requested at the first update, recomputed when the current moves as far as
-the monitor allows, never during an event), ``heading_length`` half the hull length, a verdict
-every ``UPDATE_INTERVAL`` seconds of sensor time. The outcome of a run (:func:`run_one`) is
-compared with what was injected.
+failures injected at given times), samples its sensors at ``--rate`` and runs the monitor's own
+integrity policy (:class:`moor_ros.monitor.integrity.Integrity`, driven by
+:func:`~moor_ros.monitor.integrity.replay`) on them: the measured current through a
+:class:`~moor_ros.model.integrity.lowpass.LowPass` of ``current_time_constant`` (the filtered
+current is what the identifier gets), the signatures of the NOMINAL scenario under that filtered
+current (computed in this process, :class:`~moor_ros.monitor.integrity.InProcess`, when the
+policy asks for them), ``heading_length`` half the hull length, a verdict every
+:data:`~moor_ros.monitor.integrity.UPDATE_INTERVAL` seconds of sensor time. The outcome of a run
+(:func:`run_one`) is compared with what was injected.
 """
 
 import dataclasses
-import json
 import math
 import time
 
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.integrity import signatures
 from moor_ros.model.integrity.conditions import INTACT, single_conditions
 from moor_ros.model.integrity.field import FieldVessel, ModelMismatch, SensorNoise
-from moor_ros.model.integrity.identify import Identifier
 from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.sample import filter_current
 from moor_ros.model.integrity.settings import IdentifySettings
-from moor_ros.monitor.integrity import (RECOMPUTE_SPEED, RECOMPUTE_TURN, SIGNATURE_DURATION,
-                                        SIGNATURE_INTERVAL)
+from moor_ros.model.integrity.signatures import with_current
+from moor_ros.monitor.integrity import InProcess, Integrity, replay
 from moor_ros.tools.demo_field import Injection
 
 CURRENT_TIME_CONSTANT = 300.0  # [s] the monitor's default current_time_constant
-UPDATE_INTERVAL = 10.0  # [s] sensor time between verdicts
 MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
 
 
@@ -159,33 +157,6 @@ def _truth(injections, t):
     return at_s, condition
 
 
-def _far(have, speed, direction) -> bool:
-    turn = abs((have[1] - direction + math.pi) % (2.0 * math.pi) - math.pi)
-    return abs(have[0] - speed) > RECOMPUTE_SPEED or turn > RECOMPUTE_TURN
-
-
-_CACHE = {}  # (scenario source, speed, direction): Signatures, for the whole process
-_CACHE_SIZE = 16
-
-
-class _Signatures:
-    """Signatures of the nominal scenario per current, cached (they depend on nothing else)."""
-
-    def __init__(self, scenario):
-        self.scenario = scenario
-        self._source = json.dumps(scenario.source, sort_keys=True, default=str)
-
-    def get(self, speed, direction):
-        key = (self._source, round(speed, 12), round(direction, 12))
-        if key not in _CACHE:
-            if len(_CACHE) >= _CACHE_SIZE:
-                _CACHE.pop(next(iter(_CACHE)))
-            _CACHE[key] = signatures.compute(
-                signatures.with_current(self.scenario, speed, direction), SIGNATURE_DURATION,
-                SIGNATURE_INTERVAL)
-        return _CACHE[key]
-
-
 def _samples(vessel, injections, settings, current_filter):
     """Yield the field vessel's samples, failing each injection at its time.
 
@@ -201,56 +172,37 @@ def _samples(vessel, injections, settings, current_filter):
             return
         while pending and pending[0].at_s <= t:
             vessel.fail(pending.pop(0).added)
-        sample = vessel.sample(tensions=settings.load_cells)
-        current_filter.add(sample.t, sample.current)
-        yield dataclasses.replace(sample, current=tuple(float(v) for v in current_filter.value)
-                                  + (current_filter.uncertainty,))
+        yield filter_current(vessel.sample(tensions=settings.load_cells), current_filter)
 
 
-def _verdicts(identifier, samples):
-    """Yield ``(t, Verdict)`` as :func:`~moor_ros.model.integrity.identify.identify_stream` does.
-
-    Feed the samples and yield every :data:`UPDATE_INTERVAL` of sensor time; except that once
-    the state is ``identified`` only the last sample's update is made (a verdict is never
-    revised, and an update then changes nothing but the residuals it reports, whose fits are
-    most of a run's time).
-    """
-    next_update, identified, last, reported = -math.inf, False, None, None
-    for sample in samples:
-        identifier.add_current(sample.t, *sample.current)  # filtered, with its uncertainty
-        if sample.tensions:
-            identifier.add_tensions(sample.t, sample.tensions)
-        identifier.add_pose(sample.t, *sample.pose)
-        last = sample.t
-        if sample.t >= next_update:
-            next_update = sample.t + UPDATE_INTERVAL
-            if not identified:
-                verdict = identifier.update(sample.t)
-                identified, reported = verdict.state == 'identified', sample.t
-                yield sample.t, verdict
-    if identified and last != reported:
-        yield last, identifier.update(last)
+def _current(sample) -> tuple:
+    """Return (speed [m/s], direction [rad]) of a sample's (filtered) current."""
+    cx, cy = sample.current
+    return math.hypot(cx, cy), math.atan2(cy, cx)
 
 
-def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = None) -> RunResult:
+def run_one(scenario, injections, settings: RunSettings) -> RunResult:
     """Run the field vessel with ``injections`` once and identify it from its sensors.
 
-    ``injections``: :class:`Injection` objects in time order.
+    ``injections``: :class:`Injection` objects in time order. The signatures are cached for the
+    whole process (:class:`~moor_ros.monitor.integrity.InProcess`): runs of one scenario share
+    them.
 
     Raises:
         ModelError: the real vessel has no equilibrium or a failure cannot be applied.
     """
     started = time.monotonic()
-    cache = cache or _Signatures(scenario)
     vessel = FieldVessel(scenario.source, settings.model_error, settings.noise, settings.seed)
-    identifier = Identifier([spec.name for spec in scenario.lines], IdentifySettings(
-        heading_length=0.5 * scenario.vessel.hull.length))
+    integrity = Integrity(compute=InProcess)
+    integrity.use(scenario, IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length))
     current_filter = LowPass(CURRENT_TIME_CONSTANT)
-    have, computed, verdict, t = None, [], None, 0.0
+    computed, verdict, t = [], None, 0.0
     declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
     identified, correct, delay = None, False, math.nan
-    for t, verdict in _verdicts(identifier, _samples(vessel, injections, settings,
-                                                     current_filter)):
+    for sample, verdict, requested in replay(
+            integrity, _samples(vessel, injections, settings, current_filter),
+            lambda sample: with_current(scenario, *_current(sample))):
+        t = sample.t
         if verdict.state == 'identified' and previous != 'identified':
             declared = t
             identified = verdict.label
@@ -264,13 +216,8 @@ def run_one(scenario, injections, settings: RunSettings, cache: _Signatures = No
             events += 1
             first_event = t if events == 1 else first_event
         previous = verdict.state
-        if verdict.state in ('event', 'identified', 'unexplained'):
-            continue
-        cx, cy = current_filter.value
-        speed, direction = math.hypot(cx, cy), math.atan2(cy, cx)
-        if have is None or _far(have, speed, direction):
-            have = (speed, direction)
-            identifier.set_signatures(cache.get(speed, direction))
+        if requested:
+            speed, direction = _current(sample)
             computed.append((t, speed, math.degrees(direction)))
     _, truth = _truth(injections, vessel.t)
     residuals = verdict.residuals if verdict is not None else {}
@@ -310,19 +257,21 @@ def result_dict(result: RunResult) -> dict:
     return {k: _num(v) if isinstance(v, float) else v for k, v in doc.items()}
 
 
-def _f(value, fmt='.0f'):
+def number_text(value, fmt: str = '.0f') -> str:
+    """Format a number for the table; ``-`` for None or a non-finite one."""
     return '-' if value is None or not math.isfinite(value) else format(value, fmt)
 
 
 def run_line(result: RunResult) -> str:
     """One line of the summary table."""
+    f = number_text
     injected = ', '.join(f'{c}@{at:g}' for at, c in result.injected) or 'intact'
-    runner = f'{result.runner_up[0]} {_f(result.runner_up[1], ".2f")}' \
+    runner = f'{result.runner_up[0]} {f(result.runner_up[1], ".2f")}' \
         if result.runner_up[0] else '-'
     return (f'{injected:<26} {result.identified or "-":<20} {"yes" if result.correct else "no":<3}'
-            f' {_f(result.first_reached):>6} {_f(result.declared):>6} {_f(result.delay):>5}'
+            f' {f(result.first_reached):>6} {f(result.declared):>6} {f(result.delay):>5}'
             f' {result.false_identifications:>5} {result.final_state:<11}'
-            f' {_f(result.residual_true, ".2f"):>6}  {runner:<24} {result.wall:6.1f}')
+            f' {f(result.residual_true, ".2f"):>6}  {runner:<24} {result.wall:6.1f}')
 
 
 TABLE_HEADER = (f'{"injected":<26} {"identified":<20} {"ok":<3} {"first":>6} {"decl.":>6} '

@@ -6,9 +6,9 @@ The **truth** is the scenario as built, with its anchors pinned where the intact
 placed them, optionally differing from the nominal model (:class:`ModelMismatch`: hull and chain
 weight scales, a steady external load). :class:`FieldVessel` integrates the truth, lets lines
 fail and buoys detach at any moment (:meth:`FieldVessel.fail`) and samples what a vessel's
-sensors give (:class:`SensorSample`): DGPS pose and velocity over ground, a current meter and
-fairlead load cells, each with seeded Gaussian white noise (:class:`SensorNoise`). Buoy
-positions are never sampled.
+sensors give (a :class:`~moor_ros.model.integrity.sample.SensorSample`): DGPS pose and velocity
+over ground, a current meter and fairlead load cells, each with seeded Gaussian white noise
+(:class:`SensorNoise`). Buoy positions are never sampled.
 """
 
 import copy
@@ -20,6 +20,7 @@ from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.integrate import Simulation
 from moor_ros.model.integrity.conditions import (check_condition, Condition, damaged_raw,
                                                  fairlead_tensions, INTACT, map_state)
+from moor_ros.model.integrity.sample import SensorSample
 from moor_ros.model.scenario import parse
 from moor_ros.model.system import MooringSystem
 import numpy as np
@@ -158,26 +159,6 @@ def next_condition(scenario, present: Condition, failed_lines, lost_buoys) -> Co
                                    f'line does not heal; restart the simulator for an intact '
                                    f'mooring)')
     return wanted
-
-
-@dataclass(frozen=True)
-class SensorSample:
-    """What the vessel's sensors read at one time (noisy).
-
-    Attributes:
-        t: time [s].
-        pose: (x [m], y [m], psi [rad]) in the mooring (odom) frame.
-        velocity: (u_og [m/s], v_og [m/s], r [rad/s]) over ground, body frame (base_link).
-        current: (cx, cy) [m/s] current velocity in odom.
-        tensions: ``{line: fairlead tension [N]}`` for every line of the nominal scenario
-            (0 plus noise for a failed line); empty when not sampled.
-    """
-
-    t: float
-    pose: tuple
-    velocity: tuple
-    current: tuple
-    tensions: dict
 
 
 @dataclass(frozen=True)

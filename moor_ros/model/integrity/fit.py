@@ -14,7 +14,8 @@ change; the residual of a condition is the largest normalised misfit over the hi
 over onset and time scale. The tuning is an
 :class:`~moor_ros.model.integrity.settings.IdentifySettings`.
 
-The monitor's signature worker (:func:`serve`) computes the signatures and their confusions.
+The monitor's signatures and their confusions: :func:`compute_with_confusions`, in its worker
+process (:func:`serve`) live.
 """
 
 import math
@@ -188,9 +189,22 @@ def serve(connection) -> None:
     serve_jobs(connection, _answer)
 
 
+def compute_with_confusions(scenario: Scenario, duration: float, interval: float,
+                            safety_factors, settings: IdentifySettings) -> tuple:
+    """Return the signatures of ``scenario`` and what they cannot tell apart.
+
+    ``(Signatures, confusions)``: :func:`~moor_ros.model.integrity.signatures.compute` of the
+    scenario (under its current; transients of ``duration`` [s] sampled every ``interval`` [s],
+    ``safety_factors`` (intact, damaged) on the breaking strength) and
+    :meth:`SignatureFit.both_confusions` with ``settings``, as
+    :meth:`~moor_ros.model.integrity.identify.Identifier.set_signatures` takes them.
+    """
+    signatures = compute(scenario, duration, interval, safety_factors)
+    return signatures, SignatureFit(signatures, settings).both_confusions()
+
+
 def _answer(job, connection):
     scenario, duration, interval, factors, settings = job
     if not isinstance(scenario, Scenario):
         raise ValueError(f'signature job: a Scenario expected, got {type(scenario).__name__}')
-    signatures = compute(scenario, duration, interval, factors)
-    return signatures, SignatureFit(signatures, settings).both_confusions()
+    return compute_with_confusions(scenario, duration, interval, factors, settings)

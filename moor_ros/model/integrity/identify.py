@@ -37,6 +37,7 @@ import math
 
 from moor_ros.model.integrity.fit import pose_weights, SignatureFit
 from moor_ros.model.integrity.lowpass import LowPass
+from moor_ros.model.integrity.sample import SensorSample
 from moor_ros.model.integrity.settings import IdentifySettings
 from moor_ros.model.integrity.signatures import Signatures
 import numpy as np
@@ -100,10 +101,10 @@ class _Event:
 class Identifier:
     """Streaming identification of the mooring's condition from sensor samples.
 
-    Feed it with :meth:`add_pose`, :meth:`add_current` and :meth:`add_tensions` as the samples
-    arrive (sensor times in seconds, increasing) and ask :meth:`update` for the verdict. It needs
-    the :class:`~moor_ros.model.integrity.signatures.Signatures` of the mooring
-    (:meth:`set_signatures`).
+    Feed it with :meth:`add` (or :meth:`add_pose`, :meth:`add_current` and :meth:`add_tensions`)
+    as the samples arrive (sensor times in seconds, increasing) and ask :meth:`update` for the
+    verdict. It needs the :class:`~moor_ros.model.integrity.signatures.Signatures` of the
+    mooring (:meth:`set_signatures`).
 
     Args:
         line_names: the intact scenario's lines, in the order of the tensions.
@@ -154,6 +155,22 @@ class Identifier:
 
     # --- samples -------------------------------------------------------------------------------
 
+    def add(self, sample: SensorSample) -> str:
+        """Add one sensor sample: its current, then its tensions, then its pose (when present).
+
+        The current is the filtered one (:func:`~moor_ros.model.integrity.sample.filter_current`)
+        with its standard error. Returns None, or why a part was rejected (the reasons of
+        :meth:`add_tensions` and :meth:`add_pose`, joined).
+        """
+        reasons = []
+        if sample.current is not None:
+            self.add_current(sample.t, *sample.current, sample.current_uncertainty)
+        if sample.tensions:
+            reasons.append(self.add_tensions(sample.t, sample.tensions))
+        if sample.pose is not None:
+            reasons.append(self.add_pose(sample.t, *sample.pose))
+        return '; '.join(r for r in reasons if r) or None
+
     def add_pose(self, t: float, x: float, y: float, yaw: float) -> str:
         """Add a navigation sample (mooring frame [m, m, rad]).
 
@@ -191,11 +208,11 @@ class Identifier:
             self._record(t)
         return None
 
-    def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0):
-        """Return the current the analysis uses now and the standard error of that value.
+    def add_current(self, t: float, cx: float, cy: float, uncertainty: float = 0.0) -> None:
+        """Set the current the analysis uses from now on, and the standard error of that value.
 
-        The current is the filtered one in the mooring frame [m/s]; the standard error of that
-        filtered value is in m/s (:attr:`LowPass.uncertainty`).
+        The current (cx, cy) is the filtered one in the mooring frame [m/s]; ``uncertainty`` is
+        the standard error of that filtered value [m/s] (:attr:`LowPass.uncertainty`).
         """
         self._current = np.array([cx, cy, uncertainty], dtype=float)
 
@@ -410,21 +427,3 @@ class Identifier:
 
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def identify_stream(identifier: Identifier, samples, update_interval: float = 10.0):
-    """Feed sensor samples and yield ``(t, Verdict)`` every ``update_interval`` seconds.
-
-    The samples are :class:`~moor_ros.model.integrity.field.SensorSample`-like (attributes ``t``,
-    ``pose``, ``current``, ``tensions``).
-    """
-    next_update = -math.inf
-    for sample in samples:
-        identifier.add_current(sample.t, *sample.current[:2],
-                               *(sample.current[2:] or (0.0,)))
-        if sample.tensions:
-            identifier.add_tensions(sample.t, sample.tensions)
-        identifier.add_pose(sample.t, *sample.pose)
-        if sample.t >= next_update:
-            next_update = sample.t + update_interval
-            yield sample.t, identifier.update(sample.t)

@@ -12,7 +12,7 @@ these transients; comparing shifts rather than absolute positions is what surviv
 errors.
 
 Building the signatures of the paper systems takes about 3 s (the transients dominate), so the
-monitor computes them in a worker process (:func:`serve`).
+monitor computes them in a worker process (:func:`moor_ros.model.integrity.fit.serve`).
 """
 
 from dataclasses import dataclass
@@ -24,8 +24,7 @@ from moor_ros.model.errors import LineSolveError, ModelError
 from moor_ros.model.integrate import Simulation
 from moor_ros.model.integrity.conditions import (analyse_conditions, fairlead_tensions, map_state,
                                                  most_loaded, SAFETY_FACTORS, single_conditions)
-from moor_ros.model.jobs import serve_jobs
-from moor_ros.model.scenario import parse, Scenario
+from moor_ros.model.scenario import Scenario
 from moor_ros.model.system import MooringSystem
 import numpy as np
 
@@ -248,18 +247,3 @@ def _current_sensitivity(scenario: Scenario, intact, step: float = 0.02) -> np.n
         if eq.converged:
             out[:, k] = (eq.state[3:6] - intact.equilibrium.state[3:6]) / step
     return out
-
-
-def serve(connection) -> None:
-    """Loop of a worker process: answer signature jobs received on a ``multiprocessing`` pipe.
-
-    A job is ``(raw scenario, duration [s], interval [s], safety factors)``; the answer is
-    ``('done', Signatures, elapsed_s)`` or ``('failed', reason, elapsed_s)``
-    (:func:`moor_ros.model.jobs.serve_jobs`).
-    """
-    serve_jobs(connection, _answer)
-
-
-def _answer(job, connection):
-    raw, duration, interval, factors = job
-    return compute(parse(raw), duration, interval, factors)
