@@ -154,14 +154,16 @@ def test_impossible_failures_are_refused_and_change_nothing():
 
 def test_next_condition_adds_and_never_heals():
     scenario = parse(RAW)
-    one = next_condition(scenario, INTACT, ['line3'], [''])
+    one = next_condition(scenario, INTACT, {'failed_lines': ['line3'], 'lost_buoys': ['']})
     assert one == Condition(failed_lines=('line3',))
-    both = next_condition(scenario, one, ['line3'], ['line1'])
+    both = next_condition(scenario, one, {'failed_lines': ['line3'], 'lost_buoys': ['line1']})
     assert both.label == 'line3 failed, buoy on line1 lost'
     with pytest.raises(ScenarioError, match='line3 failed: damage cannot be undone'):
-        next_condition(scenario, both, [], ['line1'])
+        next_condition(scenario, both, {'failed_lines': [], 'lost_buoys': ['line1']})
     with pytest.raises(ScenarioError, match="'lineX'"):
-        next_condition(scenario, INTACT, ['lineX'], [])
+        next_condition(scenario, INTACT, {'failed_lines': ['lineX'], 'lost_buoys': []})
+    with pytest.raises(ScenarioError, match='^line3 failed, buoy on line1 lost: damage cannot'):
+        next_condition(scenario, both, {'failed_lines': [''], 'lost_buoys': ['']})
 
 
 def test_live_environment_change_keeps_the_damage():

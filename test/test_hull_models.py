@@ -8,7 +8,7 @@ from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.hull import registry as hull_models
 from moor_ros.model.hull.base import HullModel
-from moor_ros.model.hull.registry import AllAngleHull, HULL_MODELS, make_hull_model
+from moor_ros.model.hull.registry import AllAngleHull, HULL_MODELS
 from moor_ros.model.integrity.field import HULL_COEFFICIENTS
 from moor_ros.model.scenario import apply_overrides, load, load_raw, parse
 from moor_ros.model.system import MooringSystem
@@ -69,12 +69,12 @@ def test_an_unknown_model_is_refused_naming_the_known_ones(name):
     text = str(err.value)
     assert text.startswith('vessel.hull.model = ') and text.endswith('must be one of all-angle')
     with pytest.raises(ScenarioError, match='must be one of all-angle'):
-        make_hull_model(name if isinstance(name, str) else 'nope', load('paper-g2').vessel.hull)
+        hull_models.make(name if isinstance(name, str) else 'nope', load('paper-g2').vessel.hull)
 
 
 def test_the_all_angle_model_is_registered_and_its_jacobian_is_its_values():
     coeffs = load('paper-g2').vessel.hull
-    model = make_hull_model('all-angle', coeffs)
+    model = hull_models.make('all-angle', coeffs)
     assert type(model) is AllAngleHull and model.name == 'all-angle'
     assert model.coefficients is coeffs
     for state in STATES:
@@ -83,7 +83,7 @@ def test_the_all_angle_model_is_registered_and_its_jacobian_is_its_values():
 
 
 def test_a_registered_model_is_selected_by_name_and_moves_the_equilibrium(scaled_registered):
-    assert 'scaled-test' in hull_models.hull_model_names()
+    assert 'scaled-test' in hull_models.names()
     base = MooringSystem(parse(_raw()))
     scaled = MooringSystem(parse(_raw('scaled-test')))
     assert type(scaled.hull_model) is ScaledHull

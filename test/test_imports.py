@@ -120,15 +120,17 @@ def test_the_bag_package_imports_only_itself_and_the_error_hierarchy():
 
 
 MODEL_CORE = 'moor_ros.model'
-MODEL = {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.lines',
-         'moor_ros.model.lines.drag', 'moor_ros.model.hull', MODEL_CORE,
+MODEL = {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.registry',
+         'moor_ros.model.lines', 'moor_ros.model.lines.drag', 'moor_ros.model.hull', MODEL_CORE,
          'moor_ros.model.catastrophe', 'moor_ros.model.integrity'}
 LAYERS = {  # part -> the other parts it may import
     'moor_ros.model.errors': set(),
     'moor_ros.model.parameters': set(),
+    'moor_ros.model.registry': {'moor_ros.model.errors'},  # the registries' shared check
     'moor_ros.model.lines': {'moor_ros.model.errors'},
-    'moor_ros.model.lines.drag': {'moor_ros.model.errors', 'moor_ros.model.lines'},
-    'moor_ros.model.hull': {'moor_ros.model.errors'},
+    'moor_ros.model.lines.drag': {'moor_ros.model.errors', 'moor_ros.model.registry',
+                                  'moor_ros.model.lines'},
+    'moor_ros.model.hull': {'moor_ros.model.errors', 'moor_ros.model.registry'},
     MODEL_CORE: {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.lines',
                  'moor_ros.model.lines.drag', 'moor_ros.model.hull'},
     'moor_ros.model.catastrophe': {'moor_ros.model.errors', 'moor_ros.model.parameters',
@@ -144,7 +146,7 @@ LAYERS = {  # part -> the other parts it may import
     'moor_ros': set(),
 }
 # modules of the model's core that are a floor of their own
-SEPARATE = {'moor_ros.model.errors', 'moor_ros.model.parameters'}
+SEPARATE = {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.registry'}
 
 
 def part(module: str) -> str:

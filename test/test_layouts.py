@@ -2,14 +2,17 @@
 # Licensed under the Apache License, Version 2.0
 """The named layouts of the tuples that cross module boundaries on the fast path.
 
-A catenary solution (catenary -> system) and a segment's drag input (system -> drag).
+A catenary solution (catenary -> system), a segment's drag input (system -> drag) and a
+segment's drag row (drag -> system).
 """
 
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.lines.catenary import _make_solution, segment_raw, SegmentRaw
+from moor_ros.model.lines.drag import base as row_layout
 from moor_ros.model.lines.drag.morison import DragSegment, GeometricDragSegment
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem, Segment
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.model
@@ -48,3 +51,89 @@ def test_the_drag_inputs_are_laid_out_as_named(scenario, layout):
                                         * seg.chain.diameter, rel=1e-15)
         if layout is GeometricDragSegment:
             assert item.span == sol.span and item.seabed_z == system.seabed_z
+
+
+def _tiles(slices, width):
+    """Tell whether the slices follow each other from the row's start to ``width``."""
+    at = 0
+    for piece in slices:
+        if piece.start != at or piece.step is not None:
+            return False
+        at = piece.stop
+    return at == width
+
+
+def test_the_drag_row_slices_tile_the_rows():
+    lay = row_layout
+    assert _tiles((lay.F_A, lay.F_B), lay.FORCES_WIDTH)
+    assert _tiles((lay.F_A, lay.F_B, lay.PACKED_AA, lay.PACKED_AB, lay.PACKED_BB),
+                  lay.PACKED_WIDTH)
+    assert _tiles((lay.F_A, lay.F_B, lay.FULL_AA, lay.FULL_AB, lay.FULL_BA, lay.FULL_BB),
+                  lay.FULL_WIDTH)
+    assert not _tiles((lay.F_A, lay.PACKED_AA), lay.PACKED_WIDTH)  # the check can fail
+    assert lay.DERIVATIVES.start == lay.FORCES_WIDTH and lay.DERIVATIVES.stop is None
+
+
+def _symmetric(entries):
+    xx, yy, zz, xy, xz, yz = entries
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+@pytest.mark.parametrize('scenario, layout', [('paper-g2', DragSegment),
+                                              ('paper-g2-published', GeometricDragSegment)])
+def test_the_drag_row_holds_what_its_slices_name(scenario, layout):
+    """F_a, F_b [N] and their velocity derivatives [kg/s] where the named slices say."""
+    system = MooringSystem(load(scenario))
+    xl = find_equilibrium(system).state.tolist()
+    xl[0] += 0.05  # surging, the buoys moving: the lines move through the water
+    for j in range(system.n_buoys):
+        xl[6 + 6 * j] += 0.02
+        xl[8 + 6 * j] -= 0.01
+    solved = system._solve_segments(xl)
+    fair_velocity, _ = system._velocities(xl)
+    drag = system._drag
+    items = [layout(*system._drag_input(k, solved.raw[k], xl, fair_velocity))
+             for k in range(len(system._segments))]
+    rows = drag.rows(items, system.current, True)
+    forces = drag.rows(items, system.current, False)
+    width = row_layout.PACKED_WIDTH if drag.reciprocal else row_layout.FULL_WIDTH
+    step = 1e-6  # [m/s]
+    checked = 0
+    for item, row, plain in zip(items, rows, forces):
+        assert len(row) == width and len(plain) == row_layout.FORCES_WIDTH
+        assert row[row_layout.F_A] == pytest.approx(plain[row_layout.F_A], rel=1e-12, abs=1e-12)
+        assert row[row_layout.F_B] == pytest.approx(plain[row_layout.F_B], rel=1e-12, abs=1e-12)
+        if max(abs(f) for f in plain) < 1e-3:
+            continue
+        checked += 1
+        numeric = {}  # (force end, velocity end) -> 3x3 central differences
+        for end, field in (('a', 'vel_a'), ('b', 'vel_b')):
+            columns = {'a': [], 'b': []}
+            for i in range(3):
+                moved = []
+                for sign in (1.0, -1.0):
+                    velocity = list(getattr(item, field))
+                    velocity[i] += sign * step
+                    moved.append(drag.rows([item._replace(**{field: tuple(velocity)})],
+                                           system.current, False)[0])
+                for side, part in (('a', row_layout.F_A), ('b', row_layout.F_B)):
+                    columns[side].append((np.array(moved[0][part]) - np.array(moved[1][part]))
+                                         / (2.0 * step))
+            for side in 'ab':
+                numeric[side + end] = np.column_stack(columns[side])
+        if drag.reciprocal:
+            named = {'aa': _symmetric(row[row_layout.PACKED_AA]),
+                     'ab': _symmetric(row[row_layout.PACKED_AB]),
+                     'ba': _symmetric(row[row_layout.PACKED_AB]),
+                     'bb': _symmetric(row[row_layout.PACKED_BB])}
+        else:
+            named = {key: np.reshape(row[getattr(row_layout, 'FULL_' + key.upper())], (3, 3))
+                     for key in ('aa', 'ab', 'ba', 'bb')}
+        blocks = drag.velocity_blocks(row)
+        scale = max(np.max(np.abs(block)) for block in numeric.values())
+        for p, key_p in enumerate('ab'):
+            for q, key_q in enumerate('ab'):
+                key = key_p + key_q
+                np.testing.assert_allclose(named[key], numeric[key], rtol=0, atol=1e-5 * scale)
+                np.testing.assert_array_equal(np.array(blocks[p][q]), named[key])
+    assert checked >= 4

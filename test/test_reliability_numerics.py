@@ -198,7 +198,7 @@ def test_buoyed_line_statics_converge_or_raise_within_the_iteration_bound(case):
             return
         finally:
             # at most two starts, then per Newton step one solve and 40 line-search trials
-            assert len(calls) <= 2 + statics.MAX_NEWTON * 41
+            assert len(calls) <= 2 + statics.MAX_BUOY_NEWTON * 41
     assert np.all(np.isfinite(points)) and np.all(np.isfinite(sol.node_forces()))
     lift = np.array([[0.0, 0.0, b.net_buoyancy(1025.0, 9.81)] for b in line.buoys]).reshape(-1, 3)
     residual = sol.node_forces()[1:-1] + lift

@@ -9,6 +9,7 @@ import sys
 from moor_ros.cli.arguments import (add_common, check_seconds, equilibrium_start, overrides,
                                     scenario_system)
 from moor_ros.model.errors import UsageError
+from moor_ros.model.integrity.conditions import Condition
 
 DESCRIPTION = ('Run the simulator, the stability monitor and the MCAP recorder in one process '
                '(loopback DDS) for DURATION simulated seconds, faster than real time, and '
@@ -29,9 +30,10 @@ def add_arguments(parser):
                         help='the simulator plays a real vessel: only noisy odometry, current '
                              'and fairlead tensions, the nominal scenario (no perturbation '
                              'unless --perturb)')
-    parser.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
-                        help='with --field: break LINE (buoy:LINE: detach its buoys) at that '
-                             'simulated time; repeatable')
+    parser.add_argument('--fail', action='append', default=[],
+                        metavar=f'{Condition.SPEC_METAVAR}@SECONDS',
+                        help=f'with --field: {Condition.SPEC_HELP} at that simulated time; '
+                             f'repeatable')
 
 
 def main(args) -> int:

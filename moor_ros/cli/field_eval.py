@@ -9,6 +9,7 @@ import sys
 
 from moor_ros.cli.arguments import add_common, check_seconds, overrides
 from moor_ros.model.errors import UsageError
+from moor_ros.model.integrity.conditions import Condition
 
 DESCRIPTION = ("Run the monitor's failure identification on the simulated sensor stream of a "
                'real vessel (noise, model error, injected failures), without the ROS graph, '
@@ -18,9 +19,10 @@ DESCRIPTION = ("Run the monitor's failure identification on the simulated sensor
 def add_arguments(parser):
     """Add the options of `moor field-eval`."""
     add_common(parser)
-    parser.add_argument('--fail', action='append', default=[], metavar='[buoy:]LINE@SECONDS',
-                        help='break LINE (buoy:LINE: detach its buoys) at that simulated time; '
-                             'repeatable (one run)')
+    parser.add_argument('--fail', action='append', default=[],
+                        metavar=f'{Condition.SPEC_METAVAR}@SECONDS',
+                        help=f'{Condition.SPEC_HELP} at that simulated time; repeatable (one '
+                             f'run)')
     parser.add_argument('--all', action='store_true',
                         help='one run per single line failure and per single buoy loss, at '
                              '--at')

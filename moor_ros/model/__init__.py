@@ -16,7 +16,8 @@ The core, flat (docs/model.md §1-§6):
 - ``integrate``: :class:`Simulation` - the steppable time integration;
 - ``assess`` (an equilibrium near a live state), ``diagnostics`` (dissipativity, participation),
   ``jobs`` (a model worker's loop);
-- ``errors``: :class:`ModelError` and the one error hierarchy.
+- ``errors``: :class:`ModelError` and the one error hierarchy;
+- ``registry``: the name check the two registries (``hull``, ``lines.drag``) share.
 
 By domain, each contract beside its implementations:
 

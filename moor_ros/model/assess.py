@@ -6,7 +6,8 @@ from dataclasses import dataclass, replace
 import math
 import time
 
-from moor_ros.model.equilibrium import Equilibrium, find_equilibrium, MAX_NEWTON, newton
+from moor_ros.model.equilibrium import (Equilibrium, find_equilibrium, MAX_EQUILIBRIUM_NEWTON,
+                                        newton)
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.lines.statics import solve_buoys
 from moor_ros.model.stability import analyse, Stability
@@ -57,7 +58,7 @@ def assess(system: MooringSystem, state, previous: Equilibrium = None) -> Assess
 
 
 def assess_near(system: MooringSystem, state, previous=None, budget: float = MIN_BUDGET,
-                max_iter: int = MAX_NEWTON) -> Assessment:
+                max_iter: int = MAX_EQUILIBRIUM_NEWTON) -> Assessment:
     """Find the equilibrium near a live state within a wall-time budget, and classify it.
 
     Newton starts from the live state; if it fails there although the live state has a line

@@ -19,7 +19,14 @@ from moor_ros.model.stability import analyse, is_real, Stability
 from moor_ros.model.system import MooringSystem
 import numpy as np
 
-MAX_NEWTON = 60
+MAX_EQUILIBRIUM_NEWTON = 60
+"""Newton iterations of one start of the whole system's static balance (:func:`newton`).
+
+The default of :func:`newton` and of the live monitor's
+:func:`~moor_ros.model.assess.assess_near`. Not
+:data:`moor_ros.model.lines.statics.MAX_BUOY_NEWTON`, the bound of one line's buoy balance: a
+different solve with a different cost per step.
+"""
 FORCE_TOL = 1e-2  # [N] on every force balance
 MOMENT_TOL = 1.0  # [N m] on the yaw moment
 
@@ -109,7 +116,7 @@ def _merit(system, forces):
     return float((np.abs(forces) / _tables(system)[3]).max())
 
 
-def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_NEWTON,
+def newton(system: MooringSystem, start: np.ndarray, max_iter: int = MAX_EQUILIBRIUM_NEWTON,
            deadline: float = None) -> Equilibrium:
     """Newton's method on the static balance from ``start`` (a full state).
 

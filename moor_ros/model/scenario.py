@@ -16,15 +16,15 @@ from pathlib import Path
 import stat
 
 from moor_ros.model.errors import ScenarioError
+from moor_ros.model.hull import registry as hull_models
 from moor_ros.model.hull.all_angle import HullCoefficients
-from moor_ros.model.hull.registry import DEFAULT_HULL_MODEL, make_hull_model
-from moor_ros.model.lines.drag.registry import NAMES as LINE_DRAG_NAMES, parse_line_drag
+from moor_ros.model.lines.drag import registry as line_drags
 from moor_ros.model.lines.line import Buoy, Chain
 from moor_ros.model.parameters import CANONICAL, CURRENT, PARAMETERS
 import yaml
 
 
-LINE_DRAG_MODES = LINE_DRAG_NAMES
+LINE_DRAG_MODES = line_drags.names()
 """The registered line-drag formulations (:data:`.lines.drag.registry.FORMULATIONS`)."""
 CURRENT_PROFILES = ('uniform', 'linear')
 
@@ -42,7 +42,7 @@ class Vessel:
     beam: float  # [m], for drawing
     external_load: tuple  # (X [N], Y [N], N [N m]) steady, body frame
     initial_pose: tuple  # (x [m], y [m], heading [rad])
-    hull_model: str = DEFAULT_HULL_MODEL  # vessel.hull.model, a name of hull.registry.HULL_MODELS
+    hull_model: str = hull_models.DEFAULT  # vessel.hull.model, a name of hull.registry.HULL_MODELS
 
 
 @dataclass(frozen=True)
@@ -360,7 +360,7 @@ def parse(raw: dict) -> Scenario:
     if not (isinstance(buoy_drag, bool) or buoy_drag == 'horizontal'):
         raise ScenarioError(f'drag.buoys = {buoy_drag!r}: must be true, false or horizontal '
                             f'(surge and sway only)')
-    line_drag, options = parse_line_drag(drag.raw('lines', 'off'))
+    line_drag, options = line_drags.parse(drag.raw('lines', line_drags.DEFAULT))
     if profile != 'uniform' and line_drag in ('current', 'motion'):
         raise ScenarioError(f'current.profile = {profile!r}: the {line_drag!r} line drag '
                             f'assumes a uniform current (use published or off)')
@@ -388,8 +388,8 @@ def _parse_vessel(f: _Fields, rho: float) -> Vessel:
             xvr=hull.number('xvr'), yv=hull.number('yv'), yr=hull.number('yr'),
             nv=hull.number('nv'), nr=hull.number('nr'),
             cross_flow_drag=hull.number('cross_flow_drag', minimum=0.0))
-        model = hull.raw('model', DEFAULT_HULL_MODEL)
-        make_hull_model(model, coeffs)  # validated by building it once
+        model = hull.raw('model', hull_models.DEFAULT)
+        hull_models.make(model, coeffs)  # validated by building it once
     except ScenarioError:
         raise
     except ValueError as err:

@@ -26,9 +26,10 @@ import math
 from typing import NamedTuple
 
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.hull.registry import make_hull_model
+from moor_ros.model.hull import registry as hull_models
 from moor_ros.model.lines.catenary import _make_solution, segment_raw
-from moor_ros.model.lines.drag.registry import make_line_drag
+from moor_ros.model.lines.drag import registry as line_drags
+from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
 from moor_ros.model.lines.statics import place_anchor
@@ -36,6 +37,7 @@ from moor_ros.model.scenario import Scenario
 import numpy as np
 
 VESSEL_LABELS = ('u', 'v', 'r', 'x', 'y', 'psi')
+_AT_A, _AT_B = F_A.start, F_B.start  # where F_a and F_b begin in a line-drag row
 BUOY_LABELS = ('vx', 'vy', 'vz', 'x', 'y', 'z')
 
 
@@ -209,8 +211,8 @@ class MooringSystem:
         self._current = tuple(float(c) for c in self.current)
         self._external = [float(c) for c in self.external]
         sc = self.scenario
-        self._drag = make_line_drag(sc.line_drag, sc.line_drag_options)
-        self.hull_model = make_hull_model(sc.vessel.hull_model, self.hull)
+        self._drag = line_drags.make(sc.line_drag, sc.line_drag_options)
+        self.hull_model = hull_models.make(sc.vessel.hull_model, self.hull)
         self._hull_forces = self.hull_model.forces
         self._hull_jacobian = self.hull_model.jacobian_values
         self._buoy_heave_drag = sc.buoy_drag_heave
@@ -556,7 +558,7 @@ class MooringSystem:
                 [self._drag_input(k, raw[k], xl, fair_velocity) for k in range(len(raw))],
                 self.current, jacobian)
             for (end_a, end_b), row in zip(self._segment_ends, drag_rows):
-                for (kind, j), o in ((end_a, 0), (end_b, 3)):
+                for (kind, j), o in ((end_a, _AT_A), (end_b, _AT_B)):
                     if kind == _BUOY:
                         acc = buoy[j]
                         acc[0] += row[o]
@@ -749,7 +751,7 @@ class MooringSystem:
             if acc is None:
                 acc = sums[(col, sign)] = [0.0] * self._force_rows
             end_a, end_b = self._segment_ends[index]
-            for (kind, j), o in ((end_a, 0), (end_b, 3)):
+            for (kind, j), o in ((end_a, _AT_A), (end_b, _AT_B)):
                 if kind == _BUOY:
                     acc[3 + 3 * j] += row[o]
                     acc[4 + 3 * j] += row[o + 1]
@@ -784,13 +786,13 @@ class MooringSystem:
             row = drag_rows[k]
             kind, j = self._segments[k].end_a
             if kind == _BUOY:  # dF_a/dv_b (xx, yy, zz, xy, xz, yz) times the fairlead's
-                xx, yy, _, xy, xz, yz = row[12:18]
+                xx, yy, _, xy, xz, yz = row[PACKED_AB]
                 column[3 + 3 * j] += xx * dvx + xy * dvy
                 column[4 + 3 * j] += xy * dvx + yy * dvy
                 column[5 + 3 * j] += xz * dvx + yz * dvy
-            xx, yy, _, xy, _, _ = row[18:24]
+            xx, yy, _, xy, _, _ = row[PACKED_BB]
             gx, gy = xx * dvx + xy * dvy, xy * dvx + yy * dvy
-            px, py = row[3], row[4]  # the drag on the fairlead itself
+            px, py = row[_AT_B], row[_AT_B + 1]  # the drag on the fairlead itself
             column[0] += c * gx + s * gy + (-s * px + c * py)
             column[1] += -s * gx + c * gy + (-c * px - s * py)
             column[2] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy

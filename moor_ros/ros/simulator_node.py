@@ -24,7 +24,8 @@ from geometry_msgs.msg import PoseArray, Vector3Stamped
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ModelError
 from moor_ros.model.integrate import Simulation
-from moor_ros.model.integrity.conditions import damaged_scenario, INTACT, map_state
+from moor_ros.model.integrity.conditions import (Condition, damaged_scenario, INTACT,
+                                                 map_state)
 from moor_ros.model.integrity.field import FieldVessel, next_condition, Restart, SensorNoise
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
@@ -45,7 +46,7 @@ from visualization_msgs.msg import MarkerArray
 
 TICK = 0.02  # [s] wall period of the integration timer
 TICK_BUDGET = 0.6 * TICK  # [s] wall time one tick may spend, so other callbacks get their turn
-DAMAGE = ('failed_lines', 'lost_buoys')
+DAMAGE = Condition.parameter_names()  # the damage parameters, one per kind of damage
 
 
 class SimulatorNode(Node):
@@ -104,7 +105,7 @@ class SimulatorNode(Node):
         self._published_t = -1.0
         self.nominal, self.condition = system, INTACT
         condition = next_condition(system.scenario, INTACT,
-                                   *(self.get_parameter(k).value for k in DAMAGE))
+                                   {k: self.get_parameter(k).value for k in DAMAGE})
         self._start(*self._engine(system, condition, None, 0.0), 0.0)
         self.condition = condition
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -132,10 +133,9 @@ class SimulatorNode(Node):
         for name, (desc, default, low, high) in MODEL_ERROR_PARAMETERS.items():
             self.declare_parameter(name, default,
                                    double(f'{desc}, sensors_only', low, high, read_only=True))
-        self.declare_parameter('failed_lines', [''], text_array(
-            'lines broken at the fairlead from the moment they are named (never undone)'))
-        self.declare_parameter('lost_buoys', [''], text_array(
-            'lines whose buoys detach from the moment they are named (never undone)'))
+        for name, meaning in Condition.parameter_meanings().items():
+            self.declare_parameter(name, [''], text_array(
+                f'{meaning} from the moment they are named (never undone)'))
 
     # --- scenario and state ------------------------------------------------------------------
 
@@ -246,8 +246,8 @@ class SimulatorNode(Node):
         try:
             condition = self.condition
             if any(k in changes for k in DAMAGE):
-                condition = next_condition(self.nominal.scenario, self.condition, *(
-                    changes.get(k, self.get_parameter(k).value) for k in DAMAGE))
+                condition = next_condition(self.nominal.scenario, self.condition, {
+                    k: changes.get(k, self.get_parameter(k).value) for k in DAMAGE})
             if 'scenario' in changes:
                 if condition.damaged:
                     raise ModelError(f'scenario: cannot change with {condition.label} (a '

@@ -83,8 +83,8 @@ def _pause_at(pending, duration):
 def _damage(condition) -> list:
     """Return the simulator's damage parameters for a condition."""
     from rclpy.parameter import Parameter
-    return [Parameter('failed_lines', value=list(condition.failed_lines) or ['']),
-            Parameter('lost_buoys', value=list(condition.lost_buoys) or [''])]
+    return [Parameter(name, value=names or [''])  # [''], not []: a typed empty string array
+            for name, names in condition.parameters().items()]
 
 
 def _inject(simulator, injection, end_time):

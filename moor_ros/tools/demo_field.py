@@ -10,14 +10,12 @@ simulated time passes each time; afterwards the recorded ``moor_monitor: integri
 
 from dataclasses import dataclass
 import math
-import re
 
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.integrity.conditions import check_condition, Condition, INTACT
 from moor_ros.model.integrity.field import combined
 
 INTEGRITY_STATUS = 'moor_monitor: integrity'
-_SPEC = re.compile(r'^(buoy:)?([^@\s:]+)@(.+)$')
 
 
 @dataclass(frozen=True)
@@ -46,10 +44,14 @@ def parse_failures(items, scenario, duration: float) -> tuple:
     """
     parsed = []
     for item in items:
-        match = _SPEC.match(item.strip())
-        if not match:
-            raise ScenarioError(f'--fail {item!r}: expected LINE@SECONDS or buoy:LINE@SECONDS')
-        buoy, name, when = match.groups()
+        spec, at, when = item.strip().partition('@')
+        try:
+            added = Condition.from_spec(spec)
+        except ValueError:
+            added = None
+        if added is None or not at or not when:
+            forms = ' or '.join(f'{form}@SECONDS' for form in Condition.SPEC_FORMS)
+            raise ScenarioError(f'--fail {item!r}: expected {forms}')
         try:
             at_s = float(when)
         except ValueError:
@@ -57,13 +59,11 @@ def parse_failures(items, scenario, duration: float) -> tuple:
         if not (math.isfinite(at_s) and 0.0 <= at_s < duration):
             raise ScenarioError(f'--fail {item!r}: the time must lie in [0, {duration:g}) s '
                                 f'(the --duration)')
-        added = Condition(lost_buoys=(name,)) if buoy else Condition(failed_lines=(name,))
         parsed.append((at_s, added, item))
     parsed.sort(key=lambda p: p[0])
     out, condition = [], INTACT
     for at_s, added, item in parsed:
-        if set(added.failed_lines) & set(condition.failed_lines) or \
-                set(added.lost_buoys) & set(condition.lost_buoys):
+        if added.overlaps(condition):
             raise ScenarioError(f'--fail {item!r}: given twice')
         condition = combined(condition, added)
         try:

@@ -32,17 +32,10 @@ def condition_label(key: str) -> str:
     ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` -> ``buoy on line1 lost``,
     ``intact`` -> ``intact``; an unrecognised key is returned as is.
     """
-    if key == INTACT.key:
-        return INTACT.label
-    failed, lost = [], []
-    for part in key.split('+'):
-        if part.endswith('_failed'):
-            failed.append(part[:-len('_failed')])
-        elif part.startswith('buoy_') and part.endswith('_lost'):
-            lost.append(part[len('buoy_'):-len('_lost')])
-        else:
-            return key
-    return Condition(failed_lines=tuple(failed), lost_buoys=tuple(lost)).label
+    try:
+        return Condition.from_key(key).label
+    except ValueError:
+        return key
 
 
 def number(text) -> float:

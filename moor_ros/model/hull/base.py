@@ -1,6 +1,6 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""The contract of a hull model (the registry is :mod:`moor_ros.model.hull.registry`)."""
+"""The contract of a hull model (docs/model.md §4); the table of models: :mod:`.registry`."""
 
 import numpy as np
 
@@ -8,16 +8,28 @@ import numpy as np
 class HullModel:
     """Base of the hull models: the hydrodynamic load on the hull from its motion in the water.
 
-    Body frame FLU (X forward, Y to port, Z up). The inputs are the hull's velocities relative
-    to the water (the current already taken off): surge u [m/s], sway v [m/s] (positive to
-    port) and yaw rate r [rad/s] (positive counter-clockwise seen from above). The outputs are
-    the surge force X [N], the sway force Y [N] and the yaw moment N [N m] about the midship
-    vertical axis.
+    The contract, written here once (:mod:`moor_ros.model.hull.registry` holds only the table
+    of models and its functions):
 
-    A model is built from the scenario's hull coefficients (``vessel.hull``,
-    :class:`~moor_ros.model.hull.all_angle.HullCoefficients`) and must be a pure function of (u, v,
-    r) and them: :class:`~moor_ros.model.system.MooringSystem` calls :meth:`forces` and
-    :meth:`jacobian_values` in its inner loops (plain Python floats in, plain floats out).
+    - Frames and units: body frame FLU (X forward, Y to port, Z up). The inputs are the hull's
+      velocities relative to the water (the current already taken off): surge u [m/s], sway
+      v [m/s] (positive to port) and yaw rate r [rad/s] (positive counter-clockwise seen from
+      above). The outputs are the surge force X [N], the sway force Y [N] and the yaw moment
+      N [N m] about the midship vertical axis.
+    - :meth:`forces` ``(u, v, r)``: ``(X, Y, N)``;
+      :meth:`jacobian_values` ``(u, v, r)``: the 9 entries of d(X, Y, N)/d(u, v, r), row by
+      row; :meth:`jacobian`: the same as a 3x3 array; :meth:`options`: the model's options,
+      for reports.
+    - Construction: ``cls(coefficients)`` with the scenario's hull coefficients
+      (``vessel.hull``, :class:`~moor_ros.model.hull.all_angle.HullCoefficients`). A model is
+      a pure function of (u, v, r) and them: :class:`~moor_ros.model.system.MooringSystem`
+      calls :meth:`forces` and :meth:`jacobian_values` in its inner loops (plain Python floats
+      in, plain floats out).
+    - Registration: the class sets :attr:`name` and is one row ``{name: class}`` of
+      :data:`~moor_ros.model.hull.registry.HULL_MODELS`; the scenario selects it by that name
+      (``vessel.hull.model``, default ``all-angle``), as scipy's ``solve_ivp`` names its
+      ``OdeSolver`` in ``METHODS``. Its numbers belong in the scenario files, with their
+      sources.
 
     Attributes:
         name: the name the model is registered and selected by (``vessel.hull.model``).

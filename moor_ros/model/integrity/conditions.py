@@ -15,6 +15,8 @@ and a damaged system by their labels (:func:`map_state`).
 
 from dataclasses import dataclass
 import math
+import re
+from typing import NamedTuple
 
 from moor_ros.model.equilibrium import Equilibrium, find_equilibrium
 from moor_ros.model.errors import LineSolveError, ScenarioError
@@ -30,9 +32,53 @@ factors of a dynamic mooring analysis (API RP 2SK practice; a quasi-static one u
 The allowed utilisation is their inverse."""
 
 
+class DamageKind(NamedTuple):
+    """One kind of damage, and every spelling of it (only :class:`Condition` reads these).
+
+    Attributes:
+        field: the :class:`Condition` attribute holding the damaged lines' names, and the name
+            of the simulator's parameter listing them.
+        label: one damage in a condition's label, ``{}`` the line's name.
+        key: one damage in a condition's key, ``{}`` the line's name.
+        spec: the prefix of a line's name in a damage spec (``--fail``).
+        meaning: what the names list, for parameter descriptions and help texts.
+    """
+
+    field: str
+    label: str
+    key: str
+    spec: str
+    meaning: str
+
+
+KINDS = (DamageKind('failed_lines', '{} failed', '{}_failed', '', 'lines broken at the fairlead'),
+         DamageKind('lost_buoys', 'buoy on {} lost', 'buoy_{}_lost', 'buoy:',
+                    'lines whose buoys detach'))
+"""The kinds of damage, in the order of :class:`Condition`'s fields, labels and keys."""
+
+_LABEL_SEPARATOR = ', '
+_KEY_SEPARATOR = '+'
+
+
+def _pattern(template: str):
+    """Return the regular expression of one ``{}`` template, the name as its group."""
+    before, after = template.split('{}')
+    return re.compile(re.escape(before) + r'(.+)' + re.escape(after))
+
+
+_LABEL_PATTERNS = tuple(_pattern(kind.label) for kind in KINDS)
+_KEY_PATTERNS = tuple(_pattern(kind.key) for kind in KINDS)
+
+
 @dataclass(frozen=True)
 class Condition:
     """Which lines have failed and which lines have lost their buoys (names, sorted).
+
+    The one place that knows the kinds of damage (:data:`KINDS`) and how they are spelled: its
+    label (:attr:`label`, :meth:`from_label`), its key (:attr:`key`, :meth:`from_key`), a
+    damage spec of the command line (:meth:`from_spec`, :data:`SPEC_METAVAR`) and the
+    simulator's parameters (:meth:`parameters`, :meth:`from_parameters`). Elsewhere a
+    condition is built with these and combined with :meth:`union` / :meth:`without`.
 
     Attributes:
         failed_lines: names of the lines broken at the fairlead.
@@ -42,15 +88,31 @@ class Condition:
     failed_lines: tuple = ()
     lost_buoys: tuple = ()
 
+    SPEC_METAVAR = ''.join(f'[{kind.spec}]' for kind in KINDS if kind.spec) + 'LINE'
+    """How a damage spec reads (:meth:`from_spec`), for help texts."""
+    SPEC_FORMS = tuple(f'{kind.spec}LINE' for kind in KINDS)
+    """The forms of a damage spec, for messages."""
+    SPEC_HELP = 'break LINE (buoy:LINE: detach its buoys)'
+    """What a damage spec does, for help texts."""
+
     def __post_init__(self):
         """Normalise to sorted tuples of names."""
         object.__setattr__(self, 'failed_lines', tuple(sorted(set(self.failed_lines))))
         object.__setattr__(self, 'lost_buoys', tuple(sorted(set(self.lost_buoys))))
 
+    def _names(self) -> tuple:
+        """Return the names of each kind, in :data:`KINDS` order."""
+        return tuple(getattr(self, kind.field) for kind in KINDS)
+
+    @classmethod
+    def _of(cls, names) -> 'Condition':
+        """Build from the names of each kind, in :data:`KINDS` order."""
+        return cls(**{kind.field: tuple(group) for kind, group in zip(KINDS, names)})
+
     @property
     def damaged(self) -> bool:
         """Any line failed or buoy lost."""
-        return bool(self.failed_lines or self.lost_buoys)
+        return any(self._names())
 
     @property
     def label(self) -> str:
@@ -58,16 +120,97 @@ class Condition:
 
         E.g. ``intact``, ``line3 failed``, ``buoy on line1 lost`` (several joined by ``, ``).
         """
-        parts = [f'{name} failed' for name in self.failed_lines]
-        parts += [f'buoy on {name} lost' for name in self.lost_buoys]
-        return ', '.join(parts) if parts else 'intact'
+        parts = [kind.label.format(name) for kind, group in zip(KINDS, self._names())
+                 for name in group]
+        return _LABEL_SEPARATOR.join(parts) if parts else 'intact'
 
     @property
     def key(self) -> str:
         """For labelled arrays and JSON keys: ``intact``, ``line3_failed``, ``buoy_line1_lost``."""
-        parts = [f'{name}_failed' for name in self.failed_lines]
-        parts += [f'buoy_{name}_lost' for name in self.lost_buoys]
-        return '+'.join(parts) if parts else 'intact'
+        parts = [kind.key.format(name) for kind, group in zip(KINDS, self._names())
+                 for name in group]
+        return _KEY_SEPARATOR.join(parts) if parts else 'intact'
+
+    @classmethod
+    def _parse(cls, text: str, separator: str, patterns, what: str) -> 'Condition':
+        if text == 'intact':
+            return cls()
+        names = tuple([] for _ in KINDS)
+        for part in text.split(separator):
+            for group, pattern in zip(names, patterns):
+                match = pattern.fullmatch(part)
+                if match:
+                    group.append(match.group(1))
+                    break
+            else:
+                raise ValueError(f'{text!r}: not a condition {what}')
+        return cls._of(names)
+
+    @classmethod
+    def from_label(cls, label: str) -> 'Condition':
+        """Return the condition of a :attr:`label` (``line3 failed, buoy on line1 lost``).
+
+        Raises:
+            ValueError: not a condition's label.
+        """
+        return cls._parse(label, _LABEL_SEPARATOR, _LABEL_PATTERNS, 'label')
+
+    @classmethod
+    def from_key(cls, key: str) -> 'Condition':
+        """Return the condition of a :attr:`key` (``line3_failed+buoy_line1_lost``).
+
+        Raises:
+            ValueError: not a condition's key.
+        """
+        return cls._parse(key, _KEY_SEPARATOR, _KEY_PATTERNS, 'key')
+
+    @classmethod
+    def from_spec(cls, spec: str) -> 'Condition':
+        """Return the single damage a spec names: ``line3`` (line3 fails), ``buoy:line1``.
+
+        Raises:
+            ValueError: not one of :data:`SPEC_FORMS` (a name is non-empty, without ``@``,
+                ``:`` or white space).
+        """
+        for k, kind in sorted(enumerate(KINDS), key=lambda item: -len(item[1].spec)):
+            if spec.startswith(kind.spec):
+                name = spec[len(kind.spec):]
+                if not name or any(c in name for c in '@:') or any(c.isspace() for c in name):
+                    break
+                return cls._of(tuple((name,) if j == k else () for j in range(len(KINDS))))
+        raise ValueError(f'{spec!r}: expected {" or ".join(cls.SPEC_FORMS)}')
+
+    @staticmethod
+    def parameter_names() -> tuple:
+        """Return the simulator's damage parameters, one per kind (``failed_lines``, ...)."""
+        return tuple(kind.field for kind in KINDS)
+
+    @staticmethod
+    def parameter_meanings() -> dict:
+        """``{parameter: what its names list}`` of :meth:`parameter_names`, for descriptions."""
+        return {kind.field: kind.meaning for kind in KINDS}
+
+    def parameters(self) -> dict:
+        """``{parameter: [names]}``: the condition as the simulator's damage parameters."""
+        return {kind.field: list(group) for kind, group in zip(KINDS, self._names())}
+
+    @classmethod
+    def from_parameters(cls, values: dict) -> 'Condition':
+        """Build from ``{parameter: names}`` (:meth:`parameters`; empty names ignored)."""
+        return cls._of(tuple(n for n in values.get(kind.field, ()) if n) for kind in KINDS)
+
+    def union(self, other: 'Condition') -> 'Condition':
+        """Return both conditions' damage together."""
+        return self._of(a + b for a, b in zip(self._names(), other._names()))
+
+    def without(self, other: 'Condition') -> 'Condition':
+        """Return this condition's damage that ``other`` does not have."""
+        return self._of(tuple(n for n in a if n not in b)
+                        for a, b in zip(self._names(), other._names()))
+
+    def overlaps(self, other: 'Condition') -> bool:
+        """Tell whether a damage is in both conditions."""
+        return any(set(a) & set(b) for a, b in zip(self._names(), other._names()))
 
 
 INTACT = Condition()

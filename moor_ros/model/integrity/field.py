@@ -137,24 +137,29 @@ def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
 
 
 def combined(condition: Condition, more: Condition) -> Condition:
-    """Both conditions' failed lines and lost buoys together."""
-    return Condition(condition.failed_lines + more.failed_lines,
-                     condition.lost_buoys + more.lost_buoys)
+    """Both conditions' damage together (:meth:`Condition.union`)."""
+    return condition.union(more)
 
 
-def next_condition(scenario, present: Condition, failed_lines, lost_buoys) -> Condition:
-    """Return the condition that live ``failed_lines`` / ``lost_buoys`` lists ask for.
+def next_condition(scenario, present: Condition, parameters: dict) -> Condition:
+    """Return the condition that the live damage parameters ask for.
+
+    Args:
+        scenario: the nominal scenario.
+        present: the condition the mooring is in.
+        parameters: ``{parameter: [line names]}`` of
+            :meth:`~moor_ros.model.integrity.conditions.Condition.parameter_names` (empty
+            names ignored).
 
     Raises:
         ScenarioError: an unknown line, a line without buoys, every line failed, or a name
             removed again (a broken line or a lost buoy does not come back).
     """
-    wanted = Condition(tuple(n for n in failed_lines if n), tuple(n for n in lost_buoys if n))
+    wanted = Condition.from_parameters(parameters)
     check_condition(scenario, wanted)
-    healed = [f'{n} failed' for n in present.failed_lines if n not in wanted.failed_lines]
-    healed += [f'buoy on {n} lost' for n in present.lost_buoys if n not in wanted.lost_buoys]
-    if healed:
-        raise errors.ScenarioError(f'{", ".join(healed)}: damage cannot be undone (a broken '
+    healed = present.without(wanted)
+    if healed.damaged:
+        raise errors.ScenarioError(f'{healed.label}: damage cannot be undone (a broken '
                                    f'line does not heal; restart the simulator for an intact '
                                    f'mooring)')
     return wanted

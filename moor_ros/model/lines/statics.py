@@ -8,7 +8,14 @@ from moor_ros.model.errors import LineSolveError, ScenarioError
 from moor_ros.model.lines.line import Line, solve_line
 import numpy as np
 
-MAX_NEWTON = 100
+MAX_BUOY_NEWTON = 100
+"""Newton steps of one line's buoy balance with its fairlead held (:func:`solve_buoys`).
+
+Not :data:`moor_ros.model.equilibrium.MAX_EQUILIBRIUM_NEWTON`: this is a small solve (a few
+unknowns per line, cheap steps) for the anchor placement and the buoys of the equilibrium
+searches' starts, given room to converge from a poor guess; that one bounds each start of the
+whole system's static balance.
+"""
 
 
 def initial_attachments(line: Line, fairlead_position, seabed_z: float) -> np.ndarray:
@@ -63,7 +70,7 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
     except LineSolveError:  # an infeasible warm start: begin again from the safe guess
         pts = default
         sol, res = residual(pts)
-    for _ in range(MAX_NEWTON):
+    for _ in range(MAX_BUOY_NEWTON):
         norm = np.abs(res).max()
         if norm <= tol:
             return pts, sol
@@ -89,7 +96,7 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
         else:
             raise LineSolveError(f'{line.name}: buoy statics found no feasible step')
         pts, sol, res = trial, t_sol, t_res
-    raise LineSolveError(f'{line.name}: buoy statics did not converge in {MAX_NEWTON} steps')
+    raise LineSolveError(f'{line.name}: buoy statics did not converge in {MAX_BUOY_NEWTON} steps')
 
 
 def place_anchor(line: Line, fairlead_position, orientation: float, pretension: float,

@@ -5,6 +5,8 @@
 from typing import NamedTuple
 
 from moor_ros.model.lines.catenary import SegmentSolution
+from moor_ros.model.lines.drag.base import (DERIVATIVES, F_A, F_B, FORCES_WIDTH, PACKED_AA,
+                                            PACKED_AB, PACKED_BB, PACKED_WIDTH)
 from moor_ros.model.lines.line import Chain
 import numpy as np
 
@@ -195,22 +197,24 @@ def segments_drag(segments, current, motion: bool, derivative: bool = True):
     """
     rows = segments_drag_rows(segments, current, motion, derivative)
     n = len(segments)
-    out = np.array(rows).reshape(n, -1) if n else np.zeros((0, 24 if derivative else 6))
+    width = PACKED_WIDTH if derivative else FORCES_WIDTH
+    out = np.array(rows).reshape(n, -1) if n else np.zeros((0, width))
     dd = None
     if derivative:
-        sym = out[:, 6:].reshape(n, 3, 6)
+        sym = out[:, DERIVATIVES].reshape(n, 3, 6)  # PACKED_AA, PACKED_AB, PACKED_BB
         dd = sym[:, :, [0, 3, 4, 3, 1, 5, 4, 5, 2]].reshape(n, 3, 3, 3)
-    return out[:, 0:3], out[:, 3:6], dd
+    return out[:, F_A], out[:, F_B], dd
 
 
 def segments_drag_rows(segments, current, motion: bool, derivative: bool = True):
     """Return the sums of :func:`segments_drag` as a list per segment (the fast path's kernel).
 
     Returns:
-        Per segment a list: F_a (3), F_b (3) and, with ``derivative``, the three symmetric
-        blocks dF_a/dv_a, dF_a/dv_b, dF_b/dv_b, each as (xx, yy, zz, xy, xz, yz).
+        Per segment a row in the packed layout of :mod:`~moor_ros.model.lines.drag.base`:
+        F_a (3), F_b (3) [N] and, with ``derivative``, the three symmetric blocks dF_a/dv_a,
+        dF_a/dv_b, dF_b/dv_b [kg/s], each as (xx, yy, zz, xy, xz, yz).
     """
-    width = 24 if derivative else 6
+    width = PACKED_WIDTH if derivative else FORCES_WIDTH
     pieces, counts = [], []
     for free, h, v_a, v_b, ex, ey, length, weight, kn, kt, vel_a, vel_b in segments:
         common = (h * ex, h * ey, length, weight, kn, kt) + tuple(vel_a) + tuple(vel_b)
@@ -258,7 +262,9 @@ def segments_drag_rows(segments, current, motion: bool, derivative: bool = True)
                   + (kt * np.abs(along_c))[:, None] * ut_c)
     wa = ds * (1.0 - sigma)
     wb = ds * sigma
-    parts = [wa[:, None] * force, wb[:, None] * force]
+    stacked = np.empty((len(ds), width))  # per quadrature node, a row of the packed layout
+    stacked[:, F_A] = wa[:, None] * force
+    stacked[:, F_B] = wb[:, None] * force
     if derivative:
         # d(force)/d(rel) = k_n |u_n| (I - t t^T) + k_n u_n u_n^T / |u_n| + 2 k_t |u_t| t t^T
         # (u_n is normal to t), symmetric: its 6 entries
@@ -269,9 +275,9 @@ def segments_drag_rows(segments, current, motion: bool, derivative: bool = True)
                + (kn / safe_n)[:, None] * (u_n.take(_SYM_I, axis=1) * u_n.take(_SYM_J, axis=1)))
         sym[:, 0:3] += alpha[:, None]
         # d(rel)/d(v_a) = -(1 - sigma) I, d(rel)/d(v_b) = -sigma I
-        weights = np.column_stack((wa * (sigma - 1.0), -wa * sigma, -wb * sigma))
-        parts.append((weights[:, :, None] * sym[:, None, :]).reshape(-1, 18))
-    stacked = np.concatenate(parts, axis=1)
+        stacked[:, PACKED_AA] = (wa * (sigma - 1.0))[:, None] * sym
+        stacked[:, PACKED_AB] = (-wa * sigma)[:, None] * sym
+        stacked[:, PACKED_BB] = (-wb * sigma)[:, None] * sym
     offsets, at, with_points = [], 0, []
     for k, count in enumerate(counts):
         if count:

@@ -39,7 +39,8 @@ from dataclasses import dataclass
 import math
 
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.lines.drag.base import LineDrag
+from moor_ros.model.lines.drag.base import (DERIVATIVES, F_A, F_B, FORCES_WIDTH, FULL_AA,
+                                            FULL_AB, FULL_BA, FULL_BB, FULL_WIDTH, LineDrag)
 from moor_ros.model.lines.drag.morison import _GAUSS_POINTS, _GAUSS_WEIGHTS, _morison
 import numpy as np
 
@@ -88,12 +89,12 @@ class PublishedDrag(LineDrag):
                 'kinematics_gain': float(self.kinematics_gain), 'static_load': self.static_load}
 
     def velocity_blocks(self, row):
-        blocks = np.asarray(row[6:42]).reshape(2, 2, 3, 3)
+        blocks = np.asarray(row[DERIVATIVES]).reshape(2, 2, 3, 3)  # the full layout
         return ((blocks[0, 0].tolist(), blocks[0, 1].tolist()),
                 (blocks[1, 0].tolist(), blocks[1, 1].tolist()))
 
     def rows(self, inputs, current, derivative=True):
-        """Rows ``F_a, F_b`` and, with ``derivative``, ``D_aa, D_ab, D_ba, D_bb`` (9 each).
+        """Rows ``F_a, F_b`` and, with ``derivative``, ``D_aa, D_ab, D_ba, D_bb``: the full layout.
 
         Each input is that of :func:`~moor_ros.model.lines.drag.morison.segments_drag_rows`
         followed by the geometry ``(partials, span, z_a, seabed_z, linear_profile)``: the catenary
@@ -110,7 +111,7 @@ class PublishedDrag(LineDrag):
         pieces = self._pieces(free, h, v_a, v_b, ex, ey, length, weight, span, partials, z_a,
                               seabed_z)
         if not pieces:
-            return [0.0] * (42 if derivative else 6)
+            return [0.0] * (FULL_WIDTH if derivative else FORCES_WIDTH)
         vert, z, w_a, w_b, maps = [], [], [], [], []
         for start, stop, v_start, z_start, side, map_start, map_stop in pieces:
             half = 0.5 * (stop - start)
@@ -138,14 +139,18 @@ class PublishedDrag(LineDrag):
             force[:, 2] = 0.0
             if derivative:
                 dforce[:, 2, :] = 0.0
-        row = (w_a @ force).tolist() + (w_b @ force).tolist()
-        if not derivative:
-            return row
-        dmap = np.einsum('qij,qjk->qik', dforce, maps)  # d(rel)/d(v_a, v_b) = -maps
-        d_a = -np.einsum('q,qik->ik', w_a, dmap)
-        d_b = -np.einsum('q,qik->ik', w_b, dmap)
-        return (row + d_a[:, :3].ravel().tolist() + d_a[:, 3:].ravel().tolist()
-                + d_b[:, :3].ravel().tolist() + d_b[:, 3:].ravel().tolist())
+        row = np.empty(FULL_WIDTH if derivative else FORCES_WIDTH)
+        row[F_A] = w_a @ force
+        row[F_B] = w_b @ force
+        if derivative:
+            dmap = np.einsum('qij,qjk->qik', dforce, maps)  # d(rel)/d(v_a, v_b) = -maps
+            d_a = -np.einsum('q,qik->ik', w_a, dmap)
+            d_b = -np.einsum('q,qik->ik', w_b, dmap)
+            row[FULL_AA] = d_a[:, :3].ravel()
+            row[FULL_AB] = d_a[:, 3:].ravel()
+            row[FULL_BA] = d_b[:, :3].ravel()
+            row[FULL_BB] = d_b[:, 3:].ravel()
+        return row.tolist()
 
     def _pieces(self, free, h, v_a, v_b, ex, ey, length, weight, span, partials, z_a,
                 seabed_z):
