@@ -187,3 +187,160 @@ def test_the_layer_check_catches_a_forbidden_import():
     assert layer_violations(graph) == ['moor_ros.model.errors -> moor_ros.model.scenario',
                                        'moor_ros.model.lines.catenary -> moor_ros.model.system',
                                        'moor_ros.monitor.worker -> moor_ros.ros.convert']
+
+
+# --- private names stay in their package ----------------------------------------------------
+
+def module_sources() -> dict:
+    """Return ``{module: (is_package, source)}`` of every module of the package."""
+    out = {}
+    for path in PACKAGE.rglob('*.py'):
+        parts = path.relative_to(PACKAGE.parent).with_suffix('').parts
+        name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+        out[name] = (path.name == '__init__.py', path.read_text(encoding='utf-8'))
+    return out
+
+
+def _private(segment: str) -> bool:
+    return segment.startswith('_') and not segment.startswith('__')
+
+
+def private_imports(sources: dict) -> list:
+    """Return the imports of a private name from outside the package that owns it.
+
+    The rule: an import names a dotted path (``from A import n``: ``A.n``; ``import A``: ``A``).
+    Its first private segment (one leading underscore: ``_name``, not ``__name__``) is owned by
+    the path before it if that is a package, else by that module's package. Only the owner and
+    the modules below it may import the name: ``moor_ros.model.lines.line`` may import
+    ``moor_ros.model.lines.catenary._x`` (both in ``moor_ros.model.lines``), and
+    ``moor_ros.bag.writer`` ``moor_ros.bag._mcap_internals``; ``moor_ros.model.system`` (in
+    ``moor_ros.model``, above ``lines``) may not, nor may ``moor_ros.cli`` import a private
+    name of ``moor_ros.tools``. Imports inside functions count too.
+
+    Args:
+        sources: ``{module: (is_package, source)}`` (see :func:`module_sources`).
+
+    Returns:
+        ``'importer: path'`` for each import that breaks the rule.
+    """
+    out = []
+    for name, (is_package, source) in sorted(sources.items()):
+        package = name if is_package else name.rpartition('.')[0]
+        paths = []
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split('.')[:len(package.split('.')) - node.level + 1]
+                    target = '.'.join(base + ([node.module] if node.module else []))
+                else:
+                    target = node.module or ''
+                paths += [f'{target}.{alias.name}' for alias in node.names]
+            elif isinstance(node, ast.Import):
+                paths += [alias.name for alias in node.names]
+        for path in paths:
+            segments = path.split('.')
+            if segments[0] != 'moor_ros':
+                continue
+            private = next((k for k, s in enumerate(segments) if _private(s)), None)
+            if private is None:
+                continue
+            holder = '.'.join(segments[:private])
+            owner = holder if sources.get(holder, (False,))[0] else holder.rpartition('.')[0]
+            if name != owner and not name.startswith(owner + '.'):
+                out.append(f'{name}: {path}')
+    return out
+
+
+PENDING_PRIVATE_IMPORTS = {
+    # cli/field_eval.py and tools/field_eval.py are being reworked on their own; remove these
+    # two when the command line no longer reaches into the tool
+    'moor_ros.cli.field_eval: moor_ros.tools.field_eval._f',
+    'moor_ros.cli.field_eval: moor_ros.tools.field_eval._Signatures',
+}
+
+
+def test_no_module_imports_a_private_name_of_another_package():
+    sources = module_sources()
+    found = private_imports(sources)
+    assert [v for v in found if v not in PENDING_PRIVATE_IMPORTS] == []
+
+
+def test_the_private_import_check_catches_a_planted_import_and_allows_the_package_own():
+    sources = module_sources()
+    sources['moor_ros.tools.planted'] = (False, 'def f():\n'
+                                                '    from moor_ros.model.lines.catenary import '
+                                                'segment_raw, _solve\n')
+    sources['moor_ros.model.planted'] = (False, 'from moor_ros.model.lines.catenary import _x\n'
+                                                'from .lines.catenary import _y\n'
+                                                'import moor_ros.bag._mcap_internals\n'
+                                                'from moor_ros.bag import _mcap_internals\n')
+    sources['moor_ros.model.lines.planted'] = (False, 'from .catenary import _x\n'
+                                                      'from moor_ros.model.lines import _y\n'
+                                                      'from moor_ros.model.lines.drag.morison '
+                                                      'import _morison\n'
+                                                      'print(__name__)\n')
+    sources['moor_ros.bag.planted'] = (False, 'from moor_ros.bag._mcap_internals import A\n'
+                                              'from moor_ros.bag.writer import __doc__\n')
+    found = [v for v in private_imports(sources) if 'planted' in v]
+    assert found == ['moor_ros.model.lines.planted: moor_ros.model.lines.drag.morison._morison',
+                     'moor_ros.model.planted: moor_ros.model.lines.catenary._x',
+                     'moor_ros.model.planted: moor_ros.model.lines.catenary._y',
+                     'moor_ros.model.planted: moor_ros.bag._mcap_internals',
+                     'moor_ros.model.planted: moor_ros.bag._mcap_internals',
+                     'moor_ros.tools.planted: moor_ros.model.lines.catenary._solve']
+
+
+# --- the tools take typed values; the command line parses ----------------------------------
+
+def tools_parse_arguments(sources: dict) -> list:
+    """Return where a module of ``moor_ros.tools`` touches the command line's arguments.
+
+    That is: an import of argparse (anywhere in the module), a parameter named ``args`` or
+    annotated ``argparse.Namespace`` / ``Namespace``, or an attribute read of a name ``args``
+    (``args.out``). The tools take typed values; :mod:`moor_ros.cli` parses the strings.
+    """
+    out = []
+    for name, (_, source) in sorted(sources.items()):
+        if not (name == 'moor_ros.tools' or name.startswith('moor_ros.tools.')):
+            continue
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Import):
+                out += [(name, node.lineno, f'imports {a.name}') for a in node.names
+                        if a.name.split('.')[0] == 'argparse']
+            elif isinstance(node, ast.ImportFrom) and (node.module or '') == 'argparse':
+                out.append((name, node.lineno, 'imports from argparse'))
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                arguments = node.args
+                for arg in (arguments.posonlyargs + arguments.args + arguments.kwonlyargs
+                            + [a for a in (arguments.vararg, arguments.kwarg) if a]):
+                    annotation = ast.unparse(arg.annotation) if arg.annotation else ''
+                    if arg.arg == 'args' or annotation.endswith('Namespace'):
+                        out.append((name, node.lineno, f'takes {arg.arg} {annotation}'.strip()))
+            elif (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id == 'args'):
+                out.append((name, node.lineno, f'reads args.{node.attr}'))
+    return [f'{name}:{line} {what}' for name, line, what in sorted(out)]
+
+
+def test_the_tools_parse_no_command_line():
+    sources = module_sources()
+    assert len([n for n in sources if n.startswith('moor_ros.tools.')]) >= 10
+    assert tools_parse_arguments(sources) == []
+
+
+def test_the_tools_check_catches_argparse_and_a_namespace():
+    sources = {'moor_ros.tools.planted': (False, 'import argparse\n'
+                                                 'def run(args, out):\n'
+                                                 '    return args.out\n'
+                                                 'def other(options: argparse.Namespace):\n'
+                                                 '    from argparse import Namespace\n'
+                                                 'def typed(out: str, workers: int = 1):\n'
+                                                 '    return out\n'),
+               'moor_ros.cli.planted': (False, 'import argparse\ndef main(args):\n'
+                                               '    return args.out\n')}
+    assert tools_parse_arguments(sources) == [
+        'moor_ros.tools.planted:1 imports argparse',
+        'moor_ros.tools.planted:2 takes args',
+        'moor_ros.tools.planted:3 reads args.out',
+        'moor_ros.tools.planted:4 takes options argparse.Namespace',
+        'moor_ros.tools.planted:5 imports from argparse']

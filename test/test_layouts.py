@@ -6,7 +6,7 @@ A catenary solution (catenary -> system) and a segment's drag input (system -> d
 """
 
 from moor_ros.model.equilibrium import find_equilibrium
-from moor_ros.model.lines.catenary import _make_solution, segment_raw, SegmentRaw
+from moor_ros.model.lines.catenary import make_solution, segment_raw, SegmentRaw
 from moor_ros.model.lines.drag.morison import DragSegment, GeometricDragSegment
 from moor_ros.model.scenario import load
 from moor_ros.model.system import MooringSystem, Segment
@@ -19,7 +19,7 @@ def test_a_segment_solution_is_laid_out_as_segment_raw():
     # a chain of 100 N/m, 700 m long, from the seabed to a point 300 m up and 600 m away
     raw = SegmentRaw(*segment_raw(0.0, 0.0, -500.0, 600.0, 0.0, -200.0, 700.0, 100.0, -500.0,
                                   0.0))
-    sol = _make_solution(raw)
+    sol = make_solution(raw)
     assert raw.regime == sol.regime
     assert raw.horizontal_tension == sol.horizontal_tension > 0.0
     assert (raw.vertical_a, raw.vertical_b) == (sol.vertical_a, sol.vertical_b)

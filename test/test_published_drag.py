@@ -11,13 +11,13 @@ import json
 
 from moor_ros.cli import main as cli
 from moor_ros.model import scenario
+from moor_ros.model.catastrophe import corner as corner_study
 from moor_ros.model.diagnostics import dissipativity, unstable_modes
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.errors import ScenarioError
 from moor_ros.model.integrate import simulate
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
-from moor_ros.tools import corner_study
 import numpy as np
 import pytest
 from test_dynamics import central_differences, perturbed
@@ -164,11 +164,23 @@ def test_moor_equilibrium_reports_the_dissipativity(name, dissipative, capsys):
 
 
 def test_corner_study_prints_the_candidates(capsys):
-    assert corner_study.main(['--depths', '800']) == 0
+    assert cli.main(['corner-study', '--depths', '800']) == 0
     rows = capsys.readouterr().out.splitlines()
     assert len(rows) == 1 + len(corner_study.CANDIDATES)
     baseline = rows[1].split('|')
     assert baseline[1].split(',')[0].split('/')[0].strip() == '-81.7'  # no forward sag
     assert 'III (4), +0.0061' in baseline[2]
-    assert corner_study.main(['--at', '5']) == 2
-    assert capsys.readouterr().err.count('\n') == 1
+    assert cli.main(['corner-study', '--at', '5']) == 2
+    assert capsys.readouterr().err == ("moor corner-study: error: --depths '750,800' / --at '5': "
+                                       'comma-separated numbers expected\n')
+
+
+def test_the_corner_study_yields_result_objects_and_prints_nothing(capsys):
+    row = next(corner_study.corner_rows(depths=(800.0,), diameter=5.0, length=600.0))
+    assert (row.candidate, row.depth) == ('baseline', 800.0)
+    ours, published = row.points
+    assert isinstance(ours, corner_study.CornerPoint) and ours.region == 'I'
+    assert round(ours.sag_forward, 1) == -81.7
+    assert (published.region, published.unstable_pairs) == ('III', 4)
+    assert round(published.forward_real, 4) == 0.0061
+    assert capsys.readouterr() == ('', '')

@@ -213,6 +213,11 @@ CASES = [
     (SENSITIVITY + ['--workers', '0'], '--workers 0: must lie in 1..64'),
     (['sensitivity', '--out', '/proc/s', '--resolution', '2x2', '--workers', '1'],
      'No such file or directory: /proc/s'),
+    # moor corner-study: bad numbers, a point or depth the scenarios refuse
+    (['corner-study', '--at', '5'], 'comma-separated numbers expected'),
+    (['corner-study', '--depths', '800,x'], 'comma-separated numbers expected'),
+    (['corner-study', '--depths', '3000'], 'cannot reach the seabed 3000 m'),
+    (['corner-study', '--at', '5,-600'], 'distance_from_fairlead = -600: must be > 0'),
     # moor field-eval: a bad model error, an unknown line (nothing written to --output)
     (['field-eval', '--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
     (['field-eval', '--fail', 'line9@600', '--output', 'runs.jsonl'], 'line9'),

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Tuple
 
 from moor_ros.bag.qos import qos_profiles_from_yaml
-from moor_ros.model.errors import BagError
+from moor_ros.model.errors import BagError, one_line
 import yaml
 
 ROS_DISTRO = 'jazzy'
@@ -191,5 +191,4 @@ def read_metadata_file(directory: Path) -> Tuple[Dict, List[Path]]:
 
 def one_line_reason(err: BaseException) -> str:
     """Return ``ErrorType: first line of the message`` (the reason a reading error gives)."""
-    text = str(err).strip().splitlines()
-    return f'{type(err).__name__}: {text[0]}' if text else type(err).__name__
+    return one_line(err, named=True, first_line=True)

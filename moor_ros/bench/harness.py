@@ -25,7 +25,7 @@ QUICK_SIMULATION_S = 600.0
 SIMULATION_PERTURBATION_Y = 5.0  # [m] the sideways start offset (as `moor demo`'s default)
 FIGURE4_SCENARIOS = ('paper-g1', 'paper-g2')
 FIGURE4_DEPTHS = (700.0, 750.0, 800.0)
-QUICK_RESOLUTION = '5x4'
+QUICK_RESOLUTION = (5, 4)  # grid nodes along x and y
 CATASTROPHE_WORKERS = 2
 DEMO_DURATION_S = 120.0
 
@@ -58,6 +58,11 @@ class Progress:
         elapsed = time.monotonic() - self.started
         self.stream.write(f'moor bench [{elapsed:5.0f} s] {text}\n')
         self.stream.flush()
+
+
+def grid_text(resolution) -> str:
+    """Return ``NXxNY`` of a grid's ``(nx, ny)``, as the results show it."""
+    return 'x'.join(str(count) for count in resolution)
 
 
 def median_ms(seconds) -> float:

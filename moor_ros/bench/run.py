@@ -17,6 +17,7 @@ from moor_ros.bench.harness import Progress, stop_process
 from moor_ros.bench.machine import bench_memory, machine
 from moor_ros.bench.monitor import bench_monitor, bench_scaling
 from moor_ros.bench.simulation import bench_catastrophe, bench_simulation
+from moor_ros.model.errors import one_line
 
 KEYS = ('monitor_update', 'simulation', 'catastrophe', 'sweep', 'recorder', 'scaling',
         'memory', 'machine')
@@ -68,7 +69,7 @@ def run_bench(quick: bool, progress) -> dict:
             raise
         except Exception as err:  # noqa: B902 - one failed step must not hide the others
             progress(f'{key}: failed: {type(err).__name__}: {err}')
-            doc[key] = {'error': f'{type(err).__name__}: {" ".join(str(err).split())}'}
+            doc[key] = {'error': one_line(err, named=True)}
     return {key: doc[key] for key in KEYS}
 
 
@@ -87,7 +88,7 @@ def _child_main(argv=None) -> int:
     except KeyboardInterrupt:
         return 130
     except Exception as err:  # noqa: B902 - reported by the parent as the step's error
-        result = {'error': f'{type(err).__name__}: {" ".join(str(err).split())}'}
+        result = {'error': one_line(err, named=True)}
     print(json.dumps(result))
     return 0
 

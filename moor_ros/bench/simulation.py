@@ -2,12 +2,11 @@
 # Licensed under the Apache License, Version 2.0
 """`moor bench`'s ``simulation`` and ``catastrophe`` (Figure 4) entries."""
 
-import argparse
 import statistics
 import time
 
 from moor_ros.bench.harness import (CATASTROPHE_WORKERS, FIGURE4_DEPTHS, FIGURE4_SCENARIOS,
-                                    QUICK_RESOLUTION, QUICK_SIMULATION_S, SCENARIO,
+                                    grid_text, QUICK_RESOLUTION, QUICK_SIMULATION_S, SCENARIO,
                                     SIMULATION_PERTURBATION_Y, SIMULATION_S, TARGETS)
 
 
@@ -49,14 +48,12 @@ def bench_simulation(quick: bool, progress) -> dict:
 
 def bench_catastrophe(quick: bool, progress) -> dict:
     """Measure the ``catastrophe`` entry."""
-    from moor_ros.tools.catastrophe_run import (build_specs, DEFAULT_RESOLUTION, DEFAULT_X,
-                                                DEFAULT_Y, run_sets)
+    from moor_ros.tools.catastrophe_run import (build_specs, default_axes, DEFAULT_RESOLUTION,
+                                                run_sets)
     from moor_ros.tools.sweep import sweep_client
-    resolution = QUICK_RESOLUTION if quick else DEFAULT_RESOLUTION
-    args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y,
-                              depths=','.join(f'{d:g}' for d in FIGURE4_DEPTHS), set=[],
-                              scenario=list(FIGURE4_SCENARIOS))
-    specs = build_specs(args)
+    grid = QUICK_RESOLUTION if quick else DEFAULT_RESOLUTION
+    resolution = grid_text(grid)
+    specs = build_specs(FIGURE4_SCENARIOS, *default_axes(grid), depths=FIGURE4_DEPTHS)
     progress(f'catastrophe: {len(specs)} sets at {resolution} on {CATASTROPHE_WORKERS} '
              'workers')
     begin = time.perf_counter()
@@ -76,5 +73,5 @@ def bench_catastrophe(quick: bool, progress) -> dict:
            'resolution': resolution, 'workers': CATASTROPHE_WORKERS, 'runs': 1,
            'target_s': TARGETS['figure4_s']}
     if quick:
-        out['note'] = f'quick: coarse {resolution} grid instead of {DEFAULT_RESOLUTION}'
+        out['note'] = f'quick: coarse {resolution} grid instead of {grid_text(DEFAULT_RESOLUTION)}'
     return out

@@ -27,29 +27,27 @@ counts; the tests check every bit). Runs in a child process with one BLAS thread
 workers (see :mod:`moor_ros.bench`).
 """
 
-import argparse
 import contextlib
 import statistics
 import time
 
+from moor_ros.bench.harness import grid_text
 import numpy as np
 
 SCENARIOS = ('paper-g1', 'paper-g2')
 DEPTHS = (700.0, 750.0, 800.0)
-RESOLUTION = '11x8'
+RESOLUTION = (11, 8)  # grid nodes along x and y
 QUICK_DEPTHS = (750.0,)
-QUICK_RESOLUTION = '5x4'
+QUICK_RESOLUTION = (5, 4)
 WORKER_COUNTS = (1, 2)
 RUNS = 3
 QUICK_RUNS = 1
 
 
-def sweep_specs(scenarios, depths, resolution: str) -> list:
-    """Return the planes over the default axes."""
-    from moor_ros.tools.catastrophe_run import build_specs, DEFAULT_X, DEFAULT_Y
-    args = argparse.Namespace(resolution=resolution, x=DEFAULT_X, y=DEFAULT_Y, set=[],
-                              scenario=list(scenarios), depths=','.join(f'{d:g}' for d in depths))
-    return build_specs(args)
+def sweep_specs(scenarios, depths, resolution: tuple) -> list:
+    """Return the planes over the default axes on a grid of ``resolution`` = (nx, ny)."""
+    from moor_ros.tools.catastrophe_run import build_specs, default_axes
+    return build_specs(scenarios, *default_axes(resolution), depths=tuple(depths))
 
 
 def _same(a, b) -> bool:
@@ -67,9 +65,10 @@ def bench_sweep(quick: bool, progress) -> dict:
     from moor_ros.model.catastrophe.plan import compute_set
     from moor_ros.tools.catastrophe_run import run_sets
     from moor_ros.tools.sweep import sweep_client
-    resolution, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)
-    specs = sweep_specs(SCENARIOS, QUICK_DEPTHS if quick else DEPTHS, resolution)
-    warm_up = sweep_specs(SCENARIOS[1:], QUICK_DEPTHS, '3x3')
+    grid, runs = (QUICK_RESOLUTION, QUICK_RUNS) if quick else (RESOLUTION, RUNS)
+    resolution = grid_text(grid)
+    specs = sweep_specs(SCENARIOS, QUICK_DEPTHS if quick else DEPTHS, grid)
+    warm_up = sweep_specs(SCENARIOS[1:], QUICK_DEPTHS, (3, 3))
 
     def in_process(planes):
         return [compute_set(spec) for spec in planes]
@@ -113,5 +112,5 @@ def bench_sweep(quick: bool, progress) -> dict:
            'overhead_pct': 100.0 * overhead / walls[0], 'identical': identical}
     if quick:
         out['note'] = (f'quick: sweep over {len(specs)} sets at {resolution} instead of '
-                       f'{len(SCENARIOS) * len(DEPTHS)} at {RESOLUTION}')
+                       f'{len(SCENARIOS) * len(DEPTHS)} at {grid_text(RESOLUTION)}')
     return out

@@ -1,6 +1,11 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Options and argument checks more than one `moor` subcommand shares."""
+"""Options and argument checks more than one `moor` subcommand shares.
+
+Every option string is parsed here or in the subcommand's module (a bad one is a
+:class:`~moor_ros.model.errors.UsageError` with a one-line reason); what the subcommands run
+(:mod:`moor_ros.tools`, :mod:`moor_ros.bench`) takes typed values only.
+"""
 
 import math
 
@@ -33,10 +38,10 @@ def add_sweep(parser, scenarios: str, depths: str, resolution: str, out: str):
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help=f'override for every scenario, repeatable; keys: '
                              f'{", ".join(CANONICAL)}')
-    parser.add_argument('--x', default=DEFAULT_X, metavar='NAME:MIN:MAX',
-                        help=f'horizontal axis (default {DEFAULT_X})')
-    parser.add_argument('--y', default=DEFAULT_Y, metavar='NAME:MIN:MAX',
-                        help=f'vertical axis (default {DEFAULT_Y})')
+    parser.add_argument('--x', default=axis_text(DEFAULT_X), metavar='NAME:MIN:MAX',
+                        help=f'horizontal axis (default {axis_text(DEFAULT_X)})')
+    parser.add_argument('--y', default=axis_text(DEFAULT_Y), metavar='NAME:MIN:MAX',
+                        help=f'vertical axis (default {axis_text(DEFAULT_Y)})')
     parser.add_argument('--depths', metavar='H1,H2,...',
                         help=f'water depths [m], comma-separated (default: {depths})')
     parser.add_argument('--resolution', default=None, metavar='NXxNY',
@@ -53,6 +58,87 @@ def add_sweep(parser, scenarios: str, depths: str, resolution: str, out: str):
                              f'on 127.0.0.1)')
     parser.add_argument('--force', action='store_true', help='overwrite existing output files')
     parser.add_argument('--json', action='store_true', help='print results as JSON')
+
+
+def axis_text(axis) -> str:
+    """Return ``NAME:MIN:MAX`` of an axis given as (parameter, minimum, maximum)."""
+    name, low, high = axis
+    return f'{name}:{low:g}:{high:g}'
+
+
+def resolution_text(resolution) -> str:
+    """Return ``NXxNY`` of ``(nx, ny)``."""
+    return 'x'.join(str(count) for count in resolution)
+
+
+def parse_axis(text: str, option: str, count: int):
+    """``NAME:MIN:MAX`` to an :class:`~moor_ros.model.catastrophe.plane.Axis` of ``count``."""
+    from moor_ros.model.catastrophe.plane import Axis
+    parts = text.split(':')
+    if len(parts) != 3:
+        raise UsageError(f'{option} {text!r}: expected NAME:MIN:MAX')
+    name = parts[0].strip()
+    if name not in CANONICAL:
+        raise UsageError(f'{option} {text!r}: unknown parameter {name!r} (allowed: '
+                         f'{", ".join(CANONICAL)})')
+    try:
+        low, high = float(parts[1]), float(parts[2])
+    except ValueError:
+        raise UsageError(f'{option} {text!r}: MIN and MAX must be numbers') from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise UsageError(f'{option} {text!r}: MIN and MAX must be finite')
+    if not low < high:
+        raise UsageError(f'{option} {text!r}: MIN must be below MAX')
+    return Axis(name, low, high, count)
+
+
+def parse_resolution(text, default) -> tuple:
+    """``NXxNY`` (or ``NX,NY``, or ``N``) to (nx, ny), each in 2..1001; ``default`` if empty."""
+    if not text:
+        return tuple(default)
+    parts = text.lower().replace(',', 'x').split('x')
+    try:
+        counts = [int(p) for p in parts]
+    except ValueError:
+        raise UsageError(f'--resolution {text!r}: expected NXxNY, e.g. 21x16') from None
+    if len(counts) == 1:
+        counts *= 2
+    if len(counts) != 2 or not all(2 <= c <= 1001 for c in counts):
+        raise UsageError(f'--resolution {text!r}: expected NXxNY with each in 2..1001')
+    return tuple(counts)
+
+
+def parse_depths(text):
+    """``700,750,800`` to a tuple of depths [m] (None when not given)."""
+    if text is None:
+        return None
+    depths = []
+    for item in text.split(','):
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f'--depths {text!r}: {item.strip()!r} is not a number') from None
+        if not (math.isfinite(value) and 0.0 < value <= 12000.0):
+            raise UsageError(f'--depths {text!r}: each depth must lie in (0, 12000] m')
+        if value in depths:
+            raise UsageError(f'--depths {text!r}: {value:g} m given twice')
+        depths.append(value)
+    return tuple(depths)
+
+
+def scenario_names(items, default) -> list:
+    """Return the scenarios of repeated/comma-separated ``--scenario`` options (or ``default``).
+
+    Args:
+        items: the ``--scenario`` options, or None.
+        default: the scenario names when none is given.
+    """
+    names = [n.strip() for item in (items or list(default)) for n in item.split(',')]
+    if not all(names):
+        raise UsageError('--scenario: empty name')
+    if len(set(names)) != len(names):
+        raise UsageError(f'--scenario: {names} names a scenario twice')
+    return names
 
 
 def overrides(items) -> dict:

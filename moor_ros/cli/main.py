@@ -9,9 +9,9 @@ with exit status 2 and one line on stderr.
 import argparse
 import sys
 
-from moor_ros.cli import (bench, catastrophe, demo, equilibrium, field_eval, report,
-                          sensitivity, simulate)
-from moor_ros.model.errors import MoorError, UsageError
+from moor_ros.cli import (bench, catastrophe, corner_study, demo, equilibrium, field_eval,
+                          report, sensitivity, simulate)
+from moor_ros.model.errors import MoorError, one_line, UsageError
 
 COMMANDS = (
     ('equilibrium', equilibrium, 'principal equilibrium and its stability'),
@@ -21,6 +21,8 @@ COMMANDS = (
     ('catastrophe', catastrophe, 'catastrophe sets (region boundaries) over two parameters'),
     ('sensitivity', sensitivity, 'how the regions move within published coefficient ranges '
                                  '(Dask sweep)'),
+    ('corner-study', corner_study, 'the sag point at the corner of the design square, '
+                                   'candidate by candidate'),
     ('bench', bench, 'performance table (monitor update vs MoorPy, simulation, Figure 4, '
                      'recorder, scaling, memory)'),
     ('field-eval', field_eval, 'offline evaluation of the failure identification (no ROS)'),
@@ -62,19 +64,15 @@ def main(argv=None) -> int:
         module = next(m for command, m, _ in COMMANDS if command == args.command)
         return module.main(args)
     except MoorError as err:  # every expected error: bad input, unreadable bag, output
-        print(f'{name}: error: {_one_line(err)}', file=sys.stderr)
+        print(f'{name}: error: {one_line(err)}', file=sys.stderr)
         return 2
     except OSError as err:  # a path of the user's that cannot be read or written
         where = f': {err.filename}' if err.filename else ''
-        print(f'{name}: error: {err.strerror or _one_line(err)}{where}', file=sys.stderr)
+        print(f'{name}: error: {err.strerror or one_line(err)}{where}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f'{name}: interrupted', file=sys.stderr)
         return 130
-
-
-def _one_line(err) -> str:
-    return ' '.join(str(err).split())
 
 
 if __name__ == '__main__':

@@ -4,11 +4,7 @@
 
 import time
 
-from moor_ros.model.errors import ModelError
-
-
-class Cancelled(ModelError):
-    """A job gave up because something arrived on the pipe meanwhile."""
+from moor_ros.model.errors import Cancelled, ModelError, one_line
 
 
 def serve_jobs(connection, answer) -> None:
@@ -32,7 +28,7 @@ def serve_jobs(connection, answer) -> None:
             except Cancelled:
                 reply = ('cancelled', None)
             except (ModelError, ValueError, ArithmeticError) as err:
-                reply = ('failed', ' '.join(str(err).split()))
+                reply = ('failed', one_line(err))
             connection.send(reply + (time.monotonic() - started,))
     except (EOFError, BrokenPipeError, KeyboardInterrupt):
         return

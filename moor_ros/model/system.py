@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.hull.registry import make_hull_model
-from moor_ros.model.lines.catenary import _make_solution, segment_raw
+from moor_ros.model.lines.catenary import make_solution, segment_raw
 from moor_ros.model.lines.drag.registry import make_line_drag
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
@@ -157,7 +157,7 @@ class _Lines:
         if self._objects is None:
             objects = []
             for i, segs in enumerate(system._line_segments):
-                objects.append(LineSolution(tuple(_make_solution(self.raw[k]) for k in segs),
+                objects.append(LineSolution(tuple(make_solution(self.raw[k]) for k in segs),
                                             np.array(self.nodes[i])))
             self._objects = tuple(objects)
         return self._objects

@@ -5,6 +5,8 @@
 import multiprocessing
 import threading
 
+from moor_ros.model.errors import one_line
+
 
 class ModelWorker:
     """Runs model jobs in a process of its own, the newest job only.
@@ -97,8 +99,8 @@ class ModelWorker:
                         self._failed(context, answer)
             except (EOFError, OSError, ValueError) as err:
                 if not self._closing.is_set():
-                    self._logger.error(f'{self._name} worker ended: {type(err).__name__}: '
-                                       f'{" ".join(str(err).split())}')
+                    self._logger.error(f'{self._name} worker ended: '
+                                       f'{one_line(err, named=True)}')
                 return
             finally:
                 with self._lock:

@@ -36,7 +36,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from moor_ros.model.assess import assess_near, MIN_BUDGET
 from moor_ros.model.catastrophe.distances import check_parameters
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import ModelError, MonitorSetupError, one_line
 from moor_ros.model.integrity.conditions import damaged_scenario
 from moor_ros.model.scenario import load, parse
 from moor_ros.model.system import MooringSystem
@@ -49,8 +49,7 @@ from moor_ros.monitor.utilisation import line_utilisation, raise_status
 from moor_ros.ros import convert, topics
 from moor_ros.ros.live_input import LiveInput, state_vector
 from moor_ros.ros.monitor_params import (check_setup, declare_parameters, identify_settings,
-                                         MonitorSetupError, mooring_frame, rates_refused,
-                                         safety_factors)
+                                         mooring_frame, rates_refused, safety_factors)
 from moor_ros.ros.run import run_node
 from moor_ros.ros.sensors import SensorInputs
 from nav_msgs.msg import Odometry
@@ -159,14 +158,14 @@ class MonitorNode(Node):
             try:
                 check_parameters(new['distance_parameters'])
             except ModelError as err:
-                return SetParametersResult(successful=False, reason=_one_line(err))
+                return SetParametersResult(successful=False, reason=one_line(err))
         for param in params:
             if param.name == 'scenario':
                 try:
                     system = MooringSystem(load(param.value)) if param.value else None
                 except (ModelError, OSError) as err:
                     self._pending = None
-                    return SetParametersResult(successful=False, reason=_one_line(err))
+                    return SetParametersResult(successful=False, reason=one_line(err))
                 self._pending = (system,)
         return SetParametersResult(successful=True)
 
@@ -206,7 +205,7 @@ class MonitorNode(Node):
             self._followed = (MooringSystem(parse(convert.scenario_from_message(msg))), None)
         except (ModelError, ValueError, TypeError, RecursionError, yaml.YAMLError) as err:
             self._followed = (None, f'scenario on {self._scenario_topic} rejected: '
-                                    f'{_one_line(err)}')
+                                    f'{one_line(err)}')
         if not self._value('scenario'):
             self._use(self._followed[0])
             if self._followed[1]:
@@ -277,7 +276,7 @@ class MonitorNode(Node):
             x, t = state_vector(system, source, msg, self._previous)
         except ModelError as err:
             self._publish_unknown('ERROR', f'no analysis of the {source} input: '
-                                           f'{_one_line(err)}')
+                                           f'{one_line(err)}')
             return
         except ValueError as err:
             self._publish_unknown('ERROR', f'bad {source} input: {err}')
@@ -287,7 +286,7 @@ class MonitorNode(Node):
         try:
             result = assess_near(system, x, self._previous, budget)
         except (ModelError, ValueError, ArithmeticError) as err:
-            self._publish_unknown('ERROR', f'equilibrium analysis failed: {_one_line(err)}')
+            self._publish_unknown('ERROR', f'equilibrium analysis failed: {one_line(err)}')
             return
         if not result.ok:
             self._publish_unknown('ERROR', result.message)
@@ -390,10 +389,6 @@ class MonitorNode(Node):
         when = t if t is not None else self.get_clock().now().nanoseconds * 1e-9
         self._pub['diagnostics'].publish(convert.diagnostics(
             'moor_monitor: stability', name, level, message, values, when, more))
-
-
-def _one_line(err) -> str:
-    return ' '.join(str(err).split())
 
 
 def main(args=None):

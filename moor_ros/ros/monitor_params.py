@@ -8,7 +8,7 @@ takes the node, or ``value(name)`` giving a parameter's value.
 """
 
 from moor_ros.model.catastrophe.distances import check_parameters
-from moor_ros.model.errors import SetupError
+from moor_ros.model.errors import MonitorSetupError
 from moor_ros.model.integrity.settings import IdentifySettings
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.monitor.current import CURRENT_SOURCES
@@ -28,10 +28,6 @@ INTEGRITY_SETTINGS = {  # parameter: (IdentifySettings field, description)
     'integrity.model_allowance': ('model_allowance', "tolerated error of a predicted shift's "
                                                      'size, relative [-]'),
 }
-
-
-class MonitorSetupError(SetupError):
-    """Parameters given at start that do not fit together."""
 
 
 def declare_parameters(node) -> None:

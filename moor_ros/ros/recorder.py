@@ -31,6 +31,7 @@ from typing import Dict, List, Optional, Sequence
 
 from moor_ros.bag import (BagError, BagWriter, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD,
                           topic_matches)
+from moor_ros.model.errors import one_line
 from moor_ros.ros import topics as moor_topics
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
@@ -544,7 +545,7 @@ def main(args=None):
     try:
         node = RecorderNode(options.output, options.topics, options.refresh_period)
     except BagError as err:
-        sys.stderr.write(f'moor_recorder: error: {err}\n')
+        sys.stderr.write(f'moor_recorder: error: {one_line(err)}\n')
         rclpy.try_shutdown()
         sys.exit(2)
     try:

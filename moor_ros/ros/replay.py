@@ -21,6 +21,7 @@ import time
 from typing import Callable, Dict, Optional, Sequence, Union
 
 from moor_ros.bag import BagError, BagReader, topic_matches, TopicInfo
+from moor_ros.model.errors import one_line
 from moor_ros.ros import topics as moor_topics
 from moor_ros.ros.recorder import import_message_class
 import rclpy
@@ -345,7 +346,7 @@ def main(args=None):
     try:
         reader = BagReader(options.bag)
     except BagError as err:
-        sys.stderr.write(f'moor_replay: error: {err}\n')
+        sys.stderr.write(f'moor_replay: error: {one_line(err)}\n')
         sys.exit(2)
     rclpy.init(args=argv)
     node = Node(NODE_NAME)

@@ -4,7 +4,7 @@
 
 import sys
 
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import ModelError, one_line
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -25,7 +25,7 @@ def run_node(factory, label: str, args=None, errors=()) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ModelError, ParameterException) + tuple(errors) as err:
-        print(f'{label}: error: {" ".join(str(err).split())}', file=sys.stderr)
+        print(f'{label}: error: {one_line(err)}', file=sys.stderr)
         return 2
     except Exception:  # noqa: B902 - SIGTERM's shutdown raced the executor's wait set
         if node is None or node.context.ok():

@@ -22,7 +22,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from moor_ros.model.equilibrium import find_equilibrium
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import ModelError, one_line
 from moor_ros.model.integrate import Simulation
 from moor_ros.model.integrity.conditions import damaged_scenario, INTACT, map_state
 from moor_ros.model.integrity.field import FieldVessel, next_condition, Restart, SensorNoise
@@ -268,7 +268,7 @@ class SimulatorNode(Node):
                              self._engine(nominal, condition, state, self.sim.t))
         except (ModelError, OSError) as err:
             self._pending = None
-            return SetParametersResult(successful=False, reason=' '.join(str(err).split()))
+            return SetParametersResult(successful=False, reason=one_line(err))
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params):

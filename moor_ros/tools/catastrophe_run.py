@@ -14,115 +14,54 @@ covers the finished sets.
 
 from dataclasses import dataclass
 import json
-import math
 from pathlib import Path
 import sys
 import time
 
-from moor_ros.model.errors import ModelError
-from moor_ros.model.scenario import apply_overrides, CANONICAL, load_raw, parse, parse_override
-from moor_ros.model.scenario import DEFAULT_SCENARIO
-from moor_ros.tools.outputs import check_writable, OutputError, write_atomic
+from moor_ros.model.scenario import apply_overrides, load_raw, parse
+from moor_ros.tools.outputs import check_writable, OutputError, write_atomic, write_text
 from moor_ros.tools.sweep import run_planners, sweep_client
 
-DEFAULT_X = 'buoy_diameter:5:7'
-DEFAULT_Y = 'suspended_length:600:750'
-DEFAULT_RESOLUTION = '21x16'
+DEFAULT_X = ('buoy_diameter', 5.0, 7.0)
+"""The horizontal axis of the design square: (parameter, minimum, maximum)."""
+DEFAULT_Y = ('suspended_length', 600.0, 750.0)
+"""The vertical axis of the design square: (parameter, minimum, maximum)."""
+DEFAULT_RESOLUTION = (21, 16)
+"""Grid nodes along x and y."""
 
 
-class CatastropheUsageError(ModelError):
-    """Bad `moor catastrophe` arguments (exit 2)."""
+# --- the sets -------------------------------------------------------------------------------
 
+def default_axes(resolution=DEFAULT_RESOLUTION) -> tuple:
+    """Return the :class:`~.catastrophe.plane.Axis` pair of the design square.
 
-# --- arguments ------------------------------------------------------------------------------
-
-def parse_axis(text: str, option: str, count: int):
-    """``NAME:MIN:MAX`` to an :class:`~.catastrophe.plane.Axis` of ``count`` values."""
+    Args:
+        resolution: ``(nx, ny)``, the grid nodes along x and y.
+    """
     from moor_ros.model.catastrophe.plane import Axis
-    parts = text.split(':')
-    if len(parts) != 3:
-        raise CatastropheUsageError(f'{option} {text!r}: expected NAME:MIN:MAX')
-    name = parts[0].strip()
-    if name not in CANONICAL:
-        raise CatastropheUsageError(f'{option} {text!r}: unknown parameter {name!r} (allowed: '
-                                    f'{", ".join(CANONICAL)})')
-    try:
-        low, high = float(parts[1]), float(parts[2])
-    except ValueError:
-        raise CatastropheUsageError(f'{option} {text!r}: MIN and MAX must be numbers') from None
-    if not (math.isfinite(low) and math.isfinite(high)):
-        raise CatastropheUsageError(f'{option} {text!r}: MIN and MAX must be finite')
-    if not low < high:
-        raise CatastropheUsageError(f'{option} {text!r}: MIN must be below MAX')
-    return Axis(name, low, high, count)
+    nx, ny = resolution
+    return Axis(*DEFAULT_X, nx), Axis(*DEFAULT_Y, ny)
 
 
-def parse_resolution(text: str) -> tuple:
-    """``NXxNY`` (or ``NX,NY``, or ``N``) to (nx, ny), each in 2..1001."""
-    parts = text.lower().replace(',', 'x').split('x')
-    try:
-        counts = [int(p) for p in parts]
-    except ValueError:
-        raise CatastropheUsageError(f'--resolution {text!r}: expected NXxNY, e.g. 21x16') \
-            from None
-    if len(counts) == 1:
-        counts *= 2
-    if len(counts) != 2 or not all(2 <= c <= 1001 for c in counts):
-        raise CatastropheUsageError(f'--resolution {text!r}: expected NXxNY with each in '
-                                    f'2..1001')
-    return tuple(counts)
+def build_specs(scenarios, x, y, depths=None, overrides=None) -> list:
+    """Every set to compute, as :class:`~.catastrophe.plane.PlaneSpec` s, in order.
 
+    Each scenario's scenario files are read and every depth is checked here, before any output
+    is created.
 
-def parse_depths(text):
-    """``700,750,800`` to a tuple of depths [m] (None: the scenario's own)."""
-    if text is None:
-        return None
-    depths = []
-    for item in text.split(','):
-        try:
-            value = float(item)
-        except ValueError:
-            raise CatastropheUsageError(f'--depths {text!r}: {item.strip()!r} is not a '
-                                        f'number') from None
-        if not (math.isfinite(value) and 0.0 < value <= 12000.0):
-            raise CatastropheUsageError(f'--depths {text!r}: each depth must lie in '
-                                        f'(0, 12000] m')
-        if value in depths:
-            raise CatastropheUsageError(f'--depths {text!r}: {value:g} m given twice')
-        depths.append(value)
-    return tuple(depths)
-
-
-def scenario_names(items) -> list:
-    """Return the scenarios of repeated/comma-separated ``--scenario`` options."""
-    names = [n.strip() for item in (items or [DEFAULT_SCENARIO]) for n in item.split(',')]
-    if not all(names):
-        raise CatastropheUsageError('--scenario: empty name')
-    if len(set(names)) != len(names):
-        raise CatastropheUsageError(f'--scenario: {names} names a scenario twice')
-    return names
-
-
-def build_specs(args) -> list:
-    """Every set to compute, as :class:`~.catastrophe.plane.PlaneSpec` s, in order."""
+    Args:
+        scenarios: built-in scenario names or YAML files, one chart.
+        x: the horizontal :class:`~.catastrophe.plane.Axis`.
+        y: the vertical axis.
+        depths: water depths [m], one set per scenario and depth (None: the scenario's own;
+            none at all when water_depth is an axis).
+        overrides: ``{canonical name: value}`` for every scenario.
+    """
     from moor_ros.model.catastrophe.plane import PlaneSpec
-    nx, ny = parse_resolution(args.resolution or DEFAULT_RESOLUTION)
-    x = parse_axis(args.x, '--x', nx)
-    y = parse_axis(args.y, '--y', ny)
-    if x.name == y.name:
-        raise CatastropheUsageError(f'--x and --y are both {x.name}: choose two parameters')
-    depths = parse_depths(args.depths)
-    overrides = dict(parse_override(item) for item in args.set)
-    for axis, option in ((x, '--x'), (y, '--y')):
-        if axis.name in overrides:
-            raise CatastropheUsageError(f'--set {axis.name} conflicts with {option} '
-                                        f'{axis.name}')
+    overrides = overrides or {}
     on_axis = 'water_depth' in (x.name, y.name)
-    if depths is not None and (on_axis or 'water_depth' in overrides):
-        raise CatastropheUsageError('--depths cannot be combined with water_depth as an axis '
-                                    'or in --set')
     specs = []
-    for name in scenario_names(args.scenario):
+    for name in scenarios:
         raw = apply_overrides(load_raw(name), overrides)
         label = Path(name).stem if name.endswith(('.yaml', '.yml')) else name
         own = parse(raw).water_depth
@@ -248,13 +187,6 @@ def prepare_output(out: Path, paths, force: bool):
         check_writable(path, force)
 
 
-def _write_text(path: Path, text: str, force: bool):
-    try:
-        write_atomic(path, lambda handle: handle.write(text), force)
-    except OSError as err:
-        raise OutputError(f'cannot write {path}: {err.strerror or err}') from None
-
-
 def write_set(out: Path, result, force: bool):
     """Write one finished set's boundary and grid CSVs."""
     spec = result.spec
@@ -262,7 +194,7 @@ def write_set(out: Path, result, force: bool):
     lines = [f'kind,curve,{spec.x.name},{spec.y.name}']
     for k, curve in enumerate(result.curves):
         lines += [f'{curve.kind},{k},{x:.10g},{y:.10g}' for x, y in curve.points]
-    _write_text(bounds, '\n'.join(lines) + '\n', force)
+    write_text(bounds, '\n'.join(lines) + '\n', force)
     lines = [f'{spec.x.name},{spec.y.name},region,margin,static_margin,dynamic_margin,'
              f'static_test,hopf_test,unstable_real,unstable_pairs,converged,restarted']
     for row in result.grid:
@@ -272,7 +204,7 @@ def write_set(out: Path, result, force: bool):
                          f'{p.dynamic_margin:.6g},{p.static_test:.6g},{p.hopf_test:.6g},'
                          f'{p.unstable_real},{p.unstable_pairs},{int(p.converged)},'
                          f'{int(p.restarted)}')
-    _write_text(grid, '\n'.join(lines) + '\n', force)
+    write_text(grid, '\n'.join(lines) + '\n', force)
 
 
 def axis_dict(axis) -> dict:
@@ -304,7 +236,7 @@ def write_summary(out: Path, specs, results, doc: dict, plot: bool, force: bool)
         depth = '' if r.spec.depth is None else f'{r.spec.depth:g}'
         lines.append(f'{r.spec.label},{depth},{f.get("I", 0.0):.4f},{f.get("II", 0.0):.4f},'
                      f'{f.get("III", 0.0):.4f}')
-    _write_text(fractions, '\n'.join(lines) + '\n', force)
+    write_text(fractions, '\n'.join(lines) + '\n', force)
     written = [fractions, json_path]
     if png and done:
         from moor_ros.tools.catastrophe_plot import figure4
@@ -316,7 +248,7 @@ def write_summary(out: Path, specs, results, doc: dict, plot: bool, force: bool)
             raise OutputError(f'cannot write {png[0]}: {err.strerror or err}') from None
         written.append(png[0])
     doc['files'] = [str(p) for p in written + [f for r in done for f in set_files(out, r.spec)]]
-    _write_text(json_path, json.dumps(doc, indent=2) + '\n', force)
+    write_text(json_path, json.dumps(doc, indent=2) + '\n', force)
     return written
 
 
@@ -351,31 +283,39 @@ class CatastropheRun:
     out: Path
 
 
-def run_catastrophe(args, workers, scheduler, stream=sys.stderr) -> CatastropheRun:
-    """Compute and write the sets of the `moor catastrophe` options ``args`` on Dask.
+def run_catastrophe(specs, out: Path, workers, scheduler, plot: bool = True,
+                    force: bool = False, stream=sys.stderr) -> CatastropheRun:
+    """Compute the sets ``specs`` on Dask and write them and their summary in ``out``.
 
     On a local cluster of ``workers`` processes, or the one at ``scheduler`` (see
     :func:`moor_ros.tools.sweep.choose_cluster`); the progress bar on ``stream``.
 
-    Everything is checked, and the output folder prepared, before the cluster starts; Ctrl-C
-    keeps the finished sets (``doc['interrupted']``).
+    The output folder is prepared (nothing is overwritten without ``force``) before the cluster
+    starts; Ctrl-C keeps the finished sets (``doc['interrupted']``).
+
+    Args:
+        specs: the planes (see :func:`build_specs`).
+        out: the output folder (created if missing).
+        workers: worker processes of a local cluster (when ``scheduler`` is None).
+        scheduler: address of an existing cluster, or None.
+        plot: also write ``catastrophe.png``.
+        force: overwrite existing output files.
+        stream: where the progress bar goes (only when it is a terminal).
     """
-    specs = build_specs(args)
-    out = Path(args.out)
-    plot = not args.no_plot
+    out = Path(out)
     prepare_output(out, [f for spec in specs for f in set_files(out, spec)]
-                   + list(summary_files(out, plot)), args.force)
+                   + list(summary_files(out, plot)), force)
     started = time.monotonic()
     with sweep_client(workers, scheduler) as client:
         running = len(client.nthreads())  # worker processes (a cluster's own count)
         progress = Progress(stream, len(specs))
         results, interrupted = run_sets(specs, client,
-                                        lambda k, r: write_set(out, r, args.force), progress)
+                                        lambda k, r: write_set(out, r, force), progress)
         progress.close()
     doc = {'x': axis_dict(specs[0].x), 'y': axis_dict(specs[0].y),
            'results': [set_dict(r) for r in results if r is not None],
            'interrupted': interrupted, 'workers': running,
            'scheduler': 'local' if scheduler is None else scheduler,
            'wall_s': round(time.monotonic() - started, 1)}
-    write_summary(out, specs, results, doc, plot, args.force)
+    write_summary(out, specs, results, doc, plot, force)
     return CatastropheRun(doc, len(specs), out)

@@ -52,6 +52,14 @@ def _umask() -> int:
     return mask
 
 
+def write_text(path, text: str, force: bool):
+    """Write ``text`` to ``path`` atomically (OutputError if it cannot be written)."""
+    try:
+        write_atomic(path, lambda handle: handle.write(text), force)
+    except OSError as err:
+        raise OutputError(f'cannot write {path}: {err.strerror or err}') from None
+
+
 def write_csv(path, header, rows, force: bool):
     """Write a CSV of floats with a header row."""
     def write(handle):

@@ -29,7 +29,7 @@ from pathlib import Path
 import sys
 import time
 
-from moor_ros.model.scenario import apply_overrides, load_raw, parse, parse_override
+from moor_ros.model.scenario import apply_overrides, load_raw, parse
 import numpy as np
 
 
@@ -198,32 +198,39 @@ def hopf_threshold(job) -> dict:
 
 DEFAULT_SCENARIOS = ('paper-g2', 'paper-g1')
 DEFAULT_DEPTHS = (700.0, 750.0, 800.0)
-DEFAULT_RESOLUTION = '5x4'
+DEFAULT_RESOLUTION = (5, 4)
+"""Grid nodes along x and y (a coarse grid: the study computes many sets)."""
 
 
-def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
-    """Run the study of the `moor sensitivity` options ``args`` on a Dask cluster.
+def run_sensitivity(names, x, y, out: Path, workers, scheduler, depths=DEFAULT_DEPTHS,
+                    overrides=None, force: bool = False, stream=sys.stderr) -> dict:
+    """Run the study on a Dask cluster and write ``sensitivity.csv`` and ``sensitivity.json``.
 
-    A local one of ``workers`` processes, or the one at ``scheduler`` (see
-    :func:`moor_ros.tools.sweep.choose_cluster`); the progress bars on ``stream``. Writes
-    ``sensitivity.csv`` and ``sensitivity.json`` in ``args.out``.
+    A local cluster of ``workers`` processes, or the one at ``scheduler`` (see
+    :func:`moor_ros.tools.sweep.choose_cluster`); the progress bars on ``stream``. Every
+    scenario and depth is checked, and the output folder prepared, before the cluster starts.
+
+    Args:
+        names: the scenarios (built-in names or YAML files); the threshold searches run for the
+            first only.
+        x: the horizontal :class:`~moor_ros.model.catastrophe.plane.Axis` (not water_depth).
+        y: the vertical axis (not water_depth).
+        out: the output folder (created if missing).
+        workers: worker processes of a local cluster (when ``scheduler`` is None).
+        scheduler: address of an existing cluster, or None.
+        depths: the water depths [m].
+        overrides: ``{canonical name: value}`` for every scenario.
+        force: overwrite existing output files.
+        stream: where the progress bars go (only when it is a terminal).
 
     Returns:
         The JSON document; ``doc['interrupted']`` when Ctrl-C stopped it.
     """
     from moor_ros.model.catastrophe.plane import PlaneSpec
-    from moor_ros.tools.catastrophe_run import (CatastropheUsageError, check_depth, parse_axis,
-                                                parse_depths, parse_resolution, prepare_output,
-                                                Progress, run_sets, scenario_names, _write_text)
+    from moor_ros.tools.catastrophe_run import check_depth, prepare_output, Progress, run_sets
+    from moor_ros.tools.outputs import write_text
     from moor_ros.tools.sweep import sweep_client
-    nx, ny = parse_resolution(args.resolution or DEFAULT_RESOLUTION)
-    x, y = parse_axis(args.x, '--x', nx), parse_axis(args.y, '--y', ny)
-    depths = parse_depths(args.depths) or DEFAULT_DEPTHS
-    if 'water_depth' in (x.name, y.name):
-        raise CatastropheUsageError('moor sensitivity runs at given depths: water_depth cannot '
-                                    'be an axis')
-    overrides = dict(parse_override(item) for item in args.set)
-    names = scenario_names(args.scenario or list(DEFAULT_SCENARIOS))
+    overrides = overrides or {}
     bases = {name: apply_overrides(load_raw(name), overrides) for name in names}
     for raw in bases.values():
         own = parse(raw).water_depth
@@ -237,8 +244,8 @@ def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
     batch = [(name, v[0], bases[name] if v[1] is None else edit(bases[name], v[1], v[2]), h)
              for name in names for v in variants(bases[name]) for h in depths]
     specs = specs_of(batch)
-    out = Path(args.out)
-    prepare_output(out, [out / 'sensitivity.csv', out / 'sensitivity.json'], args.force)
+    out = Path(out)
+    prepare_output(out, [out / 'sensitivity.csv', out / 'sensitivity.json'], force)
     started = time.monotonic()
     rows = []
 
@@ -280,9 +287,8 @@ def run_sensitivity(args, workers, scheduler, stream=sys.stderr) -> dict:
                      f'{r["dynamic_margin"]:.4e},{r["dynamic_at"][0]:g},{r["dynamic_at"][1]:g},'
                      f'{r["static_margin"]:.4e},{f.get("I", 0):.3f},{f.get("II", 0):.3f},'
                      f'{f.get("III", 0):.3f}')
-    _write_text(out / 'sensitivity.csv', '\n'.join(lines) + '\n', args.force)
-    _write_text(out / 'sensitivity.json', json.dumps(doc, indent=2, default=str) + '\n',
-                args.force)
+    write_text(out / 'sensitivity.csv', '\n'.join(lines) + '\n', force)
+    write_text(out / 'sensitivity.json', json.dumps(doc, indent=2, default=str) + '\n', force)
     return doc
 
 

@@ -30,7 +30,7 @@ import threading
 import time
 import uuid
 
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import one_line, SweepError, TaskError
 
 SCHEDULER_VARIABLE = 'DASK_SCHEDULER_ADDRESS'
 LOCAL_HOST = '127.0.0.1'
@@ -39,10 +39,6 @@ ONE_BLAS_THREAD = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM
 WORKER_WAIT_S = 60.0  # how long a sweep waits for the first worker of an existing cluster [s]
 THREADS_REFRESH_S = 2.0  # how often the cluster's thread count is asked for again [s]
 _ADDRESS = re.compile(r'^((tcp|tls)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):[0-9]{1,5}$')
-
-
-class SweepError(ModelError):
-    """A sweep that cannot start, or a task that failed (one line; exit 2)."""
 
 
 def machine_workers() -> int:
@@ -161,7 +157,7 @@ def _connect(client_class, scheduler):
     try:
         client = client_class(scheduler)
     except (OSError, TimeoutError, ValueError) as err:
-        raise SweepError(f'scheduler {scheduler}: cannot connect: {_one_line(err)}') from None
+        raise SweepError(f'scheduler {scheduler}: cannot connect: {one_line(err)}') from None
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT_S)
     except (OSError, TimeoutError):
@@ -258,8 +254,7 @@ def map_ordered(client, function, jobs, names) -> list:
             try:
                 out.append(future.result())
             except Exception as err:  # noqa: B902 - whatever a job raised, in one line
-                raise SweepError(f'{name}: failed: {type(err).__name__}: {_one_line(err)}') \
-                    from None
+                raise SweepError(f'{name}: failed: {one_line(err, named=True)}') from None
         return out
     finally:
         client.cancel([future for future in futures if not future.done()])
@@ -287,12 +282,8 @@ def _failure(task, error) -> str:
     Its own message (it names the grid point) or the cluster's (a worker that died too often, a
     worker without moor_ros), prefixed with the task.
     """
-    from moor_ros.model.catastrophe.plan import describe, TaskError
+    from moor_ros.model.catastrophe.plan import describe
     exc = error[1] if isinstance(error, tuple) else error
     if isinstance(exc, TaskError):
-        return _one_line(exc)
-    return f'{describe(task)}: failed: {type(exc).__name__}: {_one_line(exc)}'
-
-
-def _one_line(err) -> str:
-    return ' '.join(str(err).split())
+        return one_line(exc)
+    return f'{describe(task)}: failed: {one_line(exc, named=True)}'

@@ -26,8 +26,8 @@ import math
 
 from moor_ros.model.catastrophe.plane import MAX_JUMP, MAX_TURN
 from moor_ros.model.equilibrium import newton
-from moor_ros.model.errors import ModelError
-from moor_ros.model.jobs import Cancelled, serve_jobs
+from moor_ros.model.errors import DistanceCancelled, DistanceError, ModelError, one_line
+from moor_ros.model.jobs import serve_jobs
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import Scenario
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
@@ -36,14 +36,6 @@ import numpy as np
 
 DIRECTIONS = ('increase', 'decrease')
 MAX_HALVINGS = 6  # step halvings before the branch counts as ended
-
-
-class DistanceError(ModelError):
-    """Invalid distance input; the message names the field and value."""
-
-
-class DistanceCancelled(DistanceError, Cancelled):
-    """The caller's ``stop`` callable asked the computation to end."""
 
 
 @dataclass(frozen=True)
@@ -227,7 +219,7 @@ class _Continuation:
         try:
             system = self.system(value)
         except (ModelError, ValueError) as err:
-            return None, f'no system at {self.name} = {value:.6g}: {" ".join(str(err).split())}'
+            return None, f'no system at {self.name} = {value:.6g}: {one_line(err)}'
         eq = newton(system, near.state if guess is None else guess)
         if not eq.converged:
             return None, f'Newton failed at {self.name} = {value:.6g}: {eq.message}'

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import math
 import time
 
-from moor_ros.model.catastrophe.plane import (BoundaryCurve, BoundaryPoint, CatastropheError,
-                                              KINDS, PlaneSolver, PlaneSpec, segment_distance)
+from moor_ros.model.catastrophe.plane import (BoundaryCurve, BoundaryPoint, KINDS, PlaneSolver,
+                                              PlaneSpec, segment_distance)
 from moor_ros.model.catastrophe.shares import fractions
+from moor_ros.model.errors import CatastropheError, one_line, TaskError
 import numpy as np
 
 BOUNDARY_MODES = ('curves', 'crossings', 'none')
@@ -53,10 +54,6 @@ class CatastropheSet:
     def regions(self) -> np.ndarray:
         """Region labels on the grid, shape (ny, nx)."""
         return np.array([[p.region for p in row] for row in self.grid])
-
-
-class TaskError(CatastropheError):
-    """A task raised: the message names the set, the task and the grid point it was at."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,9 +110,7 @@ def run_task(task: Task):
         return _run(task, solver)
     except Exception as err:  # noqa: B902 - reported, with where it happened, to the client
         at = '' if solver.at is None else f' at {_at(task.spec, *solver.at)}'
-        text = ' '.join(str(err).split())
-        raise TaskError(f'{describe(task)}: failed{at}: {type(err).__name__}: {text}') \
-            from None
+        raise TaskError(f'{describe(task)}: failed{at}: {one_line(err, named=True)}') from None
 
 
 def _run(task: Task, solver: PlaneSolver):

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import math
 
 from moor_ros.model.equilibrium import find_equilibrium, newton
-from moor_ros.model.errors import ModelError
+from moor_ros.model.errors import CatastropheError
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, parse
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
@@ -32,10 +32,6 @@ KINDS = ('static', 'dynamic')
 MAX_JUMP = 25.0  # [m] largest vessel displacement accepted in one continuation step
 MAX_TURN = 0.1  # [rad] largest heading change accepted in one continuation step
 MAX_HALVINGS = 5  # parameter-step halvings of one continuation step
-
-
-class CatastropheError(ModelError):
-    """Invalid catastrophe-set input; the message names the field and value."""
 
 
 @dataclass(frozen=True)

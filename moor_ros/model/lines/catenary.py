@@ -172,7 +172,7 @@ def stiffness_rows(h, ex, ey, span, h0, h1, h2, a0, a1, a2, b0, b1, b2):
             rb)
 
 
-def _make_solution(raw) -> SegmentSolution:
+def make_solution(raw) -> SegmentSolution:
     """Build a :class:`SegmentSolution` from the :class:`SegmentRaw` of :func:`segment_raw`.
 
     Without __init__.
@@ -209,10 +209,10 @@ def solve_segment(p_a, p_b, length: float, weight: float, seabed_z: float,
         if not all(math.isfinite(c) for c in value):
             raise LineSolveError(f'segment end {name} = {tuple(value)} is not finite')
     compliance = 0.0 if math.isinf(axial_stiffness) else 1.0 / axial_stiffness
-    return _make_solution(segment_raw(float(p_a[0]), float(p_a[1]), float(p_a[2]),
-                                      float(p_b[0]), float(p_b[1]), float(p_b[2]),
-                                      float(length), float(weight), float(seabed_z),
-                                      compliance))
+    return make_solution(segment_raw(float(p_a[0]), float(p_a[1]), float(p_a[2]),
+                                     float(p_b[0]), float(p_b[1]), float(p_b[2]),
+                                     float(length), float(weight), float(seabed_z),
+                                     compliance))
 
 
 def segment_raw(ax, ay, az, bx, by, bz, length, w, seabed_z, c):

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import math
 
 from moor_ros.model.errors import LineSolveError
-from moor_ros.model.lines.catenary import (_make_solution, segment_raw, SegmentSolution,
+from moor_ros.model.lines.catenary import (make_solution, segment_raw, SegmentSolution,
                                            stiffness_rows)
 import numpy as np
 
@@ -164,9 +164,9 @@ def solve_line(line: Line, buoy_attachments, fairlead_position, seabed_z: float)
     for k, length in enumerate(line.segment_lengths):
         a, b = points[k], points[k + 1]
         try:
-            segments.append(_make_solution(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2],
-                                                       float(length), weight, seabed_z,
-                                                       compliance)))
+            segments.append(make_solution(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2],
+                                                      float(length), weight, seabed_z,
+                                                      compliance)))
         except LineSolveError as err:
             raise LineSolveError(f'{line.name} segment {k + 1}: {err}') from None
     return LineSolution(tuple(segments), nodes)

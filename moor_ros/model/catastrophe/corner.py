@@ -2,18 +2,17 @@
 # Licensed under the Apache License, Version 2.0
 """The corner of the design square: what gives the forward suspended segment its sag point.
 
-``python -m moor_ros.tools.corner_study [--depths 750,800] [--at 5,600]`` prints, for each
-candidate explanation of why our forward suspended segment has no sag point at small D_B and
-short l_w2 in deep water, the sag s* (arc length from the buoy down to the segment's lowest
-point; < 0: none, the lowest point lies that far beyond the buoy) of a forward and an aft line
-and the stability, for ``paper-g2`` and ``paper-g2-published`` (README, "Region III").
-The candidates scale a scenario number (a study, like `moor sensitivity`; the numbers
-themselves stay in the scenario files).
+For each candidate explanation of why our forward suspended segment has no sag point at small
+D_B and short l_w2 in deep water, :func:`corner_rows` measures the sag s* (arc length from the
+buoy down to the segment's lowest point; < 0: none, the lowest point lies that far beyond the
+buoy) of a forward and an aft line and the stability, for ``paper-g2`` and
+``paper-g2-published`` (README, "Region III"; the command line: `moor corner-study`). The
+candidates scale a scenario number (a study, like `moor sensitivity`; the numbers themselves
+stay in the scenario files).
 """
 
-import argparse
 import copy
-import sys
+from dataclasses import dataclass
 
 from moor_ros.model import scenario
 from moor_ros.model.diagnostics import participation
@@ -22,6 +21,13 @@ from moor_ros.model.errors import ModelError
 from moor_ros.model.stability import unstable_counts
 from moor_ros.model.system import MooringSystem
 import numpy as np
+
+SCENARIOS = ('paper-g2', 'paper-g2-published')
+"""The two scenarios of every row: our drag formulation and the paper's."""
+DEFAULT_DEPTHS = (750.0, 800.0)
+"""The water depths [m] of the study."""
+DEFAULT_AT = (5.0, 600.0)
+"""The design point: D_B [m], l_w2 [m]."""
 
 
 def _scale_buoy_weight(factor):
@@ -58,6 +64,40 @@ CANDIDATES = (
 """(label, edit of the raw scenario, or 'replace': anchors by the pretension at the point)."""
 
 
+@dataclass(frozen=True)
+class CornerPoint:
+    """A design point of one scenario at its principal equilibrium.
+
+    Attributes:
+        sag_forward: s* of the first (forward) line [m]; < 0: no sag point.
+        sag_aft: s* of the last (aft) line [m].
+        region: the stability region ('I', 'II' or 'III').
+        unstable_pairs: how many complex pairs are unstable.
+        forward_real: Re of the forward buoys' least stable oscillation [1/s] (NaN: none).
+    """
+
+    sag_forward: float
+    sag_aft: float
+    region: str
+    unstable_pairs: int
+    forward_real: float
+
+
+@dataclass(frozen=True)
+class CornerRow:
+    """One candidate at one depth: a :class:`CornerPoint` per scenario of :data:`SCENARIOS`.
+
+    Attributes:
+        candidate: the label of the candidate (see :data:`CANDIDATES`).
+        depth: the water depth [m].
+        points: the points, in the order of :data:`SCENARIOS`.
+    """
+
+    candidate: str
+    depth: float
+    points: tuple
+
+
 def corner_raw(name, depth, diameter, length, edit=None):
     """Return the raw scenario at a design point, with one candidate applied."""
     raw = scenario.load_raw(name)
@@ -75,12 +115,8 @@ def corner_raw(name, depth, diameter, length, edit=None):
     return raw
 
 
-def measure(raw):
-    """Measure a design point at the principal equilibrium.
-
-    Returns (s* forward [m], s* aft [m], region, unstable pairs, Re of the forward buoys' least
-    stable oscillation [1/s]).
-    """
+def measure(raw) -> CornerPoint:
+    """Measure a design point at the principal equilibrium (ModelError if there is none)."""
     system = MooringSystem(scenario.parse(raw))
     eq = find_equilibrium(system)
     if not eq.converged:
@@ -91,36 +127,23 @@ def measure(raw):
     values, vectors = np.linalg.eig(eq.stability.jacobian)
     forward = [values[k].real for k in range(len(values)) if values[k].imag > 0.05
                and sum(participation(system, vectors[:, k]).buoys[:2]) > 0.5]
-    return (sag[0], sag[-1], eq.stability.region, unstable_counts(eq.stability.eigenvalues)[1],
-            max(forward) if forward else float('nan'))
+    return CornerPoint(sag[0], sag[-1], eq.stability.region,
+                       unstable_counts(eq.stability.eigenvalues)[1],
+                       max(forward) if forward else float('nan'))
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog='corner_study', description=__doc__.split('\n')[0])
-    p.add_argument('--depths', default='750,800', help='water depths [m] (default 750,800)')
-    p.add_argument('--at', default='5,600', help='D_B [m],l_w2 [m] (default 5,600)')
-    args = p.parse_args(argv)
-    try:
-        depths = [float(v) for v in args.depths.split(',')]
-        diameter, length = (float(v) for v in args.at.split(','))
-    except ValueError:
-        print(f'corner_study: error: --depths {args.depths!r} / --at {args.at!r}: '
-              f'comma-separated numbers expected', file=sys.stderr)
-        return 2
-    print(f'{"candidate":34} {"h":>5} | paper-g2: s* fwd / aft [m], region | '
-          f'paper-g2-published: s* fwd / aft, region (pairs), forward Re [1/s]')
-    try:
-        for label, edit in CANDIDATES:
-            for depth in depths:
-                a = measure(corner_raw('paper-g2', depth, diameter, length, edit))
-                b = measure(corner_raw('paper-g2-published', depth, diameter, length, edit))
-                print(f'{label:34} {depth:5g} | {a[0]:+7.1f} / {a[1]:+7.1f}, {a[2]:3} | '
-                      f'{b[0]:+7.1f} / {b[1]:+7.1f}, {b[2]} ({b[3]}), {b[4]:+.4f}')
-    except ModelError as err:
-        print(f'corner_study: error: {err}', file=sys.stderr)
-        return 2
-    return 0
+def corner_rows(depths=DEFAULT_DEPTHS, diameter=DEFAULT_AT[0], length=DEFAULT_AT[1]):
+    """Yield a :class:`CornerRow` per candidate and depth, each as soon as it is measured.
 
+    Args:
+        depths: the water depths [m].
+        diameter: D_B of the design point [m].
+        length: l_w2 of the design point [m].
 
-if __name__ == '__main__':
-    sys.exit(main())
+    Raises:
+        ModelError: a scenario has no equilibrium at the point (or refuses the point).
+    """
+    for label, edit in CANDIDATES:
+        for depth in depths:
+            yield CornerRow(label, depth, tuple(
+                measure(corner_raw(name, depth, diameter, length, edit)) for name in SCENARIOS))
