@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.hull import registry as hull_models
-from moor_ros.model.lines.catenary import _make_solution, segment_raw
+from moor_ros.model.lines.catenary import make_solution, segment_raw
 from moor_ros.model.lines.drag import registry as line_drags
 from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
@@ -159,7 +159,7 @@ class _Lines:
         if self._objects is None:
             objects = []
             for i, segs in enumerate(system._line_segments):
-                objects.append(LineSolution(tuple(_make_solution(self.raw[k]) for k in segs),
+                objects.append(LineSolution(tuple(make_solution(self.raw[k]) for k in segs),
                                             np.array(self.nodes[i])))
             self._objects = tuple(objects)
         return self._objects
