@@ -45,6 +45,7 @@ setup(
         'test': [
             'pytest',
             'pytest-timeout',
+            'pytest-xdist>=3.8,<4',  # tested 3.9; 3.8 has --no-loadscope-reorder (setup.cfg)
             'psutil',
             'moorpy',
             'rosbags',

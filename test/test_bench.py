@@ -28,6 +28,8 @@ HERE = Path(__file__).resolve().parent
 MOOR = [sys.executable, '-m', 'moor_ros.cli']
 QUICK_TIMEOUT_S = 240.0  # quick mode takes about 40 s on 2 idle cores
 
+pytestmark = pytest.mark.xdist_group('bench')  # conftest.py
+
 
 def _positive(value):
     return isinstance(value, (int, float)) and math.isfinite(value) and value > 0

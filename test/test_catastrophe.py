@@ -39,6 +39,8 @@ LENGTH = Axis('suspended_length', 600.0, 750.0, 4)
 MOOR = [sys.executable, '-m', 'moor_ros.cli', 'catastrophe']
 ENV = dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1]))
 
+pytestmark = pytest.mark.xdist_group('catastrophe')  # conftest.py
+
 
 def hopf_raw():
     """G2 with the paper's drag formulation: has a dynamic boundary in the square at 800 m."""

@@ -56,6 +56,7 @@ pytestmark = [
         'building and testing a workspace here would recurse',
     ),
     pytest.mark.timeout(BUILD_TIMEOUT * 2 + TEST_TIMEOUT + 10 * SHORT_TIMEOUT),
+    pytest.mark.xdist_group('colcon'),  # one worker builds the workspace, once; see conftest
 ]
 
 
@@ -141,7 +142,8 @@ def workspace(tmp_path_factory):
     """Build a colcon workspace holding a copy of this package, with the default options."""
     root = tmp_path_factory.mktemp('colcon_ws')
     _copy_package(root / 'src' / PACKAGE)
-    env = {k: v for k, v in os.environ.items() if not k.startswith('COLCON')}
+    # Neither an outer colcon's variables nor an xdist worker's reach the (serial) inner run.
+    env = {k: v for k, v in os.environ.items() if not k.startswith(('COLCON', 'PYTEST_XDIST_'))}
     # Keep the user's ~/.colcon defaults (for example symlink-install) out of the test.
     env['COLCON_HOME'] = str(tmp_path_factory.mktemp('colcon_home'))
     env[MARKER] = '1'

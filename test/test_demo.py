@@ -36,7 +36,7 @@ TOPICS = {
 LATCHED = ('/moor/scenario', '/moor/stability/region')
 MOOR = [sys.executable, '-m', 'moor_ros.cli']
 
-pytestmark = pytest.mark.timeout(900)
+pytestmark = [pytest.mark.timeout(900), pytest.mark.xdist_group('demo')]  # conftest.py
 
 
 def _env():

@@ -20,7 +20,7 @@ from moor_ros.ros import convert
 from moor_ros.ros.convert import KIND_CODES
 import pytest
 
-pytestmark = pytest.mark.timeout(600)
+pytestmark = [pytest.mark.timeout(600), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
 UPDATE_HZ = 4.0
 RAMP = (1.0289, 1.10, 1.18)  # [m/s] the scenario's current, then two live steps

@@ -48,7 +48,7 @@ IDENTIFY_WITHIN_S = 1800.0  # [s simulated] the issue's 30 minutes
 LINE3 = Condition(failed_lines=('line3',))
 SAFETY = (1.67, 1.25)  # the monitor's default safety factors (intact, damaged)
 
-pytestmark = pytest.mark.timeout(400)
+pytestmark = [pytest.mark.timeout(400), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
 
 class FieldListener(Listener):

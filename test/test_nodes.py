@@ -6,6 +6,8 @@ from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.model import equilibrium, scenario, system
 import pytest
 
+pytestmark = pytest.mark.xdist_group('ros_realtime')  # conftest.py
+
 
 def offline(name, **overrides):
     ms = system.MooringSystem(scenario.load(name, overrides))

@@ -53,7 +53,7 @@ EXPECTED_TOPICS = {
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
 }
 
-pytestmark = pytest.mark.timeout(120)
+pytestmark = [pytest.mark.timeout(120), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
 
 class _Process:

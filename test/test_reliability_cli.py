@@ -37,7 +37,7 @@ CATASTROPHE = ['catastrophe', '--out', 'cat_out', '--resolution', '2x2', '--work
 SENSITIVITY = ['sensitivity', '--out', 'sens_out', '--resolution', '2x2', '--workers', '1']
 MARKER = 'PWNED'  # a file the python-tagged scenario would create if it were executed
 
-pytestmark = pytest.mark.timeout(300)
+pytestmark = [pytest.mark.timeout(300), pytest.mark.xdist_group('reliability_cli')]  # conftest.py
 
 
 def _scenario_files(folder: Path):

@@ -44,7 +44,8 @@ DELIVERY_S = 0.05  # [s] a message published this long before a signal has reach
 MAX_KILL_LOSS_S = 1.0  # [s] the recorder flushes every 0.5 s
 START_S = 60.0
 
-pytestmark = pytest.mark.timeout(400)
+pytestmark = [pytest.mark.timeout(400), pytest.mark.xdist_group('ros_load'),
+              pytest.mark.exclusive]  # conftest.py: alone under xdist, at the end
 
 
 class _Process:

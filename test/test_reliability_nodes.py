@@ -36,7 +36,7 @@ LEVELS = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
 START_S = 60.0  # longest wait for a node to come up and publish
 WAIT_S = 30.0  # longest wait for any other expected output
 
-pytestmark = pytest.mark.timeout(300)
+pytestmark = [pytest.mark.timeout(300), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
 
 def _equilibrium(name, **overrides):

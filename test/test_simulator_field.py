@@ -22,7 +22,7 @@ NS = topics.NAMESPACE
 FORBIDDEN = (f'{NS}/{topics.STATE}', f'{NS}/{topics.BUOYS}', f'{NS}/{topics.MARKERS}')
 LINES = ('line1', 'line2', 'line3', 'line4')
 
-pytestmark = pytest.mark.timeout(240)
+pytestmark = [pytest.mark.timeout(240), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
 
 class FieldListener(Listener):

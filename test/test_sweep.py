@@ -36,7 +36,7 @@ LOOPBACK = '127.0.0.1'
 START_TIMEOUT_S = 60.0
 STOP_TIMEOUT_S = 20.0
 
-pytestmark = pytest.mark.timeout(300)
+pytestmark = [pytest.mark.timeout(300), pytest.mark.xdist_group('sweep')]  # conftest.py
 
 
 @pytest.fixture(scope='module')
