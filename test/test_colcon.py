@@ -31,7 +31,8 @@ MARKER = 'MOOR_ROS_IN_COLCON'
 INNER_EXCLUDED = ' and '.join(f'not {m}' for m in (
     'test_demo', 'test_reliability_load', 'test_catastrophe', 'test_distances',
     'test_moorpy_oracle', 'test_bench', 'test_sweep', 'test_field', 'test_published_drag',
-    'test_identify', 'test_flake8', 'test_pep257', 'test_copyright'))
+    'test_identify', 'test_flake8', 'test_pep257', 'test_copyright', 'test_monitor_field',
+    'test_reliability_nodes', 'test_reliability_cli'))
 EXECUTABLES = {
     'moor_simulator': 'moor_ros.ros.simulator_node:main',
     'moor_monitor': 'moor_ros.ros.monitor_node:main',
