@@ -22,6 +22,9 @@ from moor_ros.model.integrity.signatures import with_current
 from moor_ros.model.scenario import Scenario
 
 CURRENT_SOURCES = ('auto', 'measured', 'scenario')
+CURRENT_TIME_CONSTANT = 300.0
+"""The default low-pass time constant of the measured current [s] (sensor time): the monitor's
+``current_time_constant`` and the one ``moor field-eval`` uses."""
 CURRENT_REBUILD = 0.005  # [m/s] the analysis follows the filtered current in steps this small
 
 

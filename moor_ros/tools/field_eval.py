@@ -25,10 +25,10 @@ from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.model.integrity.sample import filter_current
 from moor_ros.model.integrity.settings import IdentifySettings
 from moor_ros.model.integrity.signatures import with_current
+from moor_ros.monitor.current import CURRENT_TIME_CONSTANT
 from moor_ros.monitor.integrity import InProcess, Integrity, replay
 from moor_ros.tools.demo_field import Injection
 
-CURRENT_TIME_CONSTANT = 300.0  # [s] the monitor's default current_time_constant
 MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
 
 
