@@ -18,35 +18,56 @@ pytestmark = pytest.mark.model
 PACKAGE = Path(__file__).resolve().parents[1] / 'moor_ros'
 
 
+def module_sources() -> dict:
+    """Return ``{module: (is_package, source)}`` of every module of the package."""
+    out = {}
+    for path in PACKAGE.rglob('*.py'):
+        parts = path.relative_to(PACKAGE.parent).with_suffix('').parts
+        name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+        out[name] = (path.name == '__init__.py', path.read_text(encoding='utf-8'))
+    return out
+
+
+def imported(source: str, package: str) -> list:
+    """Return ``(module, name)`` of every import in ``source``, relative ones made absolute.
+
+    ``from A import n`` gives ``(A, 'n')``, ``import A`` gives ``(A, None)``; every import is
+    counted, also those inside functions.
+
+    Args:
+        source: a module's text.
+        package: the package the module's relative imports start from.
+    """
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split('.')[:len(package.split('.')) - node.level + 1]
+                target = '.'.join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ''
+            out += [(target, alias.name) for alias in node.names]
+        elif isinstance(node, ast.Import):
+            out += [(alias.name, None) for alias in node.names]
+    return out
+
+
 def import_graph() -> dict:
     """Return ``{module: {modules of the package it imports}}``.
 
     Every import is counted, also those inside functions: a late import still ties the two
     modules together.
     """
-    modules = {}
-    for path in PACKAGE.rglob('*.py'):
-        parts = path.relative_to(PACKAGE.parent).with_suffix('').parts
-        name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
-        modules[name] = path
+    modules = module_sources()
     graph = {name: set() for name in modules}
-    for name, path in modules.items():
-        package = name if path.name == '__init__.py' else name.rpartition('.')[0]
-        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
-            if isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = package.split('.')[:len(package.split('.')) - node.level + 1]
-                    target = '.'.join(base + ([node.module] if node.module else []))
-                else:
-                    target = node.module or ''
-                for alias in node.names:
-                    full = f'{target}.{alias.name}'
-                    if full in modules:
-                        graph[name].add(full)
-                    elif target in modules:
-                        graph[name].add(target)
-            elif isinstance(node, ast.Import):
-                graph[name].update(a.name for a in node.names if a.name in modules)
+    for name, (is_package, source) in modules.items():
+        package = name if is_package else name.rpartition('.')[0]
+        for target, alias in imported(source, package):
+            full = f'{target}.{alias}' if alias else target
+            if full in modules:
+                graph[name].add(full)
+            elif target in modules:
+                graph[name].add(target)
         graph[name].discard(name)
     return graph
 
@@ -193,16 +214,6 @@ def test_the_layer_check_catches_a_forbidden_import():
 
 # --- private names stay in their package ----------------------------------------------------
 
-def module_sources() -> dict:
-    """Return ``{module: (is_package, source)}`` of every module of the package."""
-    out = {}
-    for path in PACKAGE.rglob('*.py'):
-        parts = path.relative_to(PACKAGE.parent).with_suffix('').parts
-        name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
-        out[name] = (path.name == '__init__.py', path.read_text(encoding='utf-8'))
-    return out
-
-
 def _private(segment: str) -> bool:
     return segment.startswith('_') and not segment.startswith('__')
 
@@ -228,17 +239,8 @@ def private_imports(sources: dict) -> list:
     out = []
     for name, (is_package, source) in sorted(sources.items()):
         package = name if is_package else name.rpartition('.')[0]
-        paths = []
-        for node in ast.walk(ast.parse(source)):
-            if isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = package.split('.')[:len(package.split('.')) - node.level + 1]
-                    target = '.'.join(base + ([node.module] if node.module else []))
-                else:
-                    target = node.module or ''
-                paths += [f'{target}.{alias.name}' for alias in node.names]
-            elif isinstance(node, ast.Import):
-                paths += [alias.name for alias in node.names]
+        paths = [f'{target}.{alias}' if alias else target
+                 for target, alias in imported(source, package)]
         for path in paths:
             segments = path.split('.')
             if segments[0] != 'moor_ros':
