@@ -91,6 +91,19 @@ def test_summary_of_a_silent_monitor_identifies_nothing():
     assert 'not identified' in integrity_text(doc)
 
 
+def test_field_demo_text_prints_the_integrity_summary(monkeypatch, capsys, tmp_path):
+    statuses = [(700.0, _status('identified', 'line3 failed', 652.5))]
+    doc = {'bag': str(tmp_path / 'run'), 'wall_s': 1.0, 'simulated_s': 900.0, 'complete': True,
+           'messages': {'/moor/vessel/odom': 900},
+           'integrity': integrity_summary([(600.0, LINE3)], statuses)}
+    monkeypatch.setattr('moor_ros.tools.demo.run_demo', lambda *args, **kwargs: doc)
+    assert main(['demo', '--field', '--fail', 'line3@600', '--duration', '900', '--output',
+                 str(tmp_path / 'run')]) == 0
+    out = capsys.readouterr().out
+    assert 'simulated time: 900.0 s' in out and 'messages: /moor/vessel/odom 900' in out
+    assert 'line3 failed from 600 s: identified at 652 s (52 s later)' in out
+
+
 def test_field_demo_injects_on_time_and_records_only_sensors(tmp_path):
     proc = subprocess.run(MOOR + ['demo', '--field', '--fail', 'line3@10', '--duration', '300',
                                   '--output', str(tmp_path / 'run'), '--json'],

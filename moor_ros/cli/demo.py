@@ -60,7 +60,9 @@ def main(args) -> int:
     else:
         print(f"moor demo: {args.scenario}, {doc.get('simulated_s', 0.0):.0f} s simulated in "
               f"{doc['wall_s']:.1f} s wall; bag {doc['bag']}")
-        print(summary_text(doc))
+        # the demo's integrity entry is its own (injected against identified), not the
+        # recorded-bag summary that summary_text renders: each is printed by its own renderer
+        print(summary_text({k: v for k, v in doc.items() if k != 'integrity'}))
         if 'integrity' in doc:
             print(integrity_text(doc['integrity']))
     if doc.get('failure'):
