@@ -60,6 +60,9 @@ class LineSpec:
     pretension: float  # [N] horizontal, or None
     reference_buoys: tuple  # design buoys the pretension is given for
     reference_distances: tuple  # [m] their distances from the fairlead
+    sections: tuple = None  # ((Chain, length [m]), ...) anchor -> fairlead; None: one chain
+    clumps: tuple = ()  # Clump, nearest to the fairlead first
+    clump_distances: tuple = ()  # [m] their distances from the fairlead
 
 
 @dataclass(frozen=True)

@@ -28,10 +28,12 @@ from typing import NamedTuple
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.hull import registry as hull_models
 from moor_ros.model.lines.catenary import make_solution, segment_raw
+from moor_ros.model.lines.compose import compose
 from moor_ros.model.lines.drag import registry as line_drags
 from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
+from moor_ros.model.lines.piecewise import composite_raw
 from moor_ros.model.lines.statics import place_anchor
 from moor_ros.model.scenario import Scenario
 import numpy as np
@@ -41,25 +43,24 @@ _AT_A, _AT_B = F_A.start, F_B.start  # where F_a and F_b begin in a line-drag ro
 BUOY_LABELS = ('vx', 'vy', 'vz', 'x', 'y', 'z')
 
 
-def _line_nodes(length, buoys, distances):
-    """Segment lengths and buoys ordered from the anchor to the fairlead."""
-    cuts = [length] + list(reversed(distances)) + [0.0]
-    lengths = tuple(cuts[k] - cuts[k + 1] for k in range(len(cuts) - 1))
-    return lengths, tuple(reversed(buoys))
+def _sections(spec):
+    """((line type, length), ...) of a line spec, from the anchor."""
+    return spec.sections or ((spec.chain, spec.length),)
 
 
 def _placed_anchor(spec, depth, rho, g, pose):
     """Anchor of a pretension-defined line; cached on what the rule depends on only."""
-    return _anchor_by_rule(spec.name, spec.fairlead, spec.orientation, spec.length, spec.chain,
-                           spec.reference_buoys, spec.reference_distances, spec.pretension,
-                           depth, rho, g, pose)
+    return _anchor_by_rule(spec.name, spec.fairlead, spec.orientation, _sections(spec),
+                           spec.reference_buoys, spec.reference_distances, spec.clumps,
+                           spec.clump_distances, spec.pretension, depth, rho, g, pose)
 
 
 @functools.lru_cache(maxsize=1024)
-def _anchor_by_rule(name, fairlead, orientation, length, chain, buoys, distances, pretension,
-                    depth, rho, g, pose):
-    lengths, ordered = _line_nodes(length, buoys, distances)
-    ref = Line(name, (0.0, 0.0, -depth), fairlead, chain, lengths, ordered)
+def _anchor_by_rule(name, fairlead, orientation, sections, buoys, distances, clumps,
+                    clump_distances, pretension, depth, rho, g, pose):
+    lengths, ordered, pieces = compose(name, sections, buoys, distances, clumps,
+                                       clump_distances)
+    ref = Line(name, (0.0, 0.0, -depth), fairlead, sections[0][0], lengths, ordered, pieces)
     c, s = math.cos(pose[2]), math.sin(pose[2])
     fx, fy, fz = fairlead
     fair = (pose[0] + c * fx - s * fy, pose[1] + s * fx + c * fy, fz)
@@ -75,8 +76,11 @@ def build_lines(scenario: Scenario) -> tuple:
         else:
             anchor = _placed_anchor(spec, scenario.water_depth, scenario.rho, scenario.g,
                                     scenario.vessel.initial_pose)
-        lengths, buoys = _line_nodes(spec.length, spec.buoys, spec.buoy_distances)
-        lines.append(Line(spec.name, tuple(anchor), spec.fairlead, spec.chain, lengths, buoys))
+        sections = _sections(spec)
+        lengths, buoys, pieces = compose(spec.name, sections, spec.buoys, spec.buoy_distances,
+                                         spec.clumps, spec.clump_distances)
+        lines.append(Line(spec.name, tuple(anchor), spec.fairlead, sections[0][0], lengths,
+                          buoys, pieces))
     return tuple(lines)
 
 
@@ -134,6 +138,7 @@ class Segment(NamedTuple):
     end_a: tuple  # node (kind, j) at the anchor side
     end_b: tuple  # node (kind, j) at the fairlead side
     chain: Chain
+    pieces: object = None  # None (one uniform piece), else (piece rows, loads) of piecewise
 
 
 class _Lines:
@@ -160,7 +165,7 @@ class _Lines:
             objects = []
             for i, segs in enumerate(system._line_segments):
                 objects.append(LineSolution(tuple(make_solution(self.raw[k]) for k in segs),
-                                            np.array(self.nodes[i])))
+                                            np.array(self.nodes[i]), system.lines[i].pieces))
             self._objects = tuple(objects)
         return self._objects
 
@@ -227,8 +232,10 @@ class MooringSystem:
             mine = []
             for k, length in enumerate(line.segment_lengths):
                 index = len(segments)
+                pieces = line.segment_pieces(k)
+                composite = None if pieces is None else (pieces.rows(), pieces.loads)
                 segments.append(Segment(i, k, float(length), float(chain.weight), compliance,
-                                        nodes[k], nodes[k + 1], chain))
+                                        nodes[k], nodes[k + 1], chain, composite))
                 for kind, j in (nodes[k], nodes[k + 1]):
                     if kind == _BUOY:
                         touching.setdefault(j, []).append(index)
@@ -237,8 +244,8 @@ class MooringSystem:
             fair_segments.append(mine[-1])
         self._segments = segments
         # plain-tuple views of the layout for the per-evaluation loops (no attribute lookups)
-        self._solve_rows = [(seg.line, seg.index, seg.length, seg.weight, seg.compliance)
-                            for seg in segments]
+        self._solve_rows = [(seg.line, seg.index, seg.length, seg.weight, seg.compliance,
+                             seg.pieces) for seg in segments]
         self._segment_ends = [(seg.end_a, seg.end_b) for seg in segments]
         self._segment_lines = [seg.line for seg in segments]
         nl = len(self.lines)
@@ -301,9 +308,7 @@ class MooringSystem:
         self._scatter_size = dummy + 1
         # per segment: length, weight, rho C_D d / 2 normal and tangential (line drag)
         rho = self.rho
-        self._drag_constants = [(seg.length, seg.weight,
-                                 0.5 * rho * seg.chain.cd_normal * seg.chain.diameter,
-                                 0.5 * rho * seg.chain.cd_tangential * seg.chain.diameter)
+        self._drag_constants = [_drag_constants(self.lines[seg.line], seg, rho)
                                 for seg in segments]
         # key of the line solutions: the vessel pose and the buoy positions
         self._position_columns = np.array([3, 4, 5] + [6 + 6 * j + k for j in range(nb)
@@ -371,6 +376,49 @@ class MooringSystem:
         solved = self._solved(x, x.tolist())
         return solved.solutions(self), solved.fair_array()
 
+    def points(self, x: np.ndarray) -> list:
+        """Every point of every line at state x, from the anchor to the fairlead.
+
+        Returns:
+            per line, a list of dicts ``{'kind': 'anchor'|'joint'|'clump'|'buoy'|'fairlead',
+            'label': str, 'position': (x, y, z) [m]}``; a buoy's position is its attachment
+            (lowest) point, where its segments meet.
+
+        Raises:
+            LineSolveError: the state has no line solution.
+        """
+        solutions, fairleads = self.solve_lines(x)
+        out = []
+        for i, (line, sol) in enumerate(zip(self.lines, solutions)):
+            points = [{'kind': 'anchor', 'label': f'{line.name}.anchor',
+                       'position': tuple(float(c) for c in sol.nodes[0])}]
+            for k in range(len(line.segment_lengths)):
+                for label, where in sol.interior_points(k):
+                    points.append({'kind': label.rsplit('.', 1)[1].rstrip('0123456789'),
+                                   'label': label,
+                                   'position': tuple(float(c) for c in where)})
+                if k < len(line.buoys):
+                    points.append({'kind': 'buoy', 'label': f'{line.name}.buoy{k + 1}',
+                                   'position': tuple(float(c) for c in sol.nodes[k + 1])})
+            points.append({'kind': 'fairlead', 'label': f'{line.name}.fairlead',
+                           'position': tuple(float(c) for c in fairleads[i])})
+            out.append(points)
+        return out
+
+    def section_tensions(self, x: np.ndarray) -> list:
+        """Tensions of every piece of every line at state x, from the anchor.
+
+        Returns:
+            per line, a list of dicts ``{'type': name or None, 'length': m, 'tension_bottom':
+            N, 'tension_top': N, 'breaking_strength': N or None}``, one per piece (a section
+            cut by buoys or clumps gives several pieces).
+        """
+        solutions, _ = self.solve_lines(x)
+        return [[{'type': t.name, 'length': float(length), 'tension_bottom': float(bottom),
+                  'tension_top': float(top), 'breaking_strength': t.breaking_strength}
+                 for t, length, bottom, top in sol.section_tensions(line)]
+                for line, sol in zip(self.lines, solutions)]
+
     def fairlead_tensions(self, x: np.ndarray) -> list:
         """Return the tension at each line's fairlead [N] at state x, in line order.
 
@@ -413,11 +461,14 @@ class MooringSystem:
 
     def _solve_one(self, index, xl, fair):
         """segment_raw of segment ``index`` with its ends taken from the state list xl."""
-        i, k, length, weight, compliance = self._solve_rows[index]
+        i, k, length, weight, compliance, composite = self._solve_rows[index]
         end_a, end_b = self._segment_ends[index]
         a = self._node(end_a, xl, fair)
         b = self._node(end_b, xl, fair)
         try:
+            if composite is not None:
+                return composite_raw(a[0], a[1], a[2], b[0], b[1], b[2], *composite,
+                                     self.seabed_z)
             return segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
                                self.seabed_z, compliance)
         except LineSolveError as err:
@@ -431,12 +482,16 @@ class MooringSystem:
                                   for j in range(self.n_buoys)] + fair
         seabed_z = self.seabed_z
         raw = []
-        for (i, k, length, weight, compliance), (ia, ib) in zip(self._solve_rows,
-                                                                self._segment_nodes):
+        for (i, k, length, weight, compliance, composite), (ia, ib) in zip(
+                self._solve_rows, self._segment_nodes):
             a, b = points[ia], points[ib]
             try:
-                raw.append(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
-                                       seabed_z, compliance))
+                if composite is None:
+                    raw.append(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
+                                           seabed_z, compliance))
+                else:
+                    raw.append(composite_raw(a[0], a[1], a[2], b[0], b[1], b[2], *composite,
+                                             seabed_z))
             except LineSolveError as err:
                 raise LineSolveError(f'{self.lines[i].name} segment {k + 1}: {err}') from None
         return _Lines(raw, fair, [[points[m] for m in ids] for ids in self._line_nodes])
@@ -581,6 +636,7 @@ class MooringSystem:
              r]
         cx, cy, cz = self._current
         buoy_drag = []
+        surfacing = []
         for j in range(nb):
             b = 6 + 6 * j
             vx, vy, vz = xl[b], xl[b + 1], xl[b + 2]
@@ -593,8 +649,12 @@ class MooringSystem:
             ks = k * speed
             m = self._masses[j]
             acc = buoy[j]
+            lift = self._lift[j]
+            if xl[b + 5] > -self._radii[j]:  # at the surface: the submerged volume only
+                lift, d_lift = self.buoys[j].lift_at(self.rho, self.g, xl[b + 5])
+                surfacing.append((j, d_lift / m))
             f += [(acc[0] + ks * rx) / m, (acc[1] + ks * ry) / m,
-                  (acc[2] + ks * rz + self._lift[j]) / m, vx, vy, vz]
+                  (acc[2] + ks * rz + lift) / m, vx, vy, vz]
             buoy_drag.append((k, speed, rx, ry, rz, 0.0 < scale < 1.0))
         f = np.array(f)
         if not jacobian:
@@ -626,6 +686,8 @@ class MooringSystem:
         jac[5, 2] = 1.0
         if nb:
             jac[self._position_rows, self._velocity_columns] = 1.0
+        for j, d_lift in surfacing:
+            jac[8 + 6 * j, 11 + 6 * j] += d_lift
         return f, jac
 
     def _jacobian_values(self, raw, at_fair, c, s, u, v, r, buoy_drag, drag_rows, dfair):
@@ -798,6 +860,25 @@ class MooringSystem:
             column[2] += ((-fx * s - fy * c) * gx + (fx * c - fy * s) * gy
                           + (-fx * c + fy * s) * px + (-fx * s - fy * c) * py)
         forces[:, 5] += column
+
+
+def _drag_constants(line, seg, rho):
+    """Return (length, weight per length, rho C_Dn d / 2, rho C_Dt d / 2) of a segment.
+
+    A segment of several pieces is given its length-weighted mean weight (its clumps
+    included) and drag: the line drag evaluates it as one uniform segment with the same end
+    tensions (docs/model.md, line composition).
+    """
+    if seg.pieces is None:
+        chain = seg.chain
+        return (seg.length, seg.weight, 0.5 * rho * chain.cd_normal * chain.diameter,
+                0.5 * rho * chain.cd_tangential * chain.diameter)
+    types = line.segment_types(seg.index)
+    length = sum(ell for _, ell in types)
+    weight = (sum(t.weight * ell for t, ell in types) + sum(seg.pieces[1])) / length
+    normal = sum(0.5 * rho * t.cd_normal * t.diameter * ell for t, ell in types) / length
+    tangential = sum(0.5 * rho * t.cd_tangential * t.diameter * ell for t, ell in types) / length
+    return length, weight, normal, tangential
 
 
 def _transformed(m, row_fair, col_map, c, s, line):

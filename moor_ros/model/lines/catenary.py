@@ -282,11 +282,15 @@ def _hang(height, w, c):
 
 
 def _rise(pull, htens, w, c):
-    """Height [m] and d/dH, d/dP of a part from a seabed vertex to an end pulled by P."""
+    """Height [m] and d/dH, d/dP of a part from a seabed vertex to an end pulled by P.
+
+    ``H / w (sqrt(1 + q^2) - 1)`` is evaluated as ``P^2 / (w H (sqrt(1 + q^2) + 1))``: the
+    difference loses every digit when P is small against H (a low end under a large tension).
+    """
     q = pull / htens
     root = math.sqrt(1.0 + q * q)
-    height = htens / w * (root - 1.0) + c * pull * pull / (2.0 * w)
-    return height, (1.0 / root - 1.0) / w, q / root / w + c * pull / w
+    height = pull * pull / w * (1.0 / (htens * (root + 1.0)) + 0.5 * c)
+    return height, -q * q / (root * (root + 1.0)) / w, q / root / w + c * pull / w
 
 
 def _pull_for(height, htens, w, c):
@@ -303,7 +307,7 @@ def _pull_for(height, htens, w, c):
         value, _, d_pull = _rise(pull, htens, w, c)
         step = (value - height) / d_pull
         pull -= step
-        if abs(step) <= 1e-12 * max(pull, 1.0):
+        if abs(step) <= 1e-12 * max(pull, 1.0) or abs(value - height) <= 1e-14 * height:
             return pull
     raise LineSolveError(f'hanging-part solve did not converge (height {height:.6g} m)')
 

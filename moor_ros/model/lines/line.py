@@ -1,11 +1,12 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""A mooring line: anchor, chain segments, zero or more buoys, fairlead on the vessel."""
+"""A mooring line: anchor, segments of one or more sections, buoys and clumps, fairlead."""
 
 from dataclasses import dataclass
 import math
 
 from moor_ros.model.errors import LineSolveError
+from moor_ros.model.lines import piecewise
 from moor_ros.model.lines.catenary import (make_solution, segment_raw, SegmentSolution,
                                            stiffness_rows)
 import numpy as np
@@ -30,6 +31,53 @@ class Chain:
     cd_normal: float
     cd_tangential: float
     breaking_strength: float = None
+    kind: str = 'chain'
+    nominal_diameter: float = None
+    ca_normal: float = 1.0
+    ca_tangential: float = 0.0
+    name: str = None
+
+
+LineType = Chain
+
+
+@dataclass(frozen=True)
+class Clump:
+    """A clump weight on a line.
+
+    Attributes:
+        weight: submerged weight [N] (> 0, pulls down).
+    """
+
+    weight: float
+
+
+@dataclass(frozen=True)
+class SegmentPieces:
+    """What one segment of a line is made of when it is more than one uniform piece.
+
+    A segment runs between two nodes of its line (anchor, buoys, fairlead); the section
+    boundaries and clumps inside it split it into pieces, solved together as one piecewise
+    catenary (:mod:`.piecewise`).
+
+    Attributes:
+        types: the line type of each piece, from the anchor side.
+        lengths: unstretched length of each piece [m].
+        loads: downward load [N] at each point between two pieces: a clump's weight, or 0
+            where only the line type changes.
+        points: the label of each such point, e.g. ``line5.clump1``, ``line1.joint2``.
+    """
+
+    types: tuple
+    lengths: tuple
+    loads: tuple
+    points: tuple
+
+    def rows(self) -> list:
+        """Return (length, weight, compliance) per piece, for :func:`.piecewise.composite_raw`."""
+        return [(float(length), float(t.weight),
+                 0.0 if math.isinf(t.axial_stiffness) else 1.0 / t.axial_stiffness)
+                for t, length in zip(self.types, self.lengths)]
 
 
 @dataclass(frozen=True)
@@ -60,6 +108,21 @@ class Buoy:
         """F_B = rho g V - W_B [N]."""
         return rho * g * self.volume - self.weight
 
+    def lift_at(self, rho: float, g: float, z_centre: float) -> tuple:
+        """Return the net buoyancy [N] with the centre at ``z_centre`` [m], and d/dz [N/m].
+
+        A buoy reaching the free surface (z = 0) loses buoyancy with its submerged volume,
+        the spherical cap below the surface: V = pi h^2 (3 R - h) / 3 with h = R - z_c.
+        """
+        r = self.radius
+        if z_centre <= -r:
+            return self.net_buoyancy(rho, g), 0.0
+        if z_centre >= r:
+            return -self.weight, 0.0
+        h = r - z_centre
+        volume = math.pi * h * h * (3.0 * r - h) / 3.0
+        return rho * g * volume - self.weight, -rho * g * math.pi * (r * r - z_centre * z_centre)
+
     def mass(self, g: float) -> float:
         """m_B = W_B / g [kg]."""
         return self.weight / g
@@ -81,6 +144,8 @@ class Line:
         segment_lengths: unstretched segment lengths [m], from the anchor to the fairlead.
         buoys: buoys between the segments, from the anchor to the fairlead
             (``len(buoys) == len(segment_lengths) - 1``).
+        pieces: per segment, None when it is one piece of ``chain``, else its
+            :class:`SegmentPieces`; None for a line of one section without clumps.
     """
 
     name: str
@@ -89,6 +154,18 @@ class Line:
     chain: Chain
     segment_lengths: tuple
     buoys: tuple
+    pieces: tuple = None
+
+    def segment_pieces(self, k: int):
+        """Return segment k's :class:`SegmentPieces`, or None when it is one uniform piece."""
+        return None if self.pieces is None else self.pieces[k]
+
+    def segment_types(self, k: int) -> tuple:
+        """Return ((line type, length), ...) of segment k, from the anchor side."""
+        pieces = self.segment_pieces(k)
+        if pieces is None:
+            return ((self.chain, self.segment_lengths[k]),)
+        return tuple(zip(pieces.types, pieces.lengths))
 
     @property
     def length(self) -> float:
@@ -103,10 +180,49 @@ class LineSolution:
     Attributes:
         segments: the segment solutions, anchor to fairlead.
         nodes: node positions (anchor, buoy attachment points, fairlead) [m], shape (n+2, 3).
+        pieces: per segment, None or its :class:`SegmentPieces` (None: all uniform).
     """
 
     segments: tuple
     nodes: np.ndarray
+    pieces: tuple = None
+
+    def segment_pieces(self, k: int):
+        """Return segment k's :class:`SegmentPieces`, or None when it is one uniform piece."""
+        return None if self.pieces is None else self.pieces[k]
+
+    def segment_shape(self, k: int, line: 'Line', samples: int = 20) -> np.ndarray:
+        """Points along segment k [m], (n, 3), from its anchor-side end (for drawing)."""
+        pieces = self.segment_pieces(k)
+        seg = self.segments[k]
+        if pieces is None:
+            return seg.shape(self.nodes[k], line.segment_lengths[k], line.chain.weight, samples)
+        raw = _raw(seg)
+        step = max(2, samples // len(pieces.lengths))
+        return np.array(piecewise.shape(raw, pieces.rows(), pieces.loads,
+                                        tuple(self.nodes[k]), step))
+
+    def interior_points(self, k: int) -> list:
+        """Return (label, position) of the joints and clumps inside segment k, from the anchor."""
+        pieces = self.segment_pieces(k)
+        if pieces is None:
+            return []
+        where = piecewise.junctions(_raw(self.segments[k]), pieces.rows(), pieces.loads,
+                                    tuple(self.nodes[k]))
+        return list(zip(pieces.points, where))
+
+    def section_tensions(self, line: 'Line') -> list:
+        """Return per piece from the anchor (line type, length, bottom and top tension [N])."""
+        out = []
+        for k, seg in enumerate(self.segments):
+            pieces = self.segment_pieces(k)
+            if pieces is None:
+                out.append((line.chain, line.segment_lengths[k], seg.tension_a, seg.tension_b))
+                continue
+            ends = piecewise.piece_tensions(_raw(seg), pieces.rows(), pieces.loads)
+            out += [(t, length, bottom, top) for t, length, (bottom, top)
+                    in zip(pieces.types, pieces.lengths, ends)]
+        return out
 
     def node_forces(self) -> np.ndarray:
         """Force of the line on each node [N], shape (n_nodes, 3)."""
@@ -139,6 +255,13 @@ class LineSolution:
         return self.segments[-1]
 
 
+def _raw(seg: SegmentSolution) -> tuple:
+    """Return the :class:`.catenary.SegmentRaw` order of a segment solution."""
+    return (seg.regime, seg.horizontal_tension, seg.vertical_a, seg.vertical_b,
+            seg.grounded_length, seg.direction[0], seg.direction[1], seg.span,
+            tuple(seg.partials.ravel().tolist()), seg.iterations)
+
+
 def solve_line(line: Line, buoy_attachments, fairlead_position, seabed_z: float) -> LineSolution:
     """Solve every segment of a line for given buoy attachment points and fairlead position.
 
@@ -163,10 +286,15 @@ def solve_line(line: Line, buoy_attachments, fairlead_position, seabed_z: float)
     segments = []
     for k, length in enumerate(line.segment_lengths):
         a, b = points[k], points[k + 1]
+        pieces = line.segment_pieces(k)
         try:
-            segments.append(make_solution(segment_raw(a[0], a[1], a[2], b[0], b[1], b[2],
-                                                      float(length), weight, seabed_z,
-                                                      compliance)))
+            if pieces is None:
+                raw = segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], float(length), weight,
+                                  seabed_z, compliance)
+            else:
+                raw = piecewise.composite_raw(a[0], a[1], a[2], b[0], b[1], b[2],
+                                              pieces.rows(), pieces.loads, seabed_z)
+            segments.append(make_solution(raw))
         except LineSolveError as err:
             raise LineSolveError(f'{line.name} segment {k + 1}: {err}') from None
-    return LineSolution(tuple(segments), nodes)
+    return LineSolution(tuple(segments), nodes, line.pieces)

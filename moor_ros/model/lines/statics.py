@@ -8,6 +8,9 @@ from moor_ros.model.errors import LineSolveError, ScenarioError
 from moor_ros.model.lines.line import Line, solve_line
 import numpy as np
 
+PRETENSION_TOLERANCE = 1e-6
+"""Relative error allowed between the requested pretension and the placed anchor's tension."""
+
 MAX_BUOY_NEWTON = 100
 """Newton steps of one line's buoy balance with its fairlead held (:func:`solve_buoys`).
 
@@ -59,11 +62,15 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
     pts = np.array(default if guess is None else guess, dtype=float).reshape(n, 3)
     if n == 0:
         return pts, solve_line(line, pts, fairlead_position, seabed_z)
-    lift = np.array([[0.0, 0.0, b.net_buoyancy(rho, g)] for b in line.buoys])
+    def lifts(points):
+        """Net buoyancy and its slope per buoy (the surface takes buoyancy away)."""
+        return [b.lift_at(rho, g, z + b.radius) for b, z in zip(line.buoys, points[:, 2])]
 
     def residual(points):
         sol = solve_line(line, points, fairlead_position, seabed_z)
-        return sol, (sol.node_forces()[1:-1] + lift).ravel()
+        forces = sol.node_forces()[1:-1]
+        forces[:, 2] += [lift for lift, _ in lifts(points)]
+        return sol, forces.ravel()
 
     try:
         sol, res = residual(pts)
@@ -75,10 +82,12 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
         if norm <= tol:
             return pts, sol
         k = sol.node_stiffness()[3:3 + 3 * n, 3:3 + 3 * n]
+        for j, (_, slope) in enumerate(lifts(pts)):
+            k[3 * j + 2, 3 * j + 2] += slope
         try:
             step = -np.linalg.solve(k, res)
-        except np.linalg.LinAlgError:
-            step = -res / max(np.abs(np.diag(k)).max(), 1.0)
+        except np.linalg.LinAlgError:  # e.g. a buoy between two slack segments
+            step = -np.linalg.lstsq(k, res, rcond=None)[0]
         biggest = np.abs(step).max()
         if biggest > 50.0:  # [m] keep the first steps of a poor guess short
             step *= 50.0 / biggest
@@ -121,45 +130,110 @@ def place_anchor(line: Line, fairlead_position, orientation: float, pretension: 
         raise ScenarioError(
             f'{line.name}: a {line.length:g} m line cannot reach the seabed {height:g} m '
             f'below its fairlead')
-    guess = [None]
+    guess = [None]  # the last solved buoy positions: the next solve's warm start
+    reasons = []
 
     def tension_at(distance):
+        """Return (H [N] or None when the statics failed, the trial line)."""
         anchor = fair + distance * heading
         anchor[2] = seabed_z
         trial = Line(line.name, tuple(anchor), line.fairlead, line.chain, line.segment_lengths,
-                     line.buoys)
+                     line.buoys, line.pieces)
         try:
             pts, sol = solve_buoys(trial, fair, seabed_z, rho, g, guess[0])
-        except LineSolveError:
-            return math.inf, trial
+        except LineSolveError as err:
+            if guess[0] is None:
+                reasons.append(str(err))
+                return None, trial
+            try:  # the warm start may mislead: once more from the safe guess
+                pts, sol = solve_buoys(trial, fair, seabed_z, rho, g)
+            except LineSolveError as err:
+                reasons.append(str(err))
+                return None, trial
         guess[0] = pts
         return sol.fairlead_segment.horizontal_tension, trial
 
+    # The horizontal tension grows with the distance; the line is taut only at the full reach.
+    # A failed solve is never read as "taut": the first search (halving towards the reach
+    # from half of it, then bisection) gives way to a scan of the whole reach when a solve
+    # fails, and the bracket is then made of solved distances only.
     reach = math.sqrt(line.length ** 2 - height ** 2)
-    lo, hi = 0.0, None
-    distance = 0.5 * reach
-    for _ in range(60):  # bracket
-        value, _ = tension_at(distance)
-        if value < pretension:
-            lo = distance
-            distance = 0.5 * (distance + reach) if hi is None else 0.5 * (lo + hi)
-        else:
-            hi = distance
-            break
-        if reach - lo < 1e-6:
-            break
-    if hi is None:
-        raise ScenarioError(
-            f'{line.name}: no anchor distance gives a horizontal pretension of '
-            f'{pretension:g} N at water depth {-seabed_z:g} m')
+    lo, hi = _halving_bracket(tension_at, pretension, reach)
+    if lo is None:
+        guess[0] = None
+        lo, hi = _scanned_bracket(tension_at, pretension, reach, line.name, seabed_z, reasons)
     guess[0] = None
-    for _ in range(200):  # bisection: robust against the taut end of the bracket
+    for _ in range(200):  # bisection between solved distances
         mid = 0.5 * (lo + hi)
-        value, trial = tension_at(mid)
+        value, _ = tension_at(mid)
+        if value is None:  # a failure inside the bracket: try its neighbours
+            for shift in (0.25, 0.75):
+                value, _ = tension_at(lo + shift * (hi - lo))
+                if value is not None:
+                    mid = lo + shift * (hi - lo)
+                    break
+            else:
+                raise ScenarioError(f'{line.name}: the pretension rule failed between anchor '
+                                    f'distances {lo:.3f} and {hi:.3f} m ({reasons[-1]})')
         if value < pretension:
             lo = mid
         else:
             hi = mid
         if hi - lo <= 1e-7:
             break
-    return tension_at(0.5 * (lo + hi))[1].anchor
+    value, trial = tension_at(0.5 * (lo + hi))
+    if value is None or abs(value - pretension) > PRETENSION_TOLERANCE * pretension:
+        got = 'no solution' if value is None else f'{value:.6g} N'
+        raise ScenarioError(f'{line.name}: the pretension rule does not reproduce the '
+                            f'pretension {pretension:g} N (got {got})')
+    return trial.anchor
+
+
+def _halving_bracket(tension_at, pretension, reach):
+    """Return (lo, hi) from half the reach halving towards it; (None, None) on a failure."""
+    lo, distance = 0.0, 0.5 * reach
+    for _ in range(60):
+        value, _ = tension_at(distance)
+        if value is None:
+            return None, None
+        if value >= pretension:
+            return lo, distance
+        lo = distance
+        distance = 0.5 * (distance + reach)
+        if reach - lo < 1e-6:
+            break
+    return None, None
+
+
+_SCAN = (1.0 - 1e-6, 1.0 - 1e-4, 1.0 - 1e-3, 0.995, 0.99, 0.98, 0.96, 0.94, 0.92, 0.9, 0.87,
+         0.84, 0.8, 0.75, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.03)
+"""Fractions of the reach the robust search tries, from the taut end down."""
+
+
+def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons):
+    """Return (lo, hi), solved distances around the pretension, scanning from the reach down.
+
+    Raises:
+        ScenarioError: no distance carries the pretension, or none could be solved.
+    """
+    lo = hi = None
+    for fraction in _SCAN:
+        value, _ = tension_at(fraction * reach)
+        if value is None:
+            continue
+        if value >= pretension:
+            hi = fraction * reach
+        else:
+            lo = fraction * reach
+            break
+    if hi is None and lo is None:
+        raise ScenarioError(f'{name}: the pretension rule found no static line solution at any '
+                            f'anchor distance ({reasons[-1]})')
+    if hi is None:
+        raise ScenarioError(
+            f'{name}: no anchor distance gives a horizontal pretension of {pretension:g} N at '
+            f'water depth {-seabed_z:g} m (the line is taut first)')
+    if lo is None:
+        raise ScenarioError(f'{name}: the pretension rule found no anchor distance with a '
+                            f'horizontal pretension below {pretension:g} N')
+    return lo, hi
