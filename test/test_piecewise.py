@@ -137,7 +137,7 @@ def test_shape_reaches_the_far_end_above_the_seabed():
 
 
 def our_line(distance):
-    """The chain–polyester–chain line, anchor ``distance`` m from its fairlead, solved."""
+    """Solve the chain–polyester–chain line with its anchor ``distance`` m from the fairlead."""
     fair = (142.0, 25.0, 0.0)
     angle = math.radians(42.0)
     anchor = (fair[0] + distance * math.cos(angle), fair[1] + distance * math.sin(angle),
@@ -249,8 +249,8 @@ def test_elastic_hanging_part_solves_at_any_height_and_tension():
 @pytest.mark.parametrize('stiffness', ['.inf', '1.23e+8', '1.0e+12'])
 def test_issue_fpso_anchors_reproduce_their_pretension(tmp_path, stiffness):
     """Defect 1: an inextensible (or very soft / stiff) chain's anchors are placed right."""
-    text = (DATA / 'fpso_issue.yaml').read_text().replace('axial_stiffness: 1.23e+9',
-                                                           f'axial_stiffness: {stiffness}')
+    text = (DATA / 'fpso_issue.yaml').read_text()
+    text = text.replace('axial_stiffness: 1.23e+9', f'axial_stiffness: {stiffness}')
     path = tmp_path / 'fpso.yaml'
     path.write_text(text)
     sc = scenario.load(str(path))
@@ -260,8 +260,8 @@ def test_issue_fpso_anchors_reproduce_their_pretension(tmp_path, stiffness):
         distance = math.hypot(line.anchor[0] - f[0], line.anchor[1] - f[1])
         assert distance > 1500.0, line.name  # not under its fairlead
         _, sol = statics.solve_buoys(line, f, system.seabed_z, system.rho, system.g)
-        assert sol.fairlead_segment.horizontal_tension == pytest.approx(spec.pretension,
-                                                                         rel=1e-6)
+        tension = sol.fairlead_segment.horizontal_tension
+        assert tension == pytest.approx(spec.pretension, rel=1e-6)
     if stiffness == '.inf':  # the template's chain: the whole equilibrium converges too
         assert equilibrium.find_equilibrium(system).converged
 
@@ -313,3 +313,48 @@ def test_big_buoys_float_at_the_surface_not_above_it():
     minus[column] -= step
     numeric = (system.rates(plus)[8 + 6 * j] - system.rates(minus)[8 + 6 * j]) / (2 * step)
     assert jac[8 + 6 * j, column] == pytest.approx(numeric, rel=1e-4)
+
+
+def composite_fpso():
+    """The issue's FPSO with chain–polyester–chain lines and a clump on line5 (built in code)."""
+    import dataclasses
+    sc = scenario.load(str(DATA / 'fpso_issue.yaml'))
+    chain = sc.lines[0].chain
+    lines = []
+    for spec in sc.lines:
+        sections = ((chain, 200.0), (POLY, 2000.0), (chain, 200.0))
+        clumps = ((Clump(2.0e5),), (2000.0,)) if spec.name == 'line5' else ((), ())
+        lines.append(dataclasses.replace(spec, sections=sections, clumps=clumps[0],
+                                         clump_distances=clumps[1], reference_buoys=spec.buoys))
+    return dataclasses.replace(sc, lines=tuple(lines))
+
+
+def test_a_mooring_of_composite_lines_has_an_equilibrium_and_an_analytic_jacobian():
+    """The system with sections and a clump: converged, balanced, J = finite differences."""
+    sc = composite_fpso()
+    system = MooringSystem(sc)
+    result = equilibrium.find_equilibrium(system)
+    assert result.converged
+    x = result.state
+    points = system.points(x)
+    kinds = [p['kind'] for p in points[4]]  # line5: anchor, joint, clump, joint, fairlead
+    assert kinds == ['anchor', 'joint', 'clump', 'joint', 'fairlead']
+    assert [p['label'] for p in points[0]][1:5] == ['line1.joint1', 'line1.buoy1',
+                                                    'line1.buoy2', 'line1.joint2']
+    tensions = system.section_tensions(x)
+    assert [t['type'] for t in tensions[4]] == [None, 'poly', 'poly', None]
+    # the fairlead piece's top tension is the fairlead tension
+    assert tensions[0][-1]['tension_top'] == pytest.approx(system.fairlead_tensions(x)[0],
+                                                           rel=1e-12)
+    jac = system.jacobian(x)
+    rng = np.random.default_rng(7)
+    probe = x + rng.normal(0.0, 1.0, x.size) * np.where(np.arange(x.size) % 6 < 3, 0.01, 0.5)
+    jac = system.jacobian(probe)
+    for column in (3, 4, 5, 9, 10, 11, 6 * 8 + 5):
+        step = 1e-4 if column == 5 else 1e-3
+        plus, minus = probe.copy(), probe.copy()
+        plus[column] += step
+        minus[column] -= step
+        numeric = (system.rates(plus) - system.rates(minus)) / (2 * step)
+        scale = np.abs(numeric).max()
+        assert np.abs(jac[:, column] - numeric).max() <= 1e-4 * scale + 1e-9, column

@@ -200,7 +200,9 @@ def test_buoyed_line_statics_converge_or_raise_within_the_iteration_bound(case):
             # at most two starts, then per Newton step one solve and 40 line-search trials
             assert len(calls) <= 2 + statics.MAX_BUOY_NEWTON * 41
     assert np.all(np.isfinite(points)) and np.all(np.isfinite(sol.node_forces()))
-    lift = np.array([[0.0, 0.0, b.net_buoyancy(1025.0, 9.81)] for b in line.buoys]).reshape(-1, 3)
+    # the net buoyancy at each buoy's height (a buoy at the surface has lost some)
+    lift = np.array([[0.0, 0.0, b.lift_at(1025.0, 9.81, p[2] + b.radius)[0]]
+                     for b, p in zip(line.buoys, points)]).reshape(-1, 3)
     residual = sol.node_forces()[1:-1] + lift
     assert np.abs(residual).max(initial=0.0) <= 1e-6  # [N] solve_buoys' tolerance
     for seg in sol.segments:

@@ -61,7 +61,8 @@ def line_utilisation(system, intact, state, condition, tensions, safety_factors,
     names = tuple(spec.name for spec in intact.lines)
     failed = set(condition.failed_lines) if damaged else set()
     model.update({name: 0.0 for name in failed})  # noqa: C420 - a broken line carries nothing
-    strength = {spec.name: spec.chain.breaking_strength for spec in intact.lines}
+    strength = {spec.name: (spec.sections[-1][0] if spec.sections else spec.chain)
+                .breaking_strength for spec in intact.lines}  # the load cell's section
     measured = {name: tension / strength[name] for name, tension in (tensions or {}).items()
                 if strength.get(name)}
     statuses, worst = [], (None, -1.0)

@@ -292,8 +292,8 @@ def markers(system, x, sols, t: float) -> MarkerArray:
         m = marker('lines', i, Marker.LINE_STRIP)
         m.scale.x = 2.0
         m.color.r, m.color.g, m.color.b = 0.9, 0.6, 0.1
-        for k, seg in enumerate(sol.segments):
-            pts = seg.shape(sol.nodes[k], line.segment_lengths[k], line.chain.weight)
+        for k in range(len(sol.segments)):
+            pts = sol.segment_shape(k, line)
             m.points.extend(Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in pts)
         out.markers.append(m)
     for j, buoy in enumerate(system.buoys):

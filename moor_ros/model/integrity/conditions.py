@@ -286,14 +286,21 @@ def line_utilisations(system: MooringSystem, state) -> dict:
     """Return each line's largest tension over its breaking strength at a state.
 
     As ``{line: largest tension along the line / breaking strength}``, NaN for a chain without a
-    breaking strength; raises LineSolveError without a line solution.
+    breaking strength; a line of several sections takes the largest share of any section in
+    its own breaking strength. Raises LineSolveError without a line solution.
     """
     sols, _ = system.solve_lines(state)
     out = {}
     for line, sol in zip(system.lines, sols):
-        strength = line.chain.breaking_strength
-        peak = max(max(seg.tension_a, seg.tension_b) for seg in sol.segments)
-        out[line.name] = peak / strength if strength else math.nan
+        if line.pieces is None:
+            strength = line.chain.breaking_strength
+            peak = max(max(seg.tension_a, seg.tension_b) for seg in sol.segments)
+            out[line.name] = peak / strength if strength else math.nan
+            continue
+        # sections of several types: each against its own breaking strength
+        shares = [max(bottom, top) / t.breaking_strength
+                  for t, _, bottom, top in sol.section_tensions(line) if t.breaking_strength]
+        out[line.name] = max(shares) if shares else math.nan
     return out
 
 

@@ -197,7 +197,7 @@ class LineSolution:
         seg = self.segments[k]
         if pieces is None:
             return seg.shape(self.nodes[k], line.segment_lengths[k], line.chain.weight, samples)
-        raw = _raw(seg)
+        raw = segment_raw_of(seg)
         step = max(2, samples // len(pieces.lengths))
         return np.array(piecewise.shape(raw, pieces.rows(), pieces.loads,
                                         tuple(self.nodes[k]), step))
@@ -207,7 +207,7 @@ class LineSolution:
         pieces = self.segment_pieces(k)
         if pieces is None:
             return []
-        where = piecewise.junctions(_raw(self.segments[k]), pieces.rows(), pieces.loads,
+        where = piecewise.junctions(segment_raw_of(self.segments[k]), pieces.rows(), pieces.loads,
                                     tuple(self.nodes[k]))
         return list(zip(pieces.points, where))
 
@@ -219,7 +219,7 @@ class LineSolution:
             if pieces is None:
                 out.append((line.chain, line.segment_lengths[k], seg.tension_a, seg.tension_b))
                 continue
-            ends = piecewise.piece_tensions(_raw(seg), pieces.rows(), pieces.loads)
+            ends = piecewise.piece_tensions(segment_raw_of(seg), pieces.rows(), pieces.loads)
             out += [(t, length, bottom, top) for t, length, (bottom, top)
                     in zip(pieces.types, pieces.lengths, ends)]
         return out
@@ -255,7 +255,7 @@ class LineSolution:
         return self.segments[-1]
 
 
-def _raw(seg: SegmentSolution) -> tuple:
+def segment_raw_of(seg: SegmentSolution) -> tuple:
     """Return the :class:`.catenary.SegmentRaw` order of a segment solution."""
     return (seg.regime, seg.horizontal_tension, seg.vertical_a, seg.vertical_b,
             seg.grounded_length, seg.direction[0], seg.direction[1], seg.span,

@@ -143,7 +143,7 @@ class _Pieces:
         return height, x, dh_dh, dh_dp, dx_dh, dx_dp, hanging, slope, touch_c
 
     def pull_for(self, height, htens, pieces, loads):
-        """Pull P [N] at an end ``height`` above the seabed for horizontal tension H."""
+        """Return the pull P [N] at an end ``height`` above the seabed, for tension H."""
         if height <= _ON_SEABED:
             return 0.0, None
         whole = self.hang(htens, self.total, pieces, loads)
@@ -173,7 +173,7 @@ class _Pieces:
     # --- regimes ---------------------------------------------------------------------------
 
     def on_seabed(self, span, ex, ey):
-        """Both ends on the seabed: the segment lies straight (stretched) or slack on it."""
+        """Return the solution with both ends on the seabed: straight (stretched) or slack."""
         if span <= self.length:
             return ('slack', 0.0, 0.0, 0.0, self.length, ex, ey, span, (0.0,) * 9, 0)
         if self.inextensible:
@@ -185,7 +185,7 @@ class _Pieces:
                 (1.0 / stretch, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0)
 
     def slack(self, h_a, h_b, span, ex, ey):
-        """The H = 0 solution when the grounded length covers the span, else None."""
+        """Return the H = 0 solution when the grounded length covers the span, else None."""
         p_a, walk_a = self.pull_for(h_a, 0.0, self.pieces, self.loads)
         p_b, walk_b = self.pull_for(h_b, 0.0, *self.reverse)
         if p_a is None or p_b is None:
@@ -199,7 +199,7 @@ class _Pieces:
                 (0.0, 0.0, 0.0, 0.0, d_a, 0.0, 0.0, 0.0, d_b), 0)
 
     def sums(self, htens, v_b):
-        """Span, rise and their derivatives of the free shape with (H, V_b); and V_a."""
+        """Return the span, rise, their derivatives in (H, V_b) and V_a of the free shape."""
         x = z = dx_dh = dx_dv = dz_dv = 0.0
         top = v_b
         n = len(self.pieces)
@@ -218,7 +218,7 @@ class _Pieces:
         return x, z, dx_dh, dx_dv, dz_dv, low
 
     def free(self, span, rise, ex, ey):
-        """The free-hanging solution (no seabed), or LineSolveError."""
+        """Return the free-hanging solution (no seabed), or raise LineSolveError."""
         chord = math.hypot(span, rise)
         if self.inextensible and chord >= self.length:
             raise LineSolveError(f'segment is taut: chord {chord:.3f} m >= length '
@@ -260,7 +260,7 @@ class _Pieces:
                 (i00, -i01, i01, i01, -i11, i11, i01, -i11, i11), it + 1)
 
     def sags_below(self, free, h_a, h_b):
-        """Whether the free solution dips below the seabed between its ends."""
+        """Return whether the free solution dips below the seabed between its ends."""
         htens, v_a, v_b = free[1], free[2], free[3]
         if v_a >= 0.0 or v_b <= 0.0:  # monotone: the lowest point is an end
             return False
@@ -268,7 +268,7 @@ class _Pieces:
         return drop > h_a + 1e-9 * self.length
 
     def contact_state(self, htens, h_a, h_b):
-        """At H: the pulls, the span of the seabed regime and its partials."""
+        """Return the pulls, the span of the seabed regime and its partials at H."""
         p_a, walk_a = self.pull_for(h_a, htens, self.pieces, self.loads)
         p_b, walk_b = self.pull_for(h_b, htens, *self.reverse)
         if p_a is None or p_b is None:
@@ -292,7 +292,7 @@ class _Pieces:
         return p_a, p_b, x, sum(grounded), jac, min(grounded), hangs
 
     def contact(self, h_a, h_b, span, ex, ey):
-        """The seabed-regime solution, or None when the touchdowns would cross."""
+        """Return the seabed-regime solution, or None when the touchdowns would cross."""
         lo, hi = 0.0, None
         htens = 0.1 * self.total
         state = None
@@ -337,7 +337,7 @@ class _Pieces:
 
 
 def _hung(walk):
-    """Hanging length of a walk (0 for an end on the seabed)."""
+    """Return the hanging length of a walk (0 for an end on the seabed)."""
     return 0.0 if walk is None else sum(walk[6])
 
 
@@ -408,7 +408,7 @@ def stretch_extent(htens, w, c, kind, ell, v0, v1, ground=None):
 
 
 def _ground(raw):
-    """Grounded extent per metre of a slack segment (None: stretched by H)."""
+    """Return the grounded extent per metre of a slack segment (None: stretched by H)."""
     if raw[0] != 'slack' or raw[4] <= 0.0:
         return None
     return raw[7] / raw[4]
@@ -462,3 +462,23 @@ def shape(raw, pieces, loads, p_a, samples=8):
             s += dx
             z += dz
     return out
+
+
+def lowest_height(raw, pieces, loads, z_a, seabed_z):
+    """Return the height [m] of the segment's lowest point (an end, a sag point or the seabed)."""
+    regime, htens, v_a, v_b = raw[0], raw[1], raw[2], raw[3]
+    z_b = z_a + sum(dz for _, dz in _extents(raw, pieces, loads))
+    if regime != 'free':
+        return seabed_z if raw[4] > 0.0 else min(z_a, z_b)
+    if v_a >= 0.0 or v_b <= 0.0:
+        return min(z_a, z_b)
+    return z_a - _Pieces(pieces, loads).hang(htens, -v_a, pieces, loads)[0]
+
+
+def _extents(raw, pieces, loads):
+    """Yield the (dx, dz) of every stretch of a solved segment, from end a."""
+    ground = _ground(raw)
+    for k, stretches in enumerate(portions(raw, pieces, loads)):
+        _, w, c = pieces[k]
+        for kind, ell, v0, v1 in stretches:
+            yield stretch_extent(raw[1], w, c, kind, ell, v0, v1, ground)

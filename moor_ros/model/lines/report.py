@@ -5,8 +5,9 @@
 from dataclasses import dataclass
 import math
 
+from moor_ros.model.lines import piecewise
 from moor_ros.model.lines.catenary import SegmentSolution
-from moor_ros.model.lines.line import Line, LineSolution
+from moor_ros.model.lines.line import Line, LineSolution, segment_raw_of
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,14 @@ def line_report(line: Line, sol: LineSolution, seabed_z: float) -> LineReport:
     """Build the :class:`LineReport` of one solved line."""
     ac, sc = sol.segments[0], sol.segments[-1]
     h1 = h2a = h2b = None
-    if line.buoys:
+    pieces = sol.segment_pieces(len(sol.segments) - 1)
+    if line.buoys and pieces is not None:  # SC of several pieces: its lowest point walked
+        h1 = float(sol.nodes[-2][2] - seabed_z)
+        lowest = piecewise.lowest_height(segment_raw_of(sc), pieces.rows(), pieces.loads,
+                                         float(sol.nodes[-2][2]), seabed_z)
+        h2a = float(sol.nodes[-2][2] - lowest)
+        h2b = float(sol.nodes[-1][2] - lowest)
+    elif line.buoys:
         w, ea = line.chain.weight, line.chain.axial_stiffness
         h1 = float(sol.nodes[-2][2] - seabed_z)
         if sc.regime != 'free' or sc.vertical_a < 0.0:  # SC sags below the buoy

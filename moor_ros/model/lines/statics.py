@@ -62,6 +62,7 @@ def solve_buoys(line: Line, fairlead_position, seabed_z: float, rho: float, g: f
     pts = np.array(default if guess is None else guess, dtype=float).reshape(n, 3)
     if n == 0:
         return pts, solve_line(line, pts, fairlead_position, seabed_z)
+
     def lifts(points):
         """Net buoyancy and its slope per buoy (the surface takes buoyancy away)."""
         return [b.lift_at(rho, g, z + b.radius) for b, z in zip(line.buoys, points[:, 2])]
@@ -161,7 +162,10 @@ def place_anchor(line: Line, fairlead_position, orientation: float, pretension: 
     lo, hi = _halving_bracket(tension_at, pretension, reach)
     if lo is None:
         guess[0] = None
-        lo, hi = _scanned_bracket(tension_at, pretension, reach, line.name, seabed_z, reasons)
+        stiffness = min(t.axial_stiffness for k in range(len(line.segment_lengths))
+                        for t, _ in line.segment_types(k))
+        lo, hi = _scanned_bracket(tension_at, pretension, reach, line.name, seabed_z, reasons,
+                                  stiffness)
     guess[0] = None
     for _ in range(200):  # bisection between solved distances
         mid = 0.5 * (lo + hi)
@@ -210,8 +214,11 @@ _SCAN = (1.0 - 1e-6, 1.0 - 1e-4, 1.0 - 1e-3, 0.995, 0.99, 0.98, 0.96, 0.94, 0.92
 """Fractions of the reach the robust search tries, from the taut end down."""
 
 
-def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons):
+def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons, stiffness):
     """Return (lo, hi), solved distances around the pretension, scanning from the reach down.
+
+    An elastic line (``stiffness``, its smallest EA [N], finite) may carry the pretension only
+    stretched beyond its reach: the scan then goes on beyond it.
 
     Raises:
         ScenarioError: no distance carries the pretension, or none could be solved.
@@ -226,6 +233,17 @@ def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons):
         else:
             lo = fraction * reach
             break
+    if hi is None and lo is not None and math.isfinite(stiffness):
+        strain = pretension / stiffness
+        for k in range(60):
+            distance = reach * (1.0 + strain * 2.0 ** k)
+            value, _ = tension_at(distance)
+            if value is None:
+                continue
+            if value >= pretension:
+                hi = distance
+                break
+            lo = distance
     if hi is None and lo is None:
         raise ScenarioError(f'{name}: the pretension rule found no static line solution at any '
                             f'anchor distance ({reasons[-1]})')
