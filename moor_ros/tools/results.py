@@ -73,14 +73,25 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
             utilisation = line_utilisations(system, state)
         except LineSolveError:
             utilisation = {}
+    points = pieces = None
+    if sols is not None:
+        points, pieces = system.points(state), system.section_tensions(state)
     lines = []
-    for i, line in enumerate(system.lines):
+    for i, (line, spec) in enumerate(zip(system.lines, system.scenario.lines)):
         entry = {'name': line.name, 'anchor': [float(c) for c in line.anchor],
                  'fairlead': [float(c) for c in fair[i]],
                  'length_ac': float(line.segment_lengths[0]),
                  'length_sc': float(line.segment_lengths[-1]),
                  'segment_lengths': [float(s) for s in line.segment_lengths],
-                 'weight_per_length': line.chain.weight}
+                 'weight_per_length': line.chain.weight,
+                 'sections': [dict(line_type_dict(t), length=float(length))
+                              for t, length in (spec.sections or ((spec.chain, spec.length),))],
+                 'clumps': [{'distance_from_fairlead': float(d), 'weight': float(c.weight)}
+                            for c, d in zip(spec.clumps, spec.clump_distances)]}
+        if points is not None:
+            entry['points'] = [{'kind': p['kind'], 'label': p['label'],
+                                'position': list(p['position'])} for p in points[i]]
+            entry['pieces'] = pieces[i]
         if sols is not None:
             rep = line_report(line, sols[i], system.seabed_z)
             entry.update({'h1': rep.h1, 'h2A': rep.h2A, 'h2B': rep.h2B,
@@ -104,6 +115,24 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
                       'net_buoyancy': buoy.net_buoyancy(system.rho, system.g)})
     return {'vessel': {'x': float(state[3]), 'y': float(state[4]), 'yaw': float(state[5])},
             'lines': lines, 'buoys': buoys}
+
+
+def line_type_dict(line_type) -> dict:
+    """Return a line type's data for JSON (EA null: inextensible; MBL null: not given)."""
+    ea = line_type.axial_stiffness
+    return {'type': line_type.name, 'kind': line_type.kind,
+            'weight': float(line_type.weight),
+            'axial_stiffness': None if math.isinf(ea) else float(ea),
+            'nominal_diameter': float(line_type.nominal_diameter
+                                      if line_type.nominal_diameter is not None
+                                      else line_type.diameter),
+            'drag_diameter': float(line_type.diameter),
+            'cd_normal': float(line_type.cd_normal),
+            'cd_tangential': float(line_type.cd_tangential),
+            'ca_normal': float(line_type.ca_normal),
+            'ca_tangential': float(line_type.ca_tangential),
+            'breaking_strength': None if line_type.breaking_strength is None
+            else float(line_type.breaking_strength)}
 
 
 def equilibrium_text(doc: dict) -> str:
