@@ -99,12 +99,62 @@ def _section(data: dict, name: str) -> dict:
     return data[name]
 
 
+def _line_length(line: dict):
+    """Return a raw line's total length: ``length`` or its sections' sum (None if not given)."""
+    if _is_number(line.get('length')):
+        return line['length']
+    sections = line.get('sections')
+    if isinstance(sections, list) and sections and all(
+            isinstance(s, dict) and _is_number(s.get('length')) for s in sections):
+        return sum(s['length'] for s in sections)
+    return None
+
+
+def _from_fairlead(buoy: dict, length):
+    """Return a raw buoy's distance from the fairlead, converted when given from the anchor."""
+    distance = buoy.get('distance_from_fairlead')
+    if _is_number(distance):
+        return distance
+    distance = buoy.get('distance_from_anchor')
+    if _is_number(distance) and length is not None:
+        return length - distance
+    return None
+
+
+def _nearest_buoy(line: dict):
+    """Return ``(buoy, its distance from the fairlead)`` of a raw line's fairlead-nearest buoy.
+
+    ``(None, None)`` when the line has no buoy with a distance; a list given fairlead-first
+    (today's files) gives its first buoy.
+    """
+    buoys = line.get('buoys') if isinstance(line, dict) else None
+    if not isinstance(buoys, list):
+        return None, None
+    length = _line_length(line)
+    placed = [(d, k) for k, b in enumerate(buoys) if isinstance(b, dict)
+              for d in (_from_fairlead(b, length),) if d is not None]
+    if not placed:
+        first = buoys[0] if buoys and isinstance(buoys[0], dict) else None
+        return first, None
+    distance, index = min(placed)
+    return buoys[index], distance
+
+
 def _first_buoy(raw: dict):
     """Return the fairlead-nearest buoy of the first line that has buoys, or None."""
     for line in raw.get('lines') or []:
         buoys = line.get('buoys') if isinstance(line, dict) else None
         if isinstance(buoys, list) and buoys:
-            return buoys[0] if isinstance(buoys[0], dict) else None
+            return _nearest_buoy(line)[0]
+    return None
+
+
+def _read_suspended_length(raw: dict):
+    """Return the first buoy-carrying line's suspended length (fairlead to nearest buoy)."""
+    for line in raw.get('lines') or []:
+        buoys = line.get('buoys') if isinstance(line, dict) else None
+        if isinstance(buoys, list) and buoys:
+            return _nearest_buoy(line)[1]
     return None
 
 
@@ -143,17 +193,26 @@ def _write_diameter(data, value):
 
 
 def _write_suspended_length(data, value):
-    """Move the fairlead-nearest buoy of every line to ``value``.
+    """Move the fairlead-nearest buoy of every line to ``value`` from the fairlead.
 
-    The line's other buoys move with it.
+    The line's other buoys move with it (its clump weights stay); a buoy given by
+    ``distance_from_anchor`` keeps that key, moved the other way.
     """
-    for buoys in _buoy_lists(data):
-        if not isinstance(buoys[0], dict):
+    for line in data.get('lines') or []:
+        buoys = line.get('buoys') if isinstance(line, dict) else None
+        if not isinstance(buoys, list) or not buoys:
             continue
-        first = buoys[0].get('distance_from_fairlead')
-        shift = value - (first if _is_number(first) else value)
+        nearest, first = _nearest_buoy(line)
+        if nearest is None:
+            continue
+        shift = value - (first if first is not None else value)
         for buoy in buoys:
-            if isinstance(buoy, dict):
+            if not isinstance(buoy, dict):
+                continue
+            present = buoy.get('distance_from_anchor')
+            if 'distance_from_fairlead' not in buoy and _is_number(present):
+                buoy['distance_from_anchor'] = present - shift
+            else:
                 present = buoy.get('distance_from_fairlead')
                 buoy['distance_from_fairlead'] = (present if _is_number(present) else 0.0) \
                     + shift
@@ -183,7 +242,7 @@ PARAMETERS = {p.name: p for p in (
                 'with it)',
         label='suspended length $l_{w2}$', warn=50.0, warn_note='',
         search=('line', 1.0, -1.0), steps=40,  # 1 m to the line length less 1 m
-        read=_read_buoy('distance_from_fairlead'), write=_write_suspended_length,
+        read=_read_suspended_length, write=_write_suspended_length,
         moves_buoys=True),
     Parameter(
         name='current_speed', unit='m/s', yaml_path='current.speed', low=0.0, high=10.0,

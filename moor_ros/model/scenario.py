@@ -19,14 +19,20 @@ from moor_ros.model.errors import ScenarioError
 from moor_ros.model.hull import registry as hull_models
 from moor_ros.model.hull.all_angle import HullCoefficients
 from moor_ros.model.lines.drag import registry as line_drags
-from moor_ros.model.lines.line import Buoy, Chain
+from moor_ros.model.lines.line import Buoy, Chain, Clump
 from moor_ros.model.parameters import CANONICAL, CURRENT, PARAMETERS
+from moor_ros.model.schema import check_keys, Fields, find, LINE_TYPE_KINDS, SCHEMA
+from moor_ros.model.schema import without_ignored
 import yaml
 
 
 LINE_DRAG_MODES = line_drags.names()
 """The registered line-drag formulations (:data:`.lines.drag.registry.FORMULATIONS`)."""
-CURRENT_PROFILES = ('uniform', 'linear')
+CURRENT_PROFILES = find('current.profile').choices
+BUOYANCY_KEYS = ('weight', 'weight_per_diameter_squared', 'net_buoyancy')
+"""A buoy's buoyancy is given by exactly one of these."""
+DISTANCE_KEYS = ('distance_from_fairlead', 'distance_from_anchor')
+"""An attachment's place along its line is given by exactly one of these."""
 
 
 @dataclass(frozen=True)
@@ -52,14 +58,17 @@ class LineSpec:
     name: str
     fairlead: tuple  # body frame [m]
     orientation: float  # [rad] from the vessel X axis
-    length: float  # [m]
-    chain: Chain
+    length: float  # [m] total, of all sections
+    chain: Chain  # the anchor-side section's line type
     buoy_distances: tuple  # [m] from the fairlead, nearest first
     buoys: tuple  # Buoy, nearest to the fairlead first
     anchor: tuple  # inertial [m], or None when placed by pretension
     pretension: float  # [N] horizontal, or None
     reference_buoys: tuple  # design buoys the pretension is given for
     reference_distances: tuple  # [m] their distances from the fairlead
+    sections: tuple = ()  # ((Chain, length [m]), ...) anchor -> fairlead; legacy: one
+    clumps: tuple = ()  # Clump, nearest to the fairlead first
+    clump_distances: tuple = ()  # [m] from the fairlead, nearest first
 
 
 @dataclass(frozen=True)
@@ -99,7 +108,7 @@ class Scenario:
             current[PARAMETERS[key].yaml_path.partition('.')[2]] = \
                 float(value) if isinstance(value, (int, float)) and \
                 not isinstance(value, bool) else value
-        speed, direction = _current(_Fields(current, 'current'))
+        speed, direction = _current(Fields(current, 'current', SCHEMA.key('current')))
         return replace(self, current_speed=speed, current_direction=direction,
                        source=dict(self.source, current=current))
 
@@ -209,7 +218,7 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
     pretension depend only on the depth and the reference design, so they move only with
     ``water_depth``.
     """
-    data = copy.deepcopy(raw)
+    data = _tree_copy(raw)
     if any(key in PARAMETERS and PARAMETERS[key].moves_buoys for key in overrides):
         _freeze_reference_design(data)
     for key, value in overrides.items():
@@ -218,6 +227,19 @@ def apply_overrides(raw: dict, overrides: dict) -> dict:
                                 f'{", ".join(CANONICAL)})')
         PARAMETERS[key].write(data, value)
     return data
+
+
+def _tree_copy(value):
+    """Return a deep copy in which no mapping or list is shared (YAML aliases are unshared).
+
+    A YAML alias (``buoys: *two_buoys``) makes several lines hold the same list; an override
+    written into one line must not reach the others.
+    """
+    if isinstance(value, dict):
+        return {key: _tree_copy(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_tree_copy(item) for item in value]
+    return copy.deepcopy(value)
 
 
 def freeze_reference_design(raw: dict) -> dict:
@@ -241,126 +263,37 @@ def _freeze_reference_design(data):
             anchor['reference_buoys'] = copy.deepcopy(line.get('buoys') or [])
 
 
-def _float_or_text(text, allow_inf):
-    if allow_inf and text.strip().lower() in ('inf', '.inf'):
-        return math.inf
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
-def _finite_float(value, allow_inf, name):
-    """float(value); an integer too large for a float is refused like infinity."""
-    try:
-        return float(value)
-    except OverflowError:
-        if allow_inf:
-            return math.inf if value > 0 else -math.inf
-        raise ScenarioError(f'{name} = {str(value)[:20]}... ({len(str(value))} digits): must '
-                            f'be finite') from None
-
-
-class _Fields:
-    """Typed, range-checked access to one mapping of the raw scenario."""
-
-    def __init__(self, data, path):
-        if not isinstance(data, dict):
-            raise ScenarioError(f'{path or "scenario"}: expected a mapping, got '
-                                f'{type(data).__name__} {data!r}')
-        self.data = data
-        self.path = path
-
-    def name(self, key):
-        return f'{self.path}.{key}' if self.path else key
-
-    def has(self, key):
-        return self.data.get(key) is not None
-
-    def raw(self, key, default=...):
-        if key not in self.data or self.data[key] is None:
-            if default is ...:
-                raise ScenarioError(f'{self.name(key)}: required field is missing')
-            return default
-        return self.data[key]
-
-    def number(self, key, default=..., minimum=None, maximum=None, positive=False,
-               allow_inf=False):
-        value = self.raw(key, default)
-        if isinstance(value, str):  # YAML 1.1 reads 1.5e8 (no exponent sign) as a string
-            value = _float_or_text(value, allow_inf)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be a number')
-        value = _finite_float(value, allow_inf, self.name(key))
-        if math.isnan(value) or (math.isinf(value) and not allow_inf):
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
-        if positive and not value > 0.0:
-            raise ScenarioError(f'{self.name(key)} = {value:g}: must be > 0')
-        if minimum is not None and value < minimum:
-            raise ScenarioError(f'{self.name(key)} = {value:g}: must be >= {minimum:g}')
-        if maximum is not None and value > maximum:
-            raise ScenarioError(f'{self.name(key)} = {value:g}: must be <= {maximum:g}')
-        return value
-
-    def vector(self, key, size, default=...):
-        value = self.raw(key, default)
-        if (not isinstance(value, (list, tuple)) or len(value) != size
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                           for v in value)):
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be a list of {size} '
-                                f'numbers')
-        numbers = tuple(_finite_float(v, False, self.name(key)) for v in value)
-        if not all(math.isfinite(v) for v in numbers):
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be finite')
-        return numbers
-
-    def section(self, key, default=...):
-        return _Fields(self.raw(key, default), self.name(key))
-
-    def choice(self, key, options, default=...):
-        value = self.raw(key, default)
-        if value is False:
-            value = 'off'
-        if value not in options:
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be one of '
-                                f'{", ".join(map(str, options))}')
-        return value
-
-    def flag(self, key, default=...):
-        value = self.raw(key, default)
-        if not isinstance(value, bool):
-            raise ScenarioError(f'{self.name(key)} = {value!r}: must be true or false')
-        return value
-
-
 def parse(raw: dict) -> Scenario:
-    """Validate a raw scenario dictionary and build the :class:`Scenario`."""
-    top = _Fields(raw, '')
-    name = str(top.raw('name', 'unnamed'))
+    """Validate a raw scenario dictionary and build the :class:`Scenario`.
+
+    Every key is checked against :data:`.schema.SCHEMA` first: an unknown key is refused with
+    its path and the nearest valid name (keys starting with ``x-`` are ignored).
+    """
+    top = Fields(raw, '', SCHEMA)
+    check_keys(raw)
+    name = str(top.raw('name'))
     water = top.section('water')
-    rho = water.number('density', positive=True, maximum=2000.0)
-    g = water.number('gravity', positive=True, maximum=100.0)
-    depth = water.number('depth', positive=True, maximum=PARAMETERS['water_depth'].high)
+    rho = water.number('density')
+    g = water.number('gravity')
+    depth = water.number('depth')
     current = top.section('current')
     speed, direction = _current(current)
     vessel = _parse_vessel(top.section('vessel'), rho)
-    chains = top.section('chains')
-    chain_types = {key: _parse_chain(chains.section(key)) for key in chains.data}
+    types = _line_types(top)
     lines_raw = top.raw('lines')
     if not isinstance(lines_raw, list) or not lines_raw:
         raise ScenarioError(f'lines = {lines_raw!r}: must be a non-empty list')
-    lines = tuple(_parse_line(_Fields(item, f'lines[{i}]'), chain_types, rho, g, depth)
-                  for i, item in enumerate(lines_raw))
+    lines = tuple(_parse_line(item, types, rho, g, depth) for item in top.items('lines'))
     names = [line.name for line in lines]
     if len(set(names)) != len(names):
         raise ScenarioError(f'lines: names must be unique, got {names}')
-    profile = current.choice('profile', CURRENT_PROFILES, 'uniform')
-    drag = top.section('drag', {})
-    buoy_drag = drag.raw('buoys', True)
+    profile = current.choice('profile')
+    drag = top.section('drag')
+    buoy_drag = drag.raw('buoys')
     if not (isinstance(buoy_drag, bool) or buoy_drag == 'horizontal'):
         raise ScenarioError(f'drag.buoys = {buoy_drag!r}: must be true, false or horizontal '
                             f'(surge and sway only)')
-    line_drag, options = line_drags.parse(drag.raw('lines', line_drags.DEFAULT))
+    line_drag, options = line_drags.parse(without_ignored(drag.raw('lines')))
     if profile != 'uniform' and line_drag in ('current', 'motion'):
         raise ScenarioError(f'current.profile = {profile!r}: the {line_drag!r} line drag '
                             f'assumes a uniform current (use published or off)')
@@ -371,123 +304,216 @@ def parse(raw: dict) -> Scenario:
                     buoy_drag_heave=buoy_drag is True, current_profile=profile)
 
 
-def _current(current: _Fields) -> tuple:
+def _current(current: Fields) -> tuple:
     """(speed [m/s], direction [rad]) of the scenario's ``current`` section."""
-    speed, direction = PARAMETERS['current_speed'], PARAMETERS['current_direction']
-    return (current.number('speed', minimum=speed.low, maximum=speed.high),
-            math.radians(current.number('direction', minimum=direction.low,
-                                        maximum=direction.high)))
+    return current.number('speed'), math.radians(current.number('direction'))
 
 
-def _parse_vessel(f: _Fields, rho: float) -> Vessel:
+def _parse_vessel(f: Fields, rho: float) -> Vessel:
     hull = f.section('hull')
     try:
         coeffs = HullCoefficients(
-            rho=rho, length=f.number('length', positive=True),
-            draft=f.number('draft', positive=True), x0=hull.number('x0'),
-            xvr=hull.number('xvr'), yv=hull.number('yv'), yr=hull.number('yr'),
-            nv=hull.number('nv'), nr=hull.number('nr'),
-            cross_flow_drag=hull.number('cross_flow_drag', minimum=0.0))
-        model = hull.raw('model', hull_models.DEFAULT)
+            rho=rho, length=f.number('length'), draft=f.number('draft'),
+            x0=hull.number('x0'), xvr=hull.number('xvr'), yv=hull.number('yv'),
+            yr=hull.number('yr'), nv=hull.number('nv'), nr=hull.number('nr'),
+            cross_flow_drag=hull.number('cross_flow_drag'))
+        model = hull.raw('model')
         hull_models.make(model, coeffs)  # validated by building it once
     except ScenarioError:
         raise
     except ValueError as err:
         raise ScenarioError(f'vessel.hull: {err}') from None
-    load = f.section('external_load', {})
-    pose = f.section('initial_pose', {})
+    load = f.section('external_load')
+    pose = f.section('initial_pose')
     return Vessel(
-        mass=f.number('mass', positive=True),
-        added_mass_surge=f.number('added_mass_surge', minimum=0.0),
-        added_mass_sway=f.number('added_mass_sway', minimum=0.0),
-        inertia_yaw=f.number('inertia_yaw', positive=True),
-        added_inertia_yaw=f.number('added_inertia_yaw', minimum=0.0),
+        mass=f.number('mass'),
+        added_mass_surge=f.number('added_mass_surge'),
+        added_mass_sway=f.number('added_mass_sway'),
+        inertia_yaw=f.number('inertia_yaw'),
+        added_inertia_yaw=f.number('added_inertia_yaw'),
         hull=coeffs,
-        beam=f.number('beam', positive=True),
-        external_load=(load.number('surge', 0.0), load.number('sway', 0.0),
-                       load.number('yaw', 0.0)),
-        initial_pose=(pose.number('x', 0.0), pose.number('y', 0.0),
-                      math.radians(pose.number('heading', 0.0, -360.0, 360.0))),
+        beam=f.number('beam'),
+        external_load=(load.number('surge'), load.number('sway'), load.number('yaw')),
+        initial_pose=(pose.number('x'), pose.number('y'),
+                      math.radians(pose.number('heading'))),
         hull_model=model)
 
 
-def _parse_chain(f: _Fields) -> Chain:
-    return Chain(weight=f.number('weight', positive=True),
-                 axial_stiffness=f.number('axial_stiffness', math.inf, positive=True,
-                                          allow_inf=True),
-                 diameter=f.number('diameter', positive=True, maximum=2.0),
-                 cd_normal=f.number('cd_normal', minimum=0.0, maximum=10.0),
-                 cd_tangential=f.number('cd_tangential', minimum=0.0, maximum=10.0),
-                 breaking_strength=f.number('breaking_strength', None, positive=True)
-                 if f.has('breaking_strength') else None)
+def _line_types(top: Fields) -> dict:
+    """Return the line types by name: ``chains`` (legacy) and ``line_types``, one namespace."""
+    types = {name: _parse_chain(f, name) for name, f in top.entries('chains')}
+    for name, f in top.entries('line_types'):
+        if name in types:
+            raise ScenarioError(f'line_types.{name}: also a name of chains (chains and '
+                                f'line_types are one namespace)')
+        types[name] = _parse_line_type(f, name)
+    return types
 
 
-def _parse_buoy(f: _Fields) -> Buoy:
-    diameter = f.number('diameter', positive=True, maximum=PARAMETERS['buoy_diameter'].high)
-    if f.has('weight') == f.has('weight_per_diameter_squared'):
-        raise ScenarioError(f'{f.path}: give exactly one of weight [N] and '
-                            f'weight_per_diameter_squared [N/m^2]')
-    if f.has('weight'):
-        weight = f.number('weight', minimum=0.0)
+def _parse_chain(f: Fields, name) -> Chain:
+    """A legacy ``chains`` entry: a line type of kind chain."""
+    return Chain(weight=f.number('weight'), axial_stiffness=f.number('axial_stiffness'),
+                 diameter=f.number('diameter'), cd_normal=f.number('cd_normal'),
+                 cd_tangential=f.number('cd_tangential'),
+                 breaking_strength=f.number('breaking_strength'), name=name)
+
+
+def _parse_line_type(f: Fields, name) -> Chain:
+    """A ``line_types`` entry; ``Chain.diameter`` is its drag diameter."""
+    kind = f.raw('kind')
+    if kind not in LINE_TYPE_KINDS:
+        raise ScenarioError(f'{f.name("kind")} = {kind!r}: must be one of '
+                            f'{", ".join(LINE_TYPE_KINDS)}')
+    weight = f.number('weight')
+    stiffness = f.number('axial_stiffness')
+    nominal = f.number('nominal_diameter')
+    drag = f.number('drag_diameter')
+    return Chain(weight=weight, axial_stiffness=stiffness,
+                 diameter=nominal if drag is None else drag, cd_normal=f.number('cd_normal'),
+                 cd_tangential=f.number('cd_tangential'),
+                 breaking_strength=f.number('breaking_strength'), kind=kind,
+                 nominal_diameter=nominal, ca_normal=f.number('ca_normal'),
+                 ca_tangential=f.number('ca_tangential'), name=name)
+
+
+def _parse_buoy(f: Fields, rho: float, g: float) -> Buoy:
+    diameter = f.number('diameter')
+    given = [key for key in BUOYANCY_KEYS if f.has(key)]
+    if len(given) != 1:
+        raise ScenarioError(f'{f.path}: give exactly one of weight [N], '
+                            f'weight_per_diameter_squared [N/m^2] and net_buoyancy [N]'
+                            + (f' (got {", ".join(given)})' if given else ''))
+    if given == ['weight']:
+        weight = f.number('weight')
+    elif given == ['weight_per_diameter_squared']:
+        weight = f.number('weight_per_diameter_squared') * diameter ** 2
     else:
-        weight = f.number('weight_per_diameter_squared', minimum=0.0) * diameter ** 2
+        net = f.number('net_buoyancy')
+        displaced = rho * g * math.pi * diameter ** 3 / 6.0
+        if net > displaced:
+            raise ScenarioError(f'{f.name("net_buoyancy")} = {net:g}: must be at most the '
+                                f'weight of the water the buoy displaces, {displaced:g} N')
+        weight = displaced - net
     return Buoy(diameter=diameter, weight=weight,
-                drag_coefficient=f.number('drag_coefficient', minimum=0.0, maximum=10.0))
+                drag_coefficient=f.number('drag_coefficient'))
 
 
-def _parse_line(f: _Fields, chains: dict, rho: float, g: float, depth: float) -> LineSpec:
+def _parse_clump(f: Fields, rho: float, g: float) -> Clump:
+    return Clump(weight=f.number('weight'))
+
+
+def _type_ref(f: Fields, key: str, types: dict, rule: str) -> Chain:
+    """The line type a line or section names (``chain``, ``type``)."""
+    value = f.raw(key)
+    if value is None:
+        raise ScenarioError(f'{f.name(key)}: required field is missing{rule}')
+    if not isinstance(value, (str, int, float)) or value not in types:
+        raise ScenarioError(f'{f.name(key)} = {value!r}: not one of the chains and line_types '
+                            f'{sorted(map(str, types))}')
+    return types[value]
+
+
+MAX_LINE_LENGTH = find('lines.length').maximum
+"""The longest line [m] (and the longest sum of a line's sections)."""
+
+
+def _composition(f: Fields, types: dict) -> tuple:
+    """Return the line's sections ``((Chain, length), ...)``, anchor to fairlead."""
+    if not f.has('sections'):
+        chain = _type_ref(f, 'chain', types, ' (or give sections)')
+        if not f.has('length'):
+            raise ScenarioError(f'{f.name("length")}: required field is missing (the line '
+                                f'is given by chain and length)')
+        return ((chain, f.number('length')),)
+    if f.has('chain') or f.has('length'):
+        raise ScenarioError(f'{f.path}: give either chain and length, or sections, not both')
+    items = f.raw('sections')
+    if not isinstance(items, list) or not items:
+        raise ScenarioError(f'{f.name("sections")} = {items!r}: must be a non-empty list')
+    sections = tuple((_type_ref(s, 'type', types, ''), s.number('length'))
+                     for s in f.items('sections'))
+    total = sum(length for _, length in sections)
+    if total > MAX_LINE_LENGTH:
+        raise ScenarioError(f'{f.name("sections")}: total length {total:g} m: must be <= '
+                            f'{MAX_LINE_LENGTH:g}')
+    return sections
+
+
+def _parse_line(f: Fields, types: dict, rho: float, g: float, depth: float) -> LineSpec:
     name = str(f.raw('name'))
-    chain_name = f.raw('chain')
-    if not isinstance(chain_name, (str, int, float)) or chain_name not in chains:
-        raise ScenarioError(f'{f.name("chain")} = {chain_name!r}: not one of the chains '
-                            f'{sorted(map(str, chains))}')
-    length = f.number('length', positive=True, maximum=1e5)
-    fairlead = f.vector('fairlead', 3)
+    sections = _composition(f, types)
+    length = sum(part for _, part in sections) if len(sections) > 1 else sections[0][1]
+    fairlead = f.vector('fairlead')
     if not -depth < fairlead[2] <= 0.0:
         raise ScenarioError(f'{f.name("fairlead")} z = {fairlead[2]:g}: must lie in the '
                             f'water column (-{depth:g} < z <= 0)')
-    buoys, distances = _parse_buoys(f, 'buoys', length)
+    buoys = _attachments(f, 'buoys', length, _parse_buoy, rho, g)
+    clumps = _attachments(f, 'clumps', length, _parse_clump, rho, g)
+    _check_distinct(f.path, buoys + clumps)
     anchor = f.section('anchor')
     if anchor.has('position') == anchor.has('pretension'):
         raise ScenarioError(f'{anchor.path}: give exactly one of position [x, y, z] and '
                             f'pretension [N]')
     position = pretension = None
-    ref_buoys, ref_distances = buoys, distances
+    reference = buoys
     if anchor.has('position'):
-        position = anchor.vector('position', 3)
+        position = anchor.vector('position')
         if not -depth - 1e-9 <= position[2] < 0.0:
             raise ScenarioError(f'{anchor.name("position")} z = {position[2]:g}: must be on '
                                 f'or above the seabed at -{depth:g} m')
     else:
-        pretension = anchor.number('pretension', positive=True)
+        pretension = anchor.number('pretension')
         if anchor.has('reference_buoys'):
-            ref_buoys, ref_distances = _parse_buoys(anchor, 'reference_buoys', length)
-    for buoy in buoys:
+            reference = _attachments(anchor, 'reference_buoys', length, _parse_buoy, rho, g)
+            _check_distinct(anchor.path, reference + clumps)
+    for _, buoy, _ in buoys:
         if buoy.net_buoyancy(rho, g) <= 0.0:
             raise ScenarioError(f'{f.path}.buoys: a buoy of diameter {buoy.diameter:g} m is '
                                 f'not buoyant (net buoyancy {buoy.net_buoyancy(rho, g):g} N)')
     return LineSpec(name=name, fairlead=fairlead,
-                    orientation=math.radians(f.number('orientation', minimum=-360.0,
-                                                      maximum=360.0)),
-                    length=length, chain=chains[chain_name], buoy_distances=distances,
-                    buoys=buoys, anchor=position, pretension=pretension,
-                    reference_buoys=ref_buoys, reference_distances=ref_distances)
+                    orientation=math.radians(f.number('orientation')),
+                    length=length, chain=sections[0][0],
+                    buoy_distances=tuple(d for d, _, _ in buoys),
+                    buoys=tuple(b for _, b, _ in buoys), anchor=position,
+                    pretension=pretension,
+                    reference_buoys=tuple(b for _, b, _ in reference),
+                    reference_distances=tuple(d for d, _, _ in reference),
+                    sections=sections, clumps=tuple(c for _, c, _ in clumps),
+                    clump_distances=tuple(d for d, _, _ in clumps))
 
 
-def _parse_buoys(f: _Fields, key: str, length: float):
-    items = f.raw(key, [])
-    if not isinstance(items, list):
-        raise ScenarioError(f'{f.name(key)} = {items!r}: must be a list')
-    buoys, distances = [], []
-    for i, item in enumerate(items):
-        b = _Fields(item, f'{f.name(key)}[{i}]')
-        buoys.append(_parse_buoy(b))
-        distances.append(b.number('distance_from_fairlead', positive=True))
-    for i, dist in enumerate(distances):
-        previous = distances[i - 1] if i else 0.0
-        if dist <= previous or dist >= length:
-            what = 'suspended_length' if i == 0 else 'distance_from_fairlead'
-            raise ScenarioError(
-                f'{f.name(key)}[{i}].distance_from_fairlead ({what}) = {dist:g} m: must lie '
-                f'between {previous:g} m and the line length {length:g} m, increasing')
-    return tuple(buoys), tuple(distances)
+def _attachments(f: Fields, key: str, length: float, make, rho: float, g: float) -> list:
+    """Return ``[(distance from the fairlead, attachment, path)]``, nearest the fairlead first.
+
+    Each entry gives exactly one of ``distance_from_fairlead`` and ``distance_from_anchor``;
+    each must lie strictly inside the line.
+    """
+    items = f.items(key)
+    given = []
+    for item in items:
+        thing = make(item, rho, g)
+        keys = [k for k in DISTANCE_KEYS if item.has(k)]
+        if len(keys) != 1:
+            raise ScenarioError(f'{item.path}: give exactly one of distance_from_fairlead and '
+                                f'distance_from_anchor [m]')
+        value = item.number(keys[0])
+        given.append((keys[0], value, thing, item))
+    from_fairlead = [v if k == DISTANCE_KEYS[0] else length - v for k, v, _, _ in given]
+    nearest = min(range(len(given)), key=from_fairlead.__getitem__) if given else None
+    for i, (k, value, _, item) in enumerate(given):
+        if value >= length:
+            what = ' (suspended_length)' if key != 'clumps' and i == nearest and \
+                k == DISTANCE_KEYS[0] else ''
+            raise ScenarioError(f'{item.name(k)}{what} = {value:g} m: must lie between 0 m '
+                                f'and the line length {length:g} m')
+    out = [(d, thing, item.path) for d, (_, _, thing, item) in zip(from_fairlead, given)]
+    return sorted(out, key=lambda entry: entry[0])
+
+
+def _check_distinct(path: str, attachments: list) -> None:
+    """Refuse two attachments of one line at the same point."""
+    ordered = sorted(attachments, key=lambda entry: entry[0])
+    for (d1, _, p1), (d2, _, p2) in zip(ordered, ordered[1:]):
+        if d1 == d2:
+            raise ScenarioError(f'{p1} and {p2}: both {d1:g} m from the fairlead: a line\'s '
+                                f'attachments must be at distinct points')

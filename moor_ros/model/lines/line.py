@@ -22,6 +22,11 @@ class Chain:
         cd_normal: normal drag coefficient on d [-].
         cd_tangential: tangential drag coefficient on d [-].
         breaking_strength: minimum breaking strength MBS [N]; None when not given.
+        kind: ``chain``, ``wire`` or ``fibre``.
+        nominal_diameter: nominal diameter [m]; None: the same as ``diameter``.
+        ca_normal: normal added-mass coefficient [-].
+        ca_tangential: tangential added-mass coefficient [-].
+        name: the line type's name in the scenario (``chains``/``line_types``), or None.
     """
 
     weight: float
@@ -30,6 +35,26 @@ class Chain:
     cd_normal: float
     cd_tangential: float
     breaking_strength: float = None
+    kind: str = 'chain'
+    nominal_diameter: float = None
+    ca_normal: float = 1.0
+    ca_tangential: float = 0.0
+    name: str = None
+
+
+LineType = Chain
+"""A line type of any kind (chain, wire, fibre): the same class as :class:`Chain`."""
+
+
+@dataclass(frozen=True)
+class Clump:
+    """A clump weight attached to a line.
+
+    Attributes:
+        weight: submerged weight [N], > 0.
+    """
+
+    weight: float
 
 
 @dataclass(frozen=True)
