@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from moor_ros.cli import (bench, catastrophe, corner_study, demo, equilibrium, field_eval,
-                          report, sensitivity, simulate)
+                          report, scenario, sensitivity, simulate)
 from moor_ros.model.errors import MoorError, one_line, UsageError
 
 COMMANDS = (
@@ -26,6 +26,7 @@ COMMANDS = (
     ('bench', bench, 'performance table (monitor update vs MoorPy, simulation, Figure 4, '
                      'recorder, scaling, memory)'),
     ('field-eval', field_eval, 'offline evaluation of the failure identification (no ROS)'),
+    ('scenario', scenario, 'check a scenario file; print a built-in as a commented YAML'),
 )
 """The subcommands, in the order of `moor --help`: (name, module, one-line help). Each module
 has ``DESCRIPTION``, ``add_arguments(parser)`` and ``main(args) -> int``."""
