@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / 'docs'
-DOCUMENTS = ('model.md', 'interface.md', 'validation.md', 'performance.md')
+DOCUMENTS = ('model.md', 'interface.md', 'validation.md', 'performance.md', 'scenario.md')
 SOURCE_SUFFIXES = {'.py', '.yaml', '.yml', '.xml', '.cfg', '.md', '.txt'}
 REFERENCE = re.compile(r'docs/([\w-]+\.md) (§\d+(?:, §\d+)*)')
 HEADING = re.compile(r'^## (\d+)\. \S', re.MULTILINE)

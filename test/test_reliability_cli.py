@@ -132,6 +132,9 @@ CASES = [
     (['equilibrium', '--scenario', 'nested.yaml'], 'nested too deeply'),
     (['equilibrium', '--scenario', '/dev/zero'], '/dev/zero: not a regular file'),
     (['equilibrium', '--distances', '--parameters', 'wind'], "parameter 'wind'"),
+    # scenario: usage (an invalid file is exit 1, test/test_scenario_cli.py)
+    (['scenario', 'check', 'missing.yaml'], 'missing.yaml: no such file'),
+    (['scenario', 'show', 'paper-g9'], "unknown built-in scenario 'paper-g9'"),
     # equilibrium: overrides
     (['equilibrium', '--set', 'buoy_diameter=0'], 'diameter = 0: must be > 0'),
     (['equilibrium', '--set', 'suspended_length=1600'], 'the line length 1500 m'),

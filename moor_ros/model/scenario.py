@@ -351,7 +351,7 @@ def _line_types(top: Fields) -> dict:
 
 
 def _parse_chain(f: Fields, name) -> Chain:
-    """A legacy ``chains`` entry: a line type of kind chain."""
+    """Return the line type of a legacy ``chains`` entry (kind chain)."""
     return Chain(weight=f.number('weight'), axial_stiffness=f.number('axial_stiffness'),
                  diameter=f.number('diameter'), cd_normal=f.number('cd_normal'),
                  cd_tangential=f.number('cd_tangential'),
@@ -359,7 +359,7 @@ def _parse_chain(f: Fields, name) -> Chain:
 
 
 def _parse_line_type(f: Fields, name) -> Chain:
-    """A ``line_types`` entry; ``Chain.diameter`` is its drag diameter."""
+    """Return the line type of a ``line_types`` entry (``Chain.diameter``: its drag diameter)."""
     kind = f.raw('kind')
     if kind not in LINE_TYPE_KINDS:
         raise ScenarioError(f'{f.name("kind")} = {kind!r}: must be one of '
@@ -403,7 +403,7 @@ def _parse_clump(f: Fields, rho: float, g: float) -> Clump:
 
 
 def _type_ref(f: Fields, key: str, types: dict, rule: str) -> Chain:
-    """The line type a line or section names (``chain``, ``type``)."""
+    """Return the line type a line or section names (``chain``, ``type``)."""
     value = f.raw(key)
     if value is None:
         raise ScenarioError(f'{f.name(key)}: required field is missing{rule}')
@@ -515,5 +515,5 @@ def _check_distinct(path: str, attachments: list) -> None:
     ordered = sorted(attachments, key=lambda entry: entry[0])
     for (d1, _, p1), (d2, _, p2) in zip(ordered, ordered[1:]):
         if d1 == d2:
-            raise ScenarioError(f'{p1} and {p2}: both {d1:g} m from the fairlead: a line\'s '
-                                f'attachments must be at distinct points')
+            raise ScenarioError(f'{p1} and {p2}: both {d1:g} m from the fairlead: the '
+                                f'attachments of a line must be at distinct points')

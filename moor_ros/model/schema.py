@@ -62,6 +62,7 @@ class Key:
         keys: the keys of a section, or of each entry of a table or list.
         hints: other names users give this key (a misspelling names it as the nearest).
         note: a rule the table's ranges do not say (checked in the code that reads it).
+        same_as: the reference lists the sub-keys under this path instead (the same keys).
     """
 
     name: str
@@ -81,6 +82,7 @@ class Key:
     keys: tuple = ()
     hints: tuple = ()
     note: str = ''
+    same_as: str = ''
 
     def key(self, name: str) -> 'Key':
         """Return the sub-key ``name`` (KeyError when it is not one)."""
@@ -136,15 +138,33 @@ class Key:
         return self.required or 'no'
 
 
+def yaml_number(value: float) -> str:
+    """Return a float as YAML 1.1 reads it back exactly (``1.5e+06``, ``.inf``, ``0.12``).
+
+    PyYAML reads a number with an exponent as a float only with a dot in the mantissa and a
+    sign in the exponent (``1.5e+06``; ``1.5e6`` is a string), which this writes.
+    """
+    if math.isinf(value):
+        return '.inf' if value > 0 else '-.inf'
+    if math.isnan(value):
+        return '.nan'
+    if value != 0.0 and (abs(value) >= 1e5 or abs(value) < 1e-4):
+        for digits in range(17):
+            text = f'{value:.{digits}e}'
+            if float(text) == value:
+                break
+        mantissa, exponent = text.split('e')
+        return f'{mantissa if "." in mantissa else mantissa + ".0"}e{exponent}'
+    text = repr(value)
+    return text if '.' in text or 'e' in text else text + '.0'
+
+
 def _yaml_text(value) -> str:
     """Return a value as YAML writes it (``true``, ``.inf``, ``[]``, ``1.5e+06``)."""
     if value is True or value is False:
         return str(value).lower()
     if isinstance(value, float):
-        if math.isinf(value):
-            return '.inf' if value > 0 else '-.inf'
-        text = repr(value)
-        return text if ('.' in text or 'e' in text or 'n' in text) else text + '.0'
+        return yaml_number(value)
     if isinstance(value, (list, tuple)):
         return '[' + ', '.join(_yaml_text(v) for v in value) + ']'
     if isinstance(value, dict):
@@ -157,7 +177,7 @@ def _number(name, unit, description, example, **range_):
 
 
 _DISTANCE_RULE = 'one of distance_from_fairlead, distance_from_anchor'
-_ATTACHMENT_NOTE = 'inside the line (< its length); the line\'s attachments at distinct points'
+_ATTACHMENT_NOTE = "inside the line (< its length); the line's attachments at distinct points"
 
 
 def _distances(what):
@@ -219,7 +239,7 @@ LINE_KEYS = (
         hints=('type', 'line_type')),
     _number('length', 'm', 'unstretched length of the whole line (legacy form)', 1500.0,
             required=_COMPOSITION_RULE, positive=True, maximum=1e5),
-    Key('sections', 'list', 'the line\'s sections from the anchor to the fairlead, each of '
+    Key('sections', 'list', "the line's sections from the anchor to the fairlead, each of "
         'one line type', required=_COMPOSITION_RULE, keys=SECTION_KEYS,
         hints=('segments', 'parts'), note='at least one; total length <= 100000'),
     Key('buoys', 'list', 'the subsurface buoys on the line, in any order (numbered from the '
@@ -237,9 +257,9 @@ LINE_KEYS = (
                     'anchor is placed (the pretension rule, §2)', 1.5e6, positive=True,
                     required='one of position, pretension', hints=('tension', 'pre_tension')),
             Key('reference_buoys', 'list', 'the buoys the pretension was given for (default: '
-                'the line\'s `buoys`); written by the tools so that the anchor stays when the '
-                'buoys change', default_text='the line\'s `buoys`', keys=BUOY_KEYS,
-                note='read with pretension only'),
+                "the line's `buoys`); written by the tools so that the anchor stays when the "
+                'buoys change', default_text="the line's `buoys`", keys=BUOY_KEYS,
+                note='read with pretension only', same_as='lines[].buoys[]'),
         )),
 )
 """The keys of a line (``lines[]``)."""
@@ -273,7 +293,7 @@ LINE_TYPE_KEYS = (
             required=True, positive=True, hints=('w', 'wet_weight', 'mass')),
     _number('axial_stiffness', 'N', 'axial stiffness EA; `.inf` for inextensible', 1.23e9,
             default=math.inf, positive=True, allow_inf=True, hints=('ea', 'EA', 'stiffness')),
-    _number('nominal_diameter', 'm', 'nominal diameter (the chain\'s bar, the rope\'s outer '
+    _number('nominal_diameter', 'm', "nominal diameter (the chain's bar, the rope's outer "
             'diameter)', 0.120, required=True, positive=True, maximum=2.0,
             hints=('diameter', 'd')),
     _number('drag_diameter', 'm', 'the diameter the drag coefficients refer to', 0.216,
@@ -382,7 +402,7 @@ SCHEMA = Key('', 'section', 'a scenario file', required=True, keys=(
 
 
 def ignored(key) -> bool:
-    """Tell whether a key of a mapping is ignored (it starts with ``x-``)."""
+    """Tell whether a mapping's key is one to ignore: it starts with ``x-``."""
     return isinstance(key, str) and key.startswith(IGNORED_PREFIX)
 
 
@@ -744,8 +764,14 @@ def _rows(node: Key, path: str):
         suffix = '[]' if key.kind == 'list' else ('.*' if key.kind == 'table' else '')
         full = _join(path, key.name)
         yield full, key
-        if key.nested:
+        if key.nested and not key.same_as:
             yield from _rows(key, full + suffix)
+
+
+def _description(key: Key) -> str:
+    if key.same_as:
+        return f'{key.description}; each with the keys of `{key.same_as}`'
+    return key.description
 
 
 def _kind_text(key: Key) -> str:
@@ -765,17 +791,20 @@ def markdown() -> str:
            'Every key of a scenario file. `lines[]` is each entry of a list, `chains.*` each '
            'named entry of a mapping. Required: yes, no, or the rule that makes it required.',
            '']
-    for section in SCHEMA.keys:
-        out += [f'### `{section.name}`', '', _cell(section.description) + '.', '']
-        rows = [(section.name, section)] + list(_rows(
-            section, section.name + ('[]' if section.kind == 'list' else
-                                     '.*' if section.kind == 'table' else '')))
-        out += ['| key | kind | unit | range | default | required | description | example |',
+    groups = [('top level', [(key.name, key) for key in SCHEMA.keys if not key.nested])]
+    for section in (key for key in SCHEMA.keys if key.nested):
+        groups.append((f'`{section.name}`: {section.description}',
+                       [(section.name, section)] + list(_rows(
+                           section, section.name + ('[]' if section.kind == 'list' else
+                                                    '.*' if section.kind == 'table' else '')))))
+    for title, rows in groups:
+        out += [f'### {title}', '',
+                '| key | kind | unit | range | default | required | description | example |',
                 '|---|---|---|---|---|---|---|---|']
         for path, key in rows:
             out.append(f'| `{path}` | {_kind_text(key)} | {_cell(key.unit)} | '
                        f'{_cell(key.range_text())} | {_cell(key.default_value_text())} | '
-                       f'{_cell(key.required_text())} | {_cell(key.description)} | '
+                       f'{_cell(key.required_text())} | {_cell(_description(key))} | '
                        f'{_cell(_example_text(key))} |')
         out.append('')
     out += ['### Line-drag options', '',
@@ -797,10 +826,10 @@ def markdown() -> str:
 
 EXAMPLE = """
 line_types:
-  r4_chain_120: {kind: chain, weight: 2800.0, axial_stiffness: 1.23e+9, nominal_diameter: 0.120,
-                 drag_diameter: 0.216, breaking_strength: 12.5e+6, cd_normal: 2.4,
-                 cd_tangential: 1.15}
-  polyester_200: {kind: fibre, weight: 50.0, axial_stiffness: 2.0e+8, nominal_diameter: 0.200,
+  r4_studless_120: {kind: chain, weight: 2800.0, axial_stiffness: 1.23e+9,
+                    nominal_diameter: 0.120, breaking_strength: 12.5e+6, cd_normal: 2.4,
+                    cd_tangential: 1.15, ca_normal: 1.0, ca_tangential: 0.5}
+  polyester_200: {kind: fibre, weight: 50.0, axial_stiffness: 1.8e+8, nominal_diameter: 0.200,
                   breaking_strength: 12.0e+6, cd_normal: 1.2, cd_tangential: 0.008,
                   ca_normal: 1.0, ca_tangential: 0.0}
 lines:
@@ -808,13 +837,14 @@ lines:
     fairlead: [-138.0, 25.0, 0.0]
     orientation: 132.0
     sections:                        # anchor -> fairlead
-      - {type: r4_chain_120, length: 200.0}
+      - {type: r4_studless_120, length: 200.0}
       - {type: polyester_200, length: 2000.0}
-      - {type: r4_chain_120, length: 200.0}
+      - {type: r4_studless_120, length: 200.0}
     clumps:
       - {distance_from_anchor: 400.0, weight: 2.0e+5}   # line5.clump1
     anchor: {pretension: 1.2e+6}
 """
+"""The docs' example: the built-in fpso's line types and its line5 (a test checks they agree)."""
 
 
 def write_markdown(path=DOCS_PATH) -> Path:

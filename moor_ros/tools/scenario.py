@@ -14,7 +14,7 @@ import math
 
 from moor_ros.model.errors import ModelError, ScenarioError
 from moor_ros.model.scenario import load_raw, parse
-from moor_ros.model.schema import ignored, Key, SCHEMA
+from moor_ros.model.schema import ignored, Key, SCHEMA, yaml_number
 import yaml
 
 SEVERITIES = ('info', 'warn', 'error')
@@ -100,13 +100,11 @@ def _check_dict(check) -> dict:
 def check(source: str) -> CheckReport:
     """Validate the scenario ``source`` (file or built-in name), then run the checks.
 
-    Raises:
-        ScenarioError: the file cannot be read at all (no such file, not a regular file).
+    A file that cannot be read as a scenario (malformed YAML, not text) is invalid too.
     """
-    raw = load_raw(source)
     try:
-        scenario = parse(raw)
-    except ScenarioError as err:
+        scenario = parse(load_raw(source))
+    except ScenarioError as err:  # also unreadable: malformed YAML, not text, not a mapping
         return CheckReport(source, False, error=str(err))
     report = CheckReport(source, True, summary=_summary(scenario))
     run_checks = _run_checks()
@@ -125,25 +123,9 @@ def check(source: str) -> CheckReport:
 
 # --- commented YAML -------------------------------------------------------------------------
 
-def _number_text(value: float) -> str:
-    """Return a float as YAML 1.1 reads it back exactly (``1.5e+06``, ``.inf``, ``0.12``)."""
-    if math.isinf(value):
-        return '.inf' if value > 0 else '-.inf'
-    if value != 0.0 and (abs(value) >= 1e5 or abs(value) < 1e-4):
-        for digits in range(17):
-            text = f'{value:.{digits}e}'
-            if float(text) == value:
-                mantissa, exponent = text.split('e')
-                if '.' not in mantissa:
-                    mantissa += '.0'
-                return f'{mantissa}e{exponent}'
-    text = repr(value)
-    return text if '.' in text or 'e' in text else text + '.0'
-
-
 def _scalar(value) -> str:
     if isinstance(value, float):
-        return _number_text(value)
+        return yaml_number(value)
     if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
         return yaml.safe_dump(value, default_flow_style=True, width=math.inf).strip() \
             .removesuffix('...').strip()
@@ -183,7 +165,9 @@ def _mapping(data: dict, node: Key, indent: str, out: list, first_prefix=None) -
         comment = _comment(key) if key is not None else ''
         if isinstance(value, dict) and value:
             out.append(f'{prefix}{name}:{comment}')
-            if key is not None and key.kind == 'table':
+            if key is not None and key.kind == 'formulation':
+                _formulation(value, indent + '  ', out)
+            elif key is not None and key.kind == 'table':
                 for entry, fields in value.items():
                     if ignored(entry):
                         continue
@@ -201,6 +185,17 @@ def _mapping(data: dict, node: Key, indent: str, out: list, first_prefix=None) -
                 _mapping(item, key, indent + '    ', out, first_prefix=indent + '  - ')
         else:
             out.append(f'{prefix}{name}: {_flow(value)}{comment}')
+
+
+def _formulation(value: dict, indent: str, out: list) -> None:
+    """Append the lines of a ``drag.lines`` mapping: the formulation and its options."""
+    name = value.get('formulation')
+    for key, item in value.items():
+        if ignored(key):
+            continue
+        comment = ('the line-drag formulation' if key == 'formulation' else
+                   f'option of the {name} line drag (docs/scenario.md §3)')
+        out.append(f'{indent}{key}: {_flow(item)}  # {comment}')
 
 
 def commented_yaml(raw: dict, title: str = '') -> str:
