@@ -4,8 +4,14 @@
 
 A scenario is read with ``yaml.safe_load`` into a plain dictionary (:func:`load_raw`), the
 canonical overrides are applied to that dictionary (:func:`apply_overrides`), and
-:func:`parse` validates every field and returns a frozen :class:`Scenario`. Every error is a
+:func:`parse` validates every field and returns a frozen :class:`Scenario`. Every key, its
+range and default is defined once, in :mod:`moor_ros.model.schema` (docs/scenario.md §3): an
+unknown key is refused, keys starting with ``x-`` are ignored. Every error is a
 :class:`ScenarioError` naming the field, its value and the allowed range.
+
+A line is one line type (``chain`` and ``length``) or ``sections`` from the anchor to the
+fairlead, with buoys and clump weights at distances from the fairlead or the anchor
+(docs/scenario.md §2); :class:`LineSpec` keeps them nearest the fairlead first.
 """
 
 import copy

@@ -103,8 +103,8 @@ class Key:
     def range_text(self) -> str:
         """Return the range as the reference gives it (``> 0``, ``0 … 10``, ``.inf`` allowed)."""
         parts = []
-        if self.kind == 'choice':
-            parts.append(' \\| '.join(_yaml_text(c) for c in self.choices))
+        if self.kind in ('choice', 'formulation'):
+            parts.append(' | '.join(_yaml_text(c) for c in self.choices))
         elif self.kind == 'vector':
             parts.append(f'{self.size} numbers')
         if self.positive and self.maximum is not None:
