@@ -357,3 +357,19 @@ def test_the_builtin_fpso_is_chain_polyester_chain_with_buoys_and_a_clump():
     assert [len(spec.clumps) for spec in sc.lines] == [0, 0, 0, 0, 1, 0, 0, 0]
     assert sc.lines[4].clumps[0].weight == 2e5 and sc.lines[4].clump_distances == (2000.0,)
     assert [spec.pretension for spec in sc.lines] == [1.5e6] * 4 + [1.2e6] * 4
+
+
+def test_buoy_diameter_keeps_a_given_weight_or_net_buoyancy_and_scales_one_per_d2():
+    data = composed()
+    rho, g = 1025.0, 9.81
+    buoy = {'distance_from_fairlead': 500.0, 'drag_coefficient': 0.5, 'diameter': 6.0}
+    data['lines'][0]['buoys'] = [dict(buoy, net_buoyancy=6.0e5)]
+    data['lines'][1]['buoys'] = [dict(buoy, weight=4.0e5)]
+    data['lines'][2]['buoys'] = [dict(buoy, weight_per_diameter_squared=12760.0)]
+    data['lines'][3]['buoys'] = []
+    moved = scenario.parse(scenario.apply_overrides(data, {'buoy_diameter': 7.0}))
+    by_net, by_weight, per_d2 = (spec.buoys[0] for spec in moved.lines[:3])
+    assert by_net.diameter == by_weight.diameter == per_d2.diameter == 7.0
+    assert by_net.net_buoyancy(rho, g) == pytest.approx(6.0e5, rel=1e-12)
+    assert by_weight.weight == 4.0e5 and per_d2.weight == pytest.approx(12760.0 * 49.0)
+    assert moved.lines[0].reference_buoys[0].diameter == 6.0  # the anchors stay
