@@ -23,6 +23,11 @@ class Chain:
         cd_normal: normal drag coefficient on d [-].
         cd_tangential: tangential drag coefficient on d [-].
         breaking_strength: minimum breaking strength MBS [N]; None when not given.
+        kind: ``chain``, ``wire`` or ``fibre``.
+        nominal_diameter: nominal diameter [m]; None: the same as ``diameter``.
+        ca_normal: normal added-mass coefficient [-].
+        ca_tangential: tangential added-mass coefficient [-].
+        name: the line type's name in the scenario (``chains``/``line_types``), or None.
     """
 
     weight: float
@@ -39,6 +44,7 @@ class Chain:
 
 
 LineType = Chain
+"""A line type of any kind (chain, wire, fibre): the same class as :class:`Chain`."""
 
 
 @dataclass(frozen=True)
