@@ -143,7 +143,7 @@ def test_the_bag_package_imports_only_itself_and_the_error_hierarchy():
 MODEL_CORE = 'moor_ros.model'
 MODEL = {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.registry',
          'moor_ros.model.lines', 'moor_ros.model.lines.drag', 'moor_ros.model.hull', MODEL_CORE,
-         'moor_ros.model.catastrophe', 'moor_ros.model.integrity'}
+         'moor_ros.model.catastrophe', 'moor_ros.model.integrity', 'moor_ros.model.checks'}
 LAYERS = {  # part -> the other parts it may import
     'moor_ros.model.errors': set(),
     'moor_ros.model.parameters': set(),
@@ -158,6 +158,7 @@ LAYERS = {  # part -> the other parts it may import
                                    MODEL_CORE},
     'moor_ros.model.integrity': {'moor_ros.model.errors', 'moor_ros.model.parameters',
                                  'moor_ros.model.lines', MODEL_CORE},
+    'moor_ros.model.checks': {'moor_ros.model.errors', MODEL_CORE, 'moor_ros.model.integrity'},
     'moor_ros.monitor': MODEL,
     'moor_ros.bag': {'moor_ros.model.errors'},
     'moor_ros.ros': MODEL | {'moor_ros.monitor', 'moor_ros.bag'},
