@@ -58,6 +58,7 @@ def main(args) -> int:
     """Run `moor equilibrium`; returns the exit status (1: no equilibrium found)."""
     from moor_ros.model.integrity.conditions import analyse_conditions
     from moor_ros.model.catastrophe.distances import check_parameters, distances
+    from moor_ros.model.checks import run_checks
     from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
     from moor_ros.tools.results import condition_dict, damaged_text, distance_dict
     from moor_ros.tools.results import equilibrium_dict, equilibrium_text
@@ -67,6 +68,8 @@ def main(args) -> int:
     eq = find_equilibrium(system)
     mirrors = mirror_equilibria(system, eq) if eq.converged else []
     doc = equilibrium_dict(system, eq, mirrors)
+    doc['checks'] = [c.as_dict() for c in run_checks(
+        system.scenario, system, eq.state if eq.converged else None, 1.0 / factors[0])]
     if args.distances:
         doc['distances'] = ([distance_dict(d) for d in distances(system, eq, names)]
                             if eq.converged else [])

@@ -151,7 +151,16 @@ def equilibrium_text(doc: dict) -> str:
                     f"{mirror['stability']['region']}")
     for d in doc.get('distances') or []:
         rows.append(f"distance: {d['parameter']} {d['direction']}: {d['message']}")
+    if 'checks' in doc:
+        rows += checks_text(doc['checks'])
     return '\n'.join(rows)
+
+
+def checks_text(checks) -> list:
+    """Return the ``checks`` block: ``checks: none``, or one row per check (JSON form)."""
+    if not checks:
+        return ['checks: none']
+    return ['checks:'] + [f"  {c['severity']:5} {c['code']}: {c['message']}" for c in checks]
 
 
 def _finite(value):
