@@ -8,7 +8,8 @@ makes the message).
 The level is ERROR outside region I, WARN for a margin below ``warn_margin``, a distance to the
 stability boundary below its ``distance_warn.<parameter>`` threshold or a drag formulation that
 can inject energy, else OK; the line utilisation may raise it further
-(:mod:`moor_ros.monitor.utilisation`).
+(:mod:`moor_ros.monitor.utilisation`), and a plausibility check of severity warn or error raises
+an OK status to WARN (:func:`raise_for_checks`; docs/validation.md §9).
 """
 
 import math
@@ -62,3 +63,41 @@ def stability_status(system, result, source: str, age: float, condition, current
         level, message = 'WARN', (f'{message}; the drag formulation can inject energy '
                                   f'(dissipativity {energy.minimum:.3e} kg/s)')
     return level, message, values
+
+
+def check_key(check, taken) -> str:
+    """Return the status key of a check: ``check.<code>[.<line or buoy>]``, unique in ``taken``."""
+    values = check.values
+    subject = next((str(values[k]) for k in ('line', 'buoy', 'lines', 'line_type', 'clump')
+                    if k in values), None)
+    key = f'check.{check.code}' + (f'.{subject}' if subject else '')
+    unique, n = key, 1
+    while unique in taken:
+        n += 1
+        unique = f'{key}.{n}'
+    return unique
+
+
+def raise_for_checks(checks, level: str, message: str, values: dict) -> tuple:
+    """Return (level, message) of a status with the plausibility checks added to ``values``.
+
+    Each check becomes ``check.<code>[.<subject>]: '<severity>: <message>'``, and ``checks``
+    counts them (``none``, or e.g. ``2 warn, 1 error``). A warn or error check raises OK to
+    WARN, its message appended; WARN gets the count appended; ERROR and STALE stay as they are
+    (a check never hides them).
+    """
+    counts = {}
+    for check in checks:
+        counts[check.severity] = counts.get(check.severity, 0) + 1
+        values[check_key(check, values)] = f'{check.severity}: {check.message}'
+    values['checks'] = ', '.join(f'{n} {severity}' for severity, n in counts.items()) or 'none'
+    serious = [c for c in checks if c.severity in ('warn', 'error')]
+    if not serious:
+        return level, message
+    more = f' (+{len(serious) - 1} more)' if len(serious) > 1 else ''
+    if level == 'OK':
+        return 'WARN', f'{message}; plausibility: {serious[0].message}{more}'
+    if level == 'WARN':
+        return level, f'{message}; {len(serious)} plausibility warning' + \
+            ('s' if len(serious) > 1 else '')
+    return level, message

@@ -44,7 +44,8 @@ from moor_ros.monitor.current import CurrentInUse
 from moor_ros.monitor.distances import LiveDistances
 from moor_ros.monitor.integrity import Integrity
 from moor_ros.monitor.integrity_status import integrity_status
-from moor_ros.monitor.stability_status import stability_status
+from moor_ros.monitor.plausibility import PlausibilityChecks
+from moor_ros.monitor.stability_status import raise_for_checks, stability_status
 from moor_ros.monitor.utilisation import line_utilisation, raise_status
 from moor_ros.ros import convert, topics
 from moor_ros.ros.live_input import LiveInput, state_vector
@@ -89,6 +90,7 @@ class MonitorNode(Node):
         self.integrity_updates = 0
         self.last = None  # last published (region, margin)
         self._condition_label = None
+        self.plausibility = PlausibilityChecks()
         self._pub = {key: self.create_publisher(*spec) for key, spec in PUBLISHED.items()}
         check_setup(self._value)
         self.sensors = SensorInputs(mooring_frame(self._value),
@@ -304,6 +306,8 @@ class MonitorNode(Node):
             self.distances.near(lambda name: self._value(f'distance_warn.{name}')))
         lines, level, message = self._utilisation(system, result.equilibrium.state, condition,
                                                   level, message, values)
+        level, message = self._plausibility(system, result.equilibrium.state, condition, level,
+                                            message, values)
         values['analysis_time_s'] = f'{time.monotonic() - started:.3f}'
         values.update(self.distances.values())
         self._diagnose(level, message, values, t, lines)
@@ -325,6 +329,13 @@ class MonitorNode(Node):
                                                              util.measured, util.allowed))
         level, message = raise_status(util, share, level, message, values)
         return list(util.statuses), level, message
+
+    def _plausibility(self, system, state, condition, level, message, values):
+        """Add the plausibility checks of the equilibrium (computed once per equilibrium)."""
+        damaged = condition is not None and condition.damaged
+        allowed = 1.0 / safety_factors(self._value)[1 if damaged else 0]
+        found = self.plausibility.checks(self.system.scenario, system, state, allowed)
+        return raise_for_checks(found, level, message, values)
 
     # --- integrity: which condition is the mooring in ------------------------------------------
 
