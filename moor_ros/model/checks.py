@@ -168,15 +168,16 @@ def run_checks(scenario, system=None, x=None, allowed_utilisation: float = ALLOW
     except ModelError as err:
         out.append(Check('checks_incomplete', 'warn', f'no line or state checks: the system '
                          f'cannot be built: {one_line(err)}', {'reason': one_line(err)}))
-        return _ordered(out)
+        return ordered(out)
     if x is None:
         out += _crossings(system, _chords(system), 'at the initial pose')
     else:
         out += state_checks(system, x, allowed_utilisation)
-    return _ordered(out)
+    return ordered(out)
 
 
-def _ordered(checks) -> list:
+def ordered(checks) -> list:
+    """Return the checks most severe first, in the order found within a severity."""
     return sorted(checks, key=lambda c: -SEVERITIES.index(c.severity))
 
 

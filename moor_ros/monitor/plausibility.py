@@ -12,7 +12,7 @@ equilibrium moves by more than :data:`REFRESH_OFFSET` or :data:`REFRESH_HEADING`
 
 import math
 
-from moor_ros.model.checks import Check, scenario_checks, state_checks
+from moor_ros.model.checks import Check, ordered, scenario_checks, state_checks
 from moor_ros.model.errors import ModelError, one_line
 
 REFRESH_OFFSET = 1.0
@@ -29,7 +29,7 @@ class PlausibilityChecks:
         self._state = (None, None, ())  # (system, equilibrium pose, its checks)
 
     def checks(self, intact, system, state, allowed: float) -> list:
-        """Return the checks of the equilibrium ``state`` of ``system``.
+        """Return the checks of the equilibrium ``state`` of ``system``, most severe first.
 
         Args:
             intact: the intact scenario (its scenario-only checks; a damaged condition is not
@@ -47,7 +47,7 @@ class PlausibilityChecks:
                 > REFRESH_OFFSET or abs(pose[2] - cached_pose[2]) > REFRESH_HEADING):
             found = tuple(_guarded(lambda: state_checks(system, state, allowed)))
             self._state = (system, pose, found)
-        return list(self._scenario[1]) + list(found)
+        return ordered(list(self._scenario[1]) + list(found))
 
 
 def _guarded(compute) -> list:
