@@ -451,9 +451,12 @@ def buoy_checks(system, x) -> list:
                              f'{label}: the buoy reaches the sea surface (top at '
                              f'z = {z + r:.2f} m)', values))
         elif z - r < seabed + BUOY_SEABED_CLEARANCE:
-            values['height_above_seabed'] = z - r - seabed
+            height = z - r - seabed
+            values['height_above_seabed'] = height
+            where = (f'{height:.2f} m above' if height >= 0.0 else
+                     f'{-height:.2f} m below')
             out.append(Check('buoy_on_seabed', 'warn',
-                             f'{label}: the buoy is {z - r - seabed:.2f} m above the seabed',
+                             f'{label}: the bottom of the buoy is {where} the seabed',
                              values))
     return out
 
