@@ -492,7 +492,7 @@ def _line_points(system, i, sol) -> np.ndarray:
         length = float(line.segment_lengths[k])
         samples = max(3, int(math.ceil(length / CLEARANCE_SPACING)) + 1)
         try:
-            pts = np.asarray(seg.shape(a, length, line.chain.weight, samples), dtype=float)
+            pts = np.asarray(sol.segment_shape(k, line, samples), dtype=float)
             pts = pts + np.outer(np.linspace(0.0, 1.0, len(pts)), b - pts[-1])
         except (AttributeError, TypeError, ValueError, IndexError, ArithmeticError):
             pts = a + np.outer(np.linspace(0.0, 1.0, samples), b - a)
