@@ -105,7 +105,7 @@ PAPER_STILL_WATER = {'paper-g1': 131.1, 'paper-g2': 86.1, 'paper-g1-published': 
                      'paper-g2-published': 86.1}  # [m] the offsets the checks report
 
 
-@pytest.mark.parametrize('name', builtin_names())
+@pytest.mark.parametrize('name', sorted(PAPER_STILL_WATER))
 def test_the_paper_scenarios_give_no_warning(name):
     # the only finding is the paper's deliberate imbalance: its bow lines carry 2.5 times the
     # stern lines' pretension against the 2 kn head current, so in still water the tanker
@@ -118,6 +118,14 @@ def test_the_paper_scenarios_give_no_warning(name):
         assert offset == pytest.approx(PAPER_STILL_WATER[name], abs=0.1)
         assert result[0].values['depth_share'] == pytest.approx(offset / 750.0, rel=1e-12)
         assert checks.STILL_WATER_OFFSET_INFO < offset / 750.0 < checks.STILL_WATER_OFFSET_WARN
+
+
+def test_the_fpso_example_gives_no_finding():
+    # the built-in fpso (chain-polyester-chain, buoys, a clump): buoys well submerged, bottom
+    # chain grounded at every anchor, no line near its allowed utilisation
+    scenario, system, x = at_equilibrium(load_raw('fpso'))
+    assert checks.run_checks(scenario, system, x) == []
+    assert set(builtin_names()) == set(PAPER_STILL_WATER) | {'fpso'}
 
 
 def test_the_issue_fpso_gives_no_finding():

@@ -268,10 +268,12 @@ def test_issue_fpso_anchors_reproduce_their_pretension(tmp_path, stiffness):
 
 def test_pretension_rule_refuses_what_it_cannot_reproduce():
     """A pretension beyond what the line carries before it is taut: a reason, not a guess."""
-    lengths, ordered, pieces = compose('l', ((CHAIN, 1300.0),), (), ())
-    line = Line('l', (0.0, 0.0, -DEPTH), (0.0, 0.0, 0.0), CHAIN, lengths, ordered, pieces)
-    with pytest.raises(scenario.ScenarioError, match='no anchor distance'):
-        statics.place_anchor(line, (0.0, 0.0, 0.0), 0.0, 1e12, -DEPTH, RHO, G)
+    stiff = Chain(2800.0, math.inf, 0.12, 2.4, 1.15)
+    for chain in (stiff, CHAIN):  # inextensible: taut first; elastic: more than 50 % strain
+        lengths, ordered, pieces = compose('l', ((chain, 1300.0),), (), ())
+        line = Line('l', (0.0, 0.0, -DEPTH), (0.0, 0.0, 0.0), chain, lengths, ordered, pieces)
+        with pytest.raises(scenario.ScenarioError, match='no anchor distance'):
+            statics.place_anchor(line, (0.0, 0.0, 0.0), 0.0, 1e12, -DEPTH, RHO, G)
 
 
 def test_buoy_at_the_surface_loses_buoyancy_with_its_submerged_volume():
@@ -316,7 +318,7 @@ def test_big_buoys_float_at_the_surface_not_above_it():
 
 
 def composite_fpso():
-    """The issue's FPSO with chain–polyester–chain lines and a clump on line5 (built in code)."""
+    """Return the issue's FPSO with chain–polyester–chain lines and a clump on line5."""
     import dataclasses
     sc = scenario.load(str(DATA / 'fpso_issue.yaml'))
     chain = sc.lines[0].chain
@@ -342,7 +344,8 @@ def test_a_mooring_of_composite_lines_has_an_equilibrium_and_an_analytic_jacobia
     assert [p['label'] for p in points[0]][1:5] == ['line1.joint1', 'line1.buoy1',
                                                     'line1.buoy2', 'line1.joint2']
     tensions = system.section_tensions(x)
-    assert [t['type'] for t in tensions[4]] == [None, 'poly', 'poly', None]
+    chain = 'r4_120_studless'
+    assert [t['type'] for t in tensions[4]] == [chain, 'poly', 'poly', chain]
     # the fairlead piece's top tension is the fairlead tension
     assert tensions[0][-1]['tension_top'] == pytest.approx(system.fairlead_tensions(x)[0],
                                                            rel=1e-12)

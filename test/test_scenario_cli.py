@@ -118,7 +118,7 @@ def test_show_comments_each_key_with_unit_and_description(capsys):
     assert main(['scenario', 'show', 'fpso']) == 0
     lines = capsys.readouterr().out.splitlines()
     assert '  depth: 1200.0  # [m] water depth h (the seabed is flat, at z = −h)' in lines
-    assert any(line.strip().startswith('- distance_from_anchor: 400.0  # [m] where the clump '
+    assert any(line.strip().startswith('- distance_from_anchor: 800.0  # [m] where the clump '
                                        'weight is attached') for line in lines)
     assert any(line.strip() == 'pretension: 1.5e+06  # [N] horizontal tension at the fairlead '
                                'from which the anchor is placed (the pretension rule, §2)'

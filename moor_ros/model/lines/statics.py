@@ -8,6 +8,9 @@ from moor_ros.model.errors import LineSolveError, ScenarioError
 from moor_ros.model.lines.line import Line, solve_line
 import numpy as np
 
+MAX_STRETCH = 0.5
+"""An elastic line's anchor is looked for at most this strain beyond the line's reach."""
+
 PRETENSION_TOLERANCE = 1e-6
 """Relative error allowed between the requested pretension and the placed anchor's tension."""
 
@@ -236,7 +239,7 @@ def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons, sti
     if hi is None and lo is not None and math.isfinite(stiffness):
         strain = pretension / stiffness
         for k in range(60):
-            distance = reach * (1.0 + strain * 2.0 ** k)
+            distance = reach * (1.0 + min(strain * 2.0 ** k, MAX_STRETCH))
             value, _ = tension_at(distance)
             if value is None:
                 continue
@@ -244,13 +247,16 @@ def _scanned_bracket(tension_at, pretension, reach, name, seabed_z, reasons, sti
                 hi = distance
                 break
             lo = distance
+            if distance >= reach * (1.0 + MAX_STRETCH):
+                break
     if hi is None and lo is None:
         raise ScenarioError(f'{name}: the pretension rule found no static line solution at any '
                             f'anchor distance ({reasons[-1]})')
     if hi is None:
         raise ScenarioError(
             f'{name}: no anchor distance gives a horizontal pretension of {pretension:g} N at '
-            f'water depth {-seabed_z:g} m (the line is taut first)')
+            f'water depth {-seabed_z:g} m (the line is taut first, or stretched by more than '
+            f'{MAX_STRETCH:.0%})')
     if lo is None:
         raise ScenarioError(f'{name}: the pretension rule found no anchor distance with a '
                             f'horizontal pretension below {pretension:g} N')

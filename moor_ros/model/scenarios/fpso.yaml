@@ -2,14 +2,15 @@
 #
 # The FPSO of issue 17 (a new user's file: 8 x 2400 m of 120 mm R4 studless chain in four
 # bundles, two 6 m buoys on each bow line, 1200 m of water, 1 m/s current from 30 deg off the
-# bow), rewritten as a real deep-water mooring: each line 200 m of bottom chain, 2000 m of
-# polyester and 200 m of top chain (2400 m in all, as before), and a clump weight on the stern
-# line5. Every key is described in docs/scenario.md; `moor scenario show fpso` prints this file
+# bow), rewritten as a deep-water mooring: each line 700 m of bottom chain (part of it on the
+# seabed, so the drag anchors are not lifted), 1500 m of polyester and 200 m of top chain
+# (2400 m in all, as before), 5 m buoys instead of 6 m (on the light polyester, 6 m buoys rise
+# to 80 m below the surface), and a clump weight on the stern line5. Every key is described in docs/scenario.md; `moor scenario show fpso` prints this file
 # with each key's unit and description. SI units (N, not kN); inertial frame z up, z = 0 at the
 # surface; body frame FLU; directions are "toward".
 name: fpso
 description: >-
-  FPSO in 1200 m of water, eight chain-polyester-chain lines in four bundles, two 6 m buoys on
+  FPSO in 1200 m of water, eight chain-polyester-chain lines in four bundles, two 5 m buoys on
   each bow line, a 200 kN clump weight on line5, 1 m/s current from 30 deg off the bow.
 
 water:
@@ -77,14 +78,14 @@ drag:
   lines: current           # Morison drag of the current on the lines (the issue's file)
 
 x-chain_polyester_chain: &chain_polyester_chain   # x-: a YAML anchor only, not a scenario key
-  - {type: r4_studless_120, length: 200.0}    # [m] bottom chain, at the anchor
-  - {type: polyester_200, length: 2000.0}     # [m] polyester
+  - {type: r4_studless_120, length: 700.0}    # [m] bottom chain, at the anchor
+  - {type: polyester_200, length: 1500.0}     # [m] polyester
   - {type: r4_studless_120, length: 200.0}    # [m] top chain, at the fairlead
 x-two_buoys: &two_buoys    # x-: a YAML anchor only, not a scenario key
   # buoy2 (nearest the fairlead, its distance is the suspended length) and buoy1, both on the
   # polyester; W_B = 12.76e3 D_B^2, the paper's 53 mm steel shell (docs/model.md §8)
-  - {distance_from_fairlead: 500.0, diameter: 6.0, weight_per_diameter_squared: 12760.0, drag_coefficient: 0.5}  # the issue's
-  - {distance_from_fairlead: 800.0, diameter: 6.0, weight_per_diameter_squared: 12760.0, drag_coefficient: 0.5}  # the issue's
+  - {distance_from_fairlead: 500.0, diameter: 5.0, weight_per_diameter_squared: 12760.0, drag_coefficient: 0.5}  # the issue's, D 5 m
+  - {distance_from_fairlead: 800.0, diameter: 5.0, weight_per_diameter_squared: 12760.0, drag_coefficient: 0.5}  # the issue's, D 5 m
 
 lines:
   # Fairleads, orientations and pretensions of the issue's file: bow bundles at 42/48 and
@@ -118,8 +119,8 @@ lines:
     orientation: 132.0             # [deg] (the issue's file)
     sections: *chain_polyester_chain
     clumps:
-      # line5.clump1 on the polyester, 200 m above the bottom chain: a 20 t steel clump
-      - {distance_from_anchor: 400.0, weight: 2.0e+5}   # [m], [N] submerged
+      # line5.clump1 on the polyester, 100 m above the bottom chain: about 23 t of steel
+      - {distance_from_anchor: 800.0, weight: 2.0e+5}   # [m], [N] submerged
     anchor: {pretension: 1.2e+6}   # [N] horizontal (the issue's file)
   - name: line6
     fairlead: [-142.0, 25.0, 0.0]  # [m] body frame (the issue's file)
