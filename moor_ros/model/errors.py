@@ -45,6 +45,13 @@ class ScenarioError(ModelError):
     """A scenario file, field or override is invalid; the message names the field and value."""
 
 
+class MoorDynFileError(ScenarioError):
+    """A MoorDyn input file is malformed or describes what has no equivalent here.
+
+    The message names the file and its line number.
+    """
+
+
 class LineSolveError(ModelError):
     """A line segment has no static solution (e.g. taut: shorter than the chord)."""
 
