@@ -152,6 +152,30 @@ def scenario_system(args):
     return MooringSystem(load(args.scenario, overrides(args.set)))
 
 
+def add_hold_vessel(parser, help_text: str):
+    """``--hold-vessel [X,Y,YAW]``: None when not given, ``'initial'`` without a value."""
+    parser.add_argument('--hold-vessel', nargs='?', const='initial', default=None,
+                        metavar='X,Y,YAW', help=help_text)
+
+
+def parse_pose(text):
+    """Turn ``X,Y,YAW`` [m, m, deg] of ``--hold-vessel`` into (x, y, yaw [rad]).
+
+    None for ``'initial'``: the scenario's initial pose.
+    """
+    if text == 'initial':
+        return None
+    items = text.split(',')
+    try:
+        values = [float(item) for item in items]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise UsageError(f'--hold-vessel {text!r}: expected X,Y,YAW (m, m, deg), e.g. '
+                         f'--hold-vessel=10,-5,2')
+    return (values[0], values[1], math.radians(values[2]))
+
+
 def check_seconds(value: float, option: str):
     """Refuse a time [s] that is not a positive finite number."""
     if not (math.isfinite(value) and value > 0):

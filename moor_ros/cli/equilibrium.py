@@ -6,7 +6,7 @@ import json
 import math
 import sys
 
-from moor_ros.cli.arguments import add_common, scenario_system
+from moor_ros.cli.arguments import add_common, add_hold_vessel, parse_pose, scenario_system
 from moor_ros.model.errors import UsageError
 from moor_ros.model.integrity.conditions import SAFETY_FACTORS
 from moor_ros.model.scenario import CANONICAL
@@ -32,6 +32,9 @@ def add_arguments(parser):
                         metavar='INTACT,DAMAGED',
                         help='factors on the breaking strength of --damaged; the allowed '
                              'utilisation is their inverse (default %(default)s)')
+    add_hold_vessel(parser, 'instead: hold the vessel at X,Y [m] and YAW [deg] (default: the '
+                            'initial pose) and solve every line and free point at rest, '
+                            'without current (as MoorPy and MoorDyn compare line statics)')
 
 
 def parse_safety_factors(text) -> tuple:
@@ -63,6 +66,8 @@ def main(args) -> int:
     from moor_ros.tools.results import equilibrium_dict, equilibrium_text
     names = check_parameters(p.strip() for p in args.parameters.split(',') if p.strip())
     factors = parse_safety_factors(args.safety_factors)
+    if args.hold_vessel is not None:
+        return held_main(args)
     system = scenario_system(args)
     eq = find_equilibrium(system)
     mirrors = mirror_equilibria(system, eq) if eq.converged else []
@@ -80,5 +85,20 @@ def main(args) -> int:
     print(json.dumps(doc, indent=2) if args.json else text)
     if not eq.converged:
         print(f'moor equilibrium: no equilibrium found: {eq.message}', file=sys.stderr)
+        return 1
+    return 0
+
+
+def held_main(args) -> int:
+    """Run `moor equilibrium --hold-vessel`; returns the exit status (1: a line unsolved)."""
+    from moor_ros.cli.arguments import overrides
+    from moor_ros.model.scenario import load
+    from moor_ros.tools.held import held_lines, held_text
+    if args.distances or args.damaged:
+        raise UsageError('--hold-vessel: not with --distances or --damaged')
+    doc = held_lines(load(args.scenario, overrides(args.set)), parse_pose(args.hold_vessel))
+    print(json.dumps(doc, indent=2) if args.json else held_text(doc))
+    if not doc['converged']:
+        print(f"moor equilibrium: {doc['message']}", file=sys.stderr)
         return 1
     return 0

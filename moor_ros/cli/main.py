@@ -9,8 +9,8 @@ with exit status 2 and one line on stderr.
 import argparse
 import sys
 
-from moor_ros.cli import (bench, catastrophe, corner_study, demo, equilibrium, field_eval,
-                          report, sensitivity, simulate)
+from moor_ros.cli import (bench, catastrophe, corner_study, demo, equilibrium, export_moordyn,
+                          field_eval, import_moordyn, report, sensitivity, simulate)
 from moor_ros.model.errors import MoorError, one_line, UsageError
 
 COMMANDS = (
@@ -26,6 +26,8 @@ COMMANDS = (
     ('bench', bench, 'performance table (monitor update vs MoorPy, simulation, Figure 4, '
                      'recorder, scaling, memory)'),
     ('field-eval', field_eval, 'offline evaluation of the failure identification (no ROS)'),
+    ('import', import_moordyn, 'a MoorDyn v2 input file as a scenario (moor import moordyn)'),
+    ('export', export_moordyn, 'a scenario as a MoorDyn v2 input file (moor export moordyn)'),
 )
 """The subcommands, in the order of `moor --help`: (name, module, one-line help). Each module
 has ``DESCRIPTION``, ``add_arguments(parser)`` and ``main(args) -> int``."""
