@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / 'docs'
-DOCUMENTS = ('model.md', 'interface.md', 'validation.md', 'performance.md')
+DOCUMENTS = ('model.md', 'interface.md', 'validation.md', 'performance.md', 'moordyn.md')
 SOURCE_SUFFIXES = {'.py', '.yaml', '.yml', '.xml', '.cfg', '.md', '.txt'}
 REFERENCE = re.compile(r'docs/([\w-]+\.md) (§\d+(?:, §\d+)*)')
 HEADING = re.compile(r'^## (\d+)\. \S', re.MULTILINE)
@@ -54,6 +54,7 @@ def test_the_documents_exist_with_their_numbered_sections():
     assert _sections('interface.md') >= set(range(1, 10))  # §1 what it is ... §9 tests
     assert _sections('validation.md') >= set(range(1, 9))  # §1 what it computes ... §8 field
     assert _sections('performance.md') >= set(range(1, 8))  # §1 the bench table ... §7 tests
+    assert _sections('moordyn.md') >= set(range(1, 6))  # §1 the format ... §5 MoorPy, MoorDyn
     assert sorted(path.name for path in DOCS.glob('*.md')) == sorted(DOCUMENTS)
 
 

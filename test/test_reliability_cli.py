@@ -222,6 +222,17 @@ CASES = [
     (['field-eval', '--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
     (['field-eval', '--fail', 'line9@600', '--output', 'runs.jsonl'], 'line9'),
     (['field-eval', '--intact', '--output', '/proc/x.jsonl'], '/proc/x.jsonl'),
+    # moor import / export moordyn and equilibrium --hold-vessel (docs/moordyn.md)
+    (['import', 'moordyn', 'binary.yaml', '-o', 'o.yaml'], 'not UTF-8 text'),
+    (['import', 'moordyn', '/dev/zero', '-o', 'o.yaml'], '/dev/zero: not a regular file'),
+    (['import', 'moordyn', 'nodepth.yaml', '-o', 'o.yaml'], 'no LINES section'),
+    (['import', 'moordyn', 'nodepth.yaml', '-o', 'existing.csv'], 'existing.csv exists'),
+    (['import', 'orcaflex', 'nodepth.yaml', '-o', 'o.yaml'], 'invalid choice'),
+    (['export', 'moordyn', '--damaged', 'line9', '-o', 'x.dat'], "line 'line9'"),
+    (['export', 'moordyn', '--damaged', 'a b c', '-o', 'x.dat'], "--damaged 'a b c'"),
+    (['export', 'moordyn', '--hold-vessel', '1,2', '-o', 'x.dat'], "--hold-vessel '1,2'"),
+    (['export', 'moordyn', '--hold-vessel', '-o', '/proc/x.dat'], 'cannot write /proc/x.dat'),
+    (['equilibrium', '--hold-vessel', '--distances'], '--hold-vessel: not with'),
     # no subcommand of that name
     (['teleport'], 'invalid choice'),
     # moor_replay: a missing or corrupt bag
