@@ -351,8 +351,9 @@ def moorpy_statics(text, tmp_path):
         md = moordyn.read(text, str(path))
         for point in md.points:  # each free point half-way along its anchor-fairlead chord
             if point.kind == 'free':
-                ends = [p for p in md.points if dict(p.notes)['label'].split('.')[0] ==
-                        dict(point.notes)['label'].split('.')[0] and p.kind != 'free']
+                line = dict(point.notes)['label'].rpartition('.')[0]
+                ends = [p for p in md.points if p.kind != 'free'
+                        and dict(p.notes)['label'].rpartition('.')[0] == line]
                 guess = 0.5 * (np.array(ms.pointList[ends[0].number - 1].r)
                                + np.array(ms.pointList[ends[1].number - 1].r))
                 ms.pointList[point.number - 1].setPosition(guess)

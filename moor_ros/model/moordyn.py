@@ -331,12 +331,15 @@ def _rule(title: str) -> str:
 
 
 def _notes(notes) -> str:
-    return ('  # moor: ' + ' '.join(f'{k}={v}' for k, v in notes)) if notes else ''
+    """Return the ``# moor:`` comment of a row's notes (white space in a value becomes _)."""
+    return ('  # moor: ' + ' '.join(f'{k}={"_".join(str(v).split())}' for k, v in notes)
+            if notes else '')
 
 
 def write(md: MoorDynFile) -> str:
     """Return the text of a MoorDyn v2 input file (MoorDyn 2 and MoorPy read it)."""
-    out = [_rule('MoorDyn v2 input file'), md.title or 'written by moor export moordyn',
+    title = re.sub('-{3,}', '--', md.title or 'written by moor export moordyn')  # no header
+    out = [_rule('MoorDyn v2 input file'), title,
            _rule('LINE TYPES'), 'TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx',
            '(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)']
     for t in md.line_types:

@@ -15,7 +15,8 @@ import copy
 import math
 import re
 
-from moor_ros.model.errors import MoorDynFileError
+from moor_ros.model.errors import ModelError, MoorDynFileError
+from moor_ros.model.held import attachment_points
 from moor_ros.model.moordyn import (attachment_kind, BodyRow, LineRow, LineTypeRow,
                                     MoorDynFile, PointRow)
 
@@ -248,7 +249,7 @@ def _name_lines(lines: list, ends: list):
     names = []
     for anchor, fair in ends:
         labels = [dict(p.notes).get('label', '') for p in (fair, anchor)]
-        names.append(next((lab.partition('.')[0] for lab in labels if lab), None))
+        names.append(next((lab.rpartition('.')[0] for lab in labels if lab), None))
     if None in names or len(set(names)) != len(names):
         names = [f'line{k}' for k in range(1, len(lines) + 1)]
     for line, name in zip(lines, names):
@@ -315,16 +316,15 @@ def from_system(system, state, title: str = '') -> MoorDynFile:
         title: the file's first line.
 
     Raises:
-        MoorDynFileError: the system's points do not match its lines' attachments.
+        ModelError: the system's points do not match its lines' attachments.
     """
     sc = system.scenario
     x = [float(v) for v in state]
     types, points, lines = {}, [], []
     fairleads = system.fairlead_positions(state)
-    attachments = system.attachments(state)
-    extra = _extra_points(system, state)
+    free = _free_points(system, state)
     for i, (spec, line) in enumerate(zip(sc.lines, system.lines)):
-        nodes = _nodes(system, i, spec, attachments, extra[i])
+        nodes = _nodes(system, spec, free[i])
         sections = _sections_of(spec)
         previous = _add_point(points, 'Fixed', line.anchor, f'{spec.name}.anchor')
         cuts = [distance for distance, *_ in nodes] + [spec.length]
@@ -385,46 +385,49 @@ def _chain_at(sections, distance: float):
     return sections[-1][0]
 
 
-def _extra_points(system, state) -> list:
-    """Per line, ``{kind: [positions anchor -> fairlead]}`` of the joints and clumps.
+def _free_points(system, state) -> list:
+    """Per line, ``{kind: [positions [m], anchor -> fairlead]}`` of its buoys, clumps, joints.
 
-    From :meth:`MooringSystem.points` where the system has it (lines of several sections,
-    clumps); a system without it has neither.
+    From :func:`~moor_ros.model.held.attachment_points` (:meth:`MooringSystem.points` where
+    the system has it); a buoy's position is its attachment point.
     """
-    if not hasattr(system, 'points'):
-        return [{} for _ in system.lines]
     out = []
-    for line_points in system.points(state):
+    for line_points in attachment_points(system, state):
         found = {}
         for point in line_points:
-            if point['kind'] in ('joint', 'clump'):
-                found.setdefault(point['kind'], []).append(tuple(point['position']))
+            found.setdefault(point['kind'], []).append(tuple(point['position']))
         out.append(found)
     return out
 
 
-def _nodes(system, i, spec, attachments, extra) -> list:
-    """Return the free points of line i, sorted from the anchor.
+def _positions(found: dict, kind: str, count: int, name: str) -> list:
+    """Return the ``count`` positions of one kind of a line's points, anchor -> fairlead."""
+    positions = found.get(kind, [])
+    if len(positions) != count:
+        raise ModelError(f'{name}: {count} {kind}s on the line but {len(positions)} {kind} '
+                         f'points of the system')
+    return positions
+
+
+def _nodes(system, spec, found) -> list:
+    """Return the free points of a line, sorted from the anchor.
 
     Each (distance from the anchor [m], label, position [m], mass [kg], volume [m^3], CdA
-    [m^2], Ca).
+    [m^2], Ca); ``found``: the line's :func:`_free_points`.
     """
     g = system.scenario.g
     nodes = []
-    count = len(spec.buoys)
-    for k, (buoy, from_fair) in enumerate(zip(spec.buoys, spec.buoy_distances)):
-        number = count - k  # numbered from the anchor
-        j = system.buoy_start[i] + number - 1
-        nodes.append((spec.length - from_fair, f'{spec.name}.buoy{number}',
-                      tuple(attachments[j]), buoy.weight / g, buoy.volume,
+    buoys = list(reversed(list(zip(spec.buoys, spec.buoy_distances))))  # from the anchor
+    for k, ((buoy, from_fair), position) in enumerate(
+            zip(buoys, _positions(found, 'buoy', len(buoys), spec.name))):
+        nodes.append((spec.length - from_fair, f'{spec.name}.buoy{k + 1}', position,
+                      buoy.weight / g, buoy.volume,
                       buoy.drag_coefficient * math.pi * buoy.radius ** 2, SPHERE_ADDED_MASS))
-    clumps = list(zip(getattr(spec, 'clumps', ()), getattr(spec, 'clump_distances', ())))
-    positions = extra.get('clump', [])
-    if len(positions) != len(clumps):
-        raise MoorDynFileError(f'{spec.name}: {len(clumps)} clumps but {len(positions)} clump '
-                               f'points')
-    for k, (clump, from_fair) in enumerate(reversed(clumps)):
-        nodes.append((spec.length - from_fair, f'{spec.name}.clump{k + 1}', positions[k],
+    clumps = list(reversed(list(zip(getattr(spec, 'clumps', ()),
+                                    getattr(spec, 'clump_distances', ())))))
+    for k, ((clump, from_fair), position) in enumerate(
+            zip(clumps, _positions(found, 'clump', len(clumps), spec.name))):
+        nodes.append((spec.length - from_fair, f'{spec.name}.clump{k + 1}', position,
                       clump.weight / g, 0.0, 0.0, 0.0))
     taken = [n[0] for n in nodes]
     joints, start = [], 0.0
@@ -432,12 +435,9 @@ def _nodes(system, i, spec, attachments, extra) -> list:
         start += length
         if not any(abs(start - t) <= 1e-9 * spec.length for t in taken):
             joints.append(start)
-    positions = extra.get('joint', [])
-    if len(positions) != len(joints):
-        raise MoorDynFileError(f'{spec.name}: {len(joints)} section joints but '
-                               f'{len(positions)} joint points')
-    for k, distance in enumerate(joints):
-        nodes.append((distance, f'{spec.name}.joint{k + 1}', positions[k], 0.0, 0.0, 0.0, 0.0))
+    for k, (distance, position) in enumerate(
+            zip(joints, _positions(found, 'joint', len(joints), spec.name))):
+        nodes.append((distance, f'{spec.name}.joint{k + 1}', position, 0.0, 0.0, 0.0, 0.0))
     return sorted(nodes)
 
 
