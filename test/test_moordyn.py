@@ -6,7 +6,8 @@
   the sections, attachments (distances from the anchor) and line types it describes.
 - What has no equivalent is refused in one line naming the file's line.
 - The round trip scenario -> file -> scenario gives the same lines, points and types (to the
-  rounding of a float's repr).
+  rounding of a float's repr); a line of sections with a clump and a buoy (a system of the
+  contract's shape, stubbed) is split at each and read back as it was.
 - MoorPy (an independent oracle) loads the exported file and, with the vessel's body fixed,
   reproduces the fairlead and anchor tensions and the buoy positions of `moor equilibrium
   --hold-vessel` to 1e-4 relative; it starts from a neutral guess, not from our answer.
@@ -16,6 +17,7 @@ Tests marked ``needs_sections`` need the line sections and clumps of the scenari
 """
 
 from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import dataclass
 import io
 import json
 import math
@@ -182,6 +184,8 @@ REFUSALS = [  # (what is replaced, by what, the file's line named, text of the o
      'a fairlead must lie in the water column'),
     ('5   Connect ', '5   Winch   ', 16, "unknown attachment 'Winch'"),
     ('7   Anchor ', '9   Anchor ', 18, 'IDs must run 1, 2, ...'),
+    ('ID  LineType   AttachA  AttachB  UnstrLen', 'Line LineType  NodeAnch NodeFair UnstrLen', 21,
+     'a MoorDyn v1 table'),
     ('8   Vessel      -142   -25    -20    0       0       0     0',
      '8   Vessel      -142   -25    -20    0       0       0     0\n'
      '9   Free 0 0 -10 0 0 0 0 0', 20, 'attached to no line'),
@@ -301,6 +305,91 @@ def test_the_export_at_the_equilibrium_puts_the_body_at_its_pose():
     raw, _ = to_scenario(md, scenario.load_raw('paper-g2'), 'g2')
     assert raw['vessel']['initial_pose']['x'] == summary['vessel']['x']
     assert_same_lines(raw, scenario.load('paper-g2'), same_pose=False)
+
+
+@dataclass(frozen=True)
+class _LineType:
+    """A line type of the contract's shape (``Chain`` with its new fields)."""
+
+    weight: float
+    axial_stiffness: float
+    diameter: float
+    cd_normal: float
+    cd_tangential: float
+    breaking_strength: float
+    kind: str
+    nominal_diameter: float
+    ca_normal: float
+    ca_tangential: float
+    name: str
+
+
+class _StubSystem:
+    """A solved system of the contract's shape (sections, clumps, points), for the export."""
+
+    def __init__(self, raw):
+        from types import SimpleNamespace
+
+        from moor_ros.model.lines.line import Buoy
+        self.chains = {name: _LineType(chain_weight(d, m), ea, d, 1.2, 0.6, mbl, kind,
+                                       0.8 * d, 1.0, 0.1, name)
+                       for name, (d, m, ea, mbl, kind) in raw.items()}
+        chain, poly = self.chains['r4_chain'], self.chains['polyester']
+        spec = SimpleNamespace(
+            name='bow', fairlead=(142.0, 25.0, -20.0), orientation=0.7, length=2250.0,
+            chain=chain, sections=((chain, 600.0), (poly, 1500.0), (chain, 150.0)),
+            buoys=(Buoy(5.0, 20000.0 * G, 0.5),), buoy_distances=(450.0,),
+            clumps=(SimpleNamespace(weight=1.8e5),), clump_distances=(1850.0,))
+        self.scenario = SimpleNamespace(lines=(spec,), rho=RHO, g=G, water_depth=DEPTH,
+                                        source={'lines': [{'name': 'bow'}]})
+        self.lines = (SimpleNamespace(name='bow', anchor=ANCHOR),)
+        # anchor, clump (400 m), joint (600 m), buoy (1800 m), joint (2100 m), fairlead
+        self.along = [ANCHOR, (1600.0, 1150.0, -1150.0), (1500.0, 1050.0, -1100.0),
+                      (800.0, 700.0, -600.0), (300.0, 150.0, -100.0), (142.0, 25.0, -20.0)]
+
+    def fairlead_positions(self, state):
+        return np.array([self.along[-1]])
+
+    def points(self, state):
+        kinds = ('anchor', 'clump', 'joint', 'buoy', 'joint', 'fairlead')
+        return [[{'kind': k, 'label': f'bow.{k}', 'position': p}
+                 for k, p in zip(kinds, self.along)]]
+
+
+def test_a_line_of_sections_with_a_clump_and_a_buoy_is_split_and_read_back():
+    system = _StubSystem({'r4_chain': (*CHAIN, 1.23e9, 1.2e7, 'chain'),
+                          'polyester': (*POLY, math.inf, None, 'fibre')})
+    md = from_system(system, np.zeros(6))
+    assert [(row.line_type, row.length) for row in md.lines] == [
+        ('r4_chain', 400.0), ('r4_chain', 200.0), ('polyester', 1200.0),
+        ('polyester', 300.0), ('r4_chain', 150.0)]
+    assert [dict(p.notes)['label'] for p in md.points] == [
+        'bow.anchor', 'bow.clump1', 'bow.joint1', 'bow.buoy1', 'bow.joint2', 'bow.fairlead']
+    assert [p.position for p in md.points][:-1] == system.along[:-1]
+    raw, notes = to_scenario(moordyn.read(moordyn.write(md), 'stub.dat'),
+                             scenario.load_raw('paper-g2'), 'stub')
+    (line,) = raw['lines']
+    assert line['name'] == 'bow'
+    assert line['sections'] == [{'type': 'r4_chain', 'length': 600.0},
+                                {'type': 'polyester', 'length': 1500.0},
+                                {'type': 'r4_chain', 'length': 150.0}]
+    assert line['clumps'] == [{'distance_from_anchor': 400.0,
+                               'weight': pytest.approx(1.8e5, rel=EXACT)}]
+    (buoy,) = line['buoys']
+    assert buoy['distance_from_anchor'] == 1800.0
+    assert buoy['diameter'] == pytest.approx(5.0, rel=EXACT)
+    assert buoy['drag_coefficient'] == pytest.approx(0.5, rel=EXACT)
+    for name, chain in system.chains.items():
+        kind = raw['line_types'][name]
+        assert kind == {'kind': chain.kind, 'weight': pytest.approx(chain.weight, rel=EXACT),
+                        'axial_stiffness': chain.axial_stiffness,
+                        'nominal_diameter': chain.nominal_diameter,
+                        'drag_diameter': chain.diameter, 'cd_normal': chain.cd_normal,
+                        'cd_tangential': pytest.approx(chain.cd_tangential, rel=EXACT),
+                        'ca_normal': chain.ca_normal, 'ca_tangential': chain.ca_tangential,
+                        **({'breaking_strength': chain.breaking_strength}
+                           if chain.breaking_strength else {})}
+    assert notes == []
 
 
 @needs_sections

@@ -250,7 +250,7 @@ _TABLES = {  # key: (minimum columns, their names)
 
 
 def read(text: str, origin: str) -> MoorDynFile:
-    """Parse the text of a MoorDyn v2 (or v1) input file into its rows.
+    """Parse the text of a MoorDyn v2 input file into its rows (v1 point rows too).
 
     Args:
         text: the file's text.
@@ -274,6 +274,10 @@ def read(text: str, origin: str) -> MoorDynFile:
             continue
         if skip:
             skip -= 1
+            if section == 'lines' and 'NODEANCH' in raw.upper():
+                raise MoorDynFileError(f'{origin} line {number}: LINES: a MoorDyn v1 table '
+                                       f'(NodeAnch, NodeFair): write it as v2 (AttachA AttachB '
+                                       f'UnstrLen NumSegs)')
             continue
         tokens, notes = _split(raw)
         if not tokens or section in ('outputs', 'other'):

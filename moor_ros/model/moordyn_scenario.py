@@ -77,7 +77,7 @@ def to_scenario(md: MoorDynFile, vessel: dict, name: str) -> tuple:
     lines = [_line_dict(md, start, steps, points, pose, depth, rho, g, notes)
              for start, steps in paths]
     _name_lines(lines, [(points[start], points[steps[-1][1]]) for start, steps in paths])
-    if 'vessel' not in vessel:
+    if not isinstance(vessel.get('vessel'), dict):
         raise MoorDynFileError(f'{md.origin}: the vessel data (--vessel) have no vessel section')
     own = copy.deepcopy(vessel['vessel'])
     own['initial_pose'] = {'x': pose[0], 'y': pose[1], 'heading': pose[2]}
