@@ -321,7 +321,6 @@ def from_system(system, state, title: str = '') -> MoorDynFile:
     sc = system.scenario
     x = [float(v) for v in state]
     types, points, lines = {}, [], []
-    fairleads = system.fairlead_positions(state)
     free = _free_points(system, state)
     for i, (spec, line) in enumerate(zip(sc.lines, system.lines)):
         nodes = _nodes(system, spec, free[i])
@@ -336,9 +335,10 @@ def from_system(system, state, title: str = '') -> MoorDynFile:
                 _, label, position, mass, volume, cda, ca = nodes[k]
                 here = _add_point(points, 'Free', position, label, mass, volume, cda, ca)
             else:
-                body = _body_frame(fairleads[i], x[3:6])
-                here = _add_point(points, 'Body1', body, f'{spec.name}.fairlead')
+                here = _add_point(points, 'Body1', spec.fairlead, f'{spec.name}.fairlead')
             length = end - start
+            if not length > 0.0:
+                raise ModelError(f'{spec.name}: two attachments at {end:g} m from the anchor')
             lines.append(LineRow(len(lines) + 1, type_name, previous, here, length,
                                  max(MIN_SEGMENTS, math.ceil(length / SEGMENT_LENGTH))))
             previous, start = here, end
@@ -439,13 +439,6 @@ def _nodes(system, spec, found) -> list:
             zip(joints, _positions(found, 'joint', len(joints), spec.name))):
         nodes.append((distance, f'{spec.name}.joint{k + 1}', position, 0.0, 0.0, 0.0, 0.0))
     return sorted(nodes)
-
-
-def _body_frame(position, pose) -> tuple:
-    """Return an inertial point [m] in the frame of a vessel at pose (x, y, yaw [rad])."""
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    dx, dy = position[0] - pose[0], position[1] - pose[1]
-    return (c * dx + s * dy, -s * dx + c * dy, float(position[2]))
 
 
 def _add_point(points, attachment, position, label, mass=0.0, volume=0.0, cda=0.0, ca=0.0):
