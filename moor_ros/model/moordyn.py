@@ -186,7 +186,7 @@ def _end(reader, k, name):
     digits = word[len(letters):]
     if letters.upper().startswith('R'):
         reader.fail(f'{name} {word!r} attaches to a rod: rods have no equivalent here')
-    if letters.upper() not in ('', 'C', 'CON', 'P', 'POINT') or not digits:
+    if letters.upper() not in ('', 'C', 'CON', 'P', 'POINT') or not digits or not int(digits):
         reader.fail(f'{name} {word!r} is not a point number')
     return int(digits)
 
