@@ -48,6 +48,7 @@ setup(
             'pytest-xdist>=3.8,<4',  # tested 3.9; 3.8 has --no-loadscope-reorder (setup.cfg)
             'psutil',
             'moorpy',
+            'moordyn>=2.7,<2.8',  # MoorDyn-C 2.7 (tested 2.7.2): the independent dynamic truth
             'rosbags',
             'hypothesis',
             'colcon-common-extensions',

@@ -11,9 +11,8 @@
 - MoorPy (an independent oracle) loads the exported file and, with the vessel's body fixed,
   reproduces the fairlead and anchor tensions and the buoy positions of `moor equilibrium
   --hold-vessel` to 1e-4 relative; it starts from a neutral guess, not from our answer.
-
-Tests marked ``needs_sections`` need the line sections and clumps of the scenario schema
-(issue 17's lead branch); they are skipped until those are in.
+- MoorDyn 2.7 (lumped-mass, elastic) loads the export and its settled fairlead tensions agree
+  with the held statics within a few per cent.
 """
 
 from contextlib import redirect_stderr, redirect_stdout
@@ -23,6 +22,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 
 from moor_ros.bench.moorpy_case import moorpy_guard
 from moor_ros.cli.main import main as moor
@@ -39,9 +39,6 @@ import pytest
 
 pytestmark = pytest.mark.model
 
-HAS_SECTIONS = 'sections' in scenario.LineSpec.__dataclass_fields__
-needs_sections = pytest.mark.skipif(not HAS_SECTIONS, reason='needs the line sections and '
-                                    'clumps of the scenario schema (issue 17, lead branch)')
 REL_TOL = 1e-4  # the issue's agreement with MoorPy
 EXACT = 1e-12  # a round trip: float rounding only
 
@@ -214,7 +211,6 @@ def test_moor_import_refuses_a_bad_file_with_exit_2_and_one_line(tmp_path):
     assert not (tmp_path / 'o.yaml').exists()
 
 
-@needs_sections
 def test_moor_import_writes_a_scenario_that_loads(tmp_path):
     source = tmp_path / 'hand.dat'
     source.write_text(FILE)
@@ -392,7 +388,6 @@ def test_a_line_of_sections_with_a_clump_and_a_buoy_is_split_and_read_back():
     assert notes == []
 
 
-@needs_sections
 @pytest.mark.parametrize('name', ['paper-g2'])
 def test_the_round_trip_parses_to_the_same_system(name, tmp_path):
     sc = scenario.load(name)
@@ -406,7 +401,6 @@ def test_the_round_trip_parses_to_the_same_system(name, tmp_path):
         assert [x.diameter for x in a.buoys] == pytest.approx([x.diameter for x in b.buoys])
 
 
-@needs_sections
 def test_the_round_trip_of_the_hand_written_file_is_exact(tmp_path):
     raw, _ = imported()
     sc = scenario.parse(raw)
@@ -417,7 +411,10 @@ def test_the_round_trip_of_the_hand_written_file_is_exact(tmp_path):
     assert again['line_types'].keys() == raw['line_types'].keys()
     for name, kind in raw['line_types'].items():
         for key, value in kind.items():
-            assert again['line_types'][name][key] == pytest.approx(value, rel=EXACT)
+            if isinstance(value, str):
+                assert again['line_types'][name][key] == value
+            else:
+                assert again['line_types'][name][key] == pytest.approx(value, rel=EXACT)
     for a, b in zip(again['lines'], raw['lines']):
         assert [s['type'] for s in a['sections']] == [s['type'] for s in b['sections']]
         for key in ('buoys', 'clumps'):
@@ -438,14 +435,21 @@ def moorpy_statics(text, tmp_path):
         ms = moorpy.System(file=str(path))
         ms.initialize()
         md = moordyn.read(text, str(path))
-        for point in md.points:  # each free point half-way along its anchor-fairlead chord
-            if point.kind == 'free':
-                line = dict(point.notes)['label'].rpartition('.')[0]
-                ends = [p for p in md.points if p.kind != 'free'
-                        and dict(p.notes)['label'].rpartition('.')[0] == line]
-                guess = 0.5 * (np.array(ms.pointList[ends[0].number - 1].r)
-                               + np.array(ms.pointList[ends[1].number - 1].r))
-                ms.pointList[point.number - 1].setPosition(guess)
+        # each free point on its line's anchor-fairlead chord, at its share of the line's
+        # length from the anchor (a neutral guess, not our answer)
+        kinds = {p.number: p.kind for p in md.points}
+        for row in md.lines:
+            if kinds[row.end_a] == 'free':
+                continue
+            chain, along = [row], [row.length]
+            while kinds[chain[-1].end_b] == 'free':
+                chain.append(next(r for r in md.lines if r.end_a == chain[-1].end_b))
+                along.append(along[-1] + chain[-1].length)
+            anchor = np.array(ms.pointList[row.end_a - 1].r)
+            fairlead = np.array(ms.pointList[chain[-1].end_b - 1].r)
+            for piece, reach in zip(chain[:-1], along[:-1]):
+                share = reach / along[-1]
+                ms.pointList[piece.end_b - 1].setPosition(anchor + share * (fairlead - anchor))
         ms.solveEquilibrium(tol=1e-7, maxIter=5000, no_fail=True)
         residual = np.abs(ms.getForces(DOFtype='free')).max() if ms.nDOF else 0.0
     assert counter[0] == 0, 'MoorPy reached one of its breakpoint() error paths'
@@ -491,7 +495,6 @@ def test_moorpy_reproduces_a_damaged_condition(damage, tmp_path):
     assert_moorpy_agrees(doc, summary['text'], tmp_path)
 
 
-@needs_sections
 def test_moorpy_reproduces_the_hand_written_multi_section_line(tmp_path):
     raw, _ = imported()
     held = hold_vessel(scenario.parse(raw))
@@ -537,9 +540,9 @@ def test_hold_vessel_text_and_refused_combinations():
     assert code == 2 and '--hold-vessel: not with' in err
 
 
-# --- MoorDyn 2.7, when an interpreter with it is given ---------------------------------------
+# --- MoorDyn 2.7 (moordyn on PyPI), in a child process ---------------------------------------
 
-MOORDYN_PYTHON = os.environ.get('MOOR_MOORDYN_PYTHON')
+MOORDYN_PYTHON = sys.executable  # moordyn (MoorDyn-C 2.7) is a test dependency
 MOORDYN_TOL = 0.03  # lumped mass, 20 m segments: the end segments' tension, a few per cent
 MOORDYN_SCRIPT = """
 import json, math, sys
@@ -557,8 +560,6 @@ print(json.dumps(out))
 """
 
 
-@pytest.mark.skipif(not MOORDYN_PYTHON, reason='MOOR_MOORDYN_PYTHON (a Python with moordyn '
-                    '2.7) not set')
 def test_moordyn_settles_to_the_held_fairlead_tensions(tmp_path):
     raw = scenario.load_raw('paper-g2')
     raw['chains']['paper_chain']['axial_stiffness'] = 7.1e8  # elastic: MoorDyn needs it
@@ -581,3 +582,13 @@ def test_moordyn_settles_to_the_held_fairlead_tensions(tmp_path):
                 == f"{line['name']}.fairlead"]
         assert tensions[rows[0].number - 1][0] == pytest.approx(line['tension_fairlead'],
                                                                 rel=MOORDYN_TOL)
+
+
+def test_moorpy_reproduces_the_fpso_example(tmp_path):
+    """The README's own mooring: chain-polyester-chain lines, two buoys per bow line, a clump."""
+    held = hold_vessel(scenario.load('fpso'))
+    assert held.converged, held.message
+    doc = held_document(held)
+    kinds = {p['kind'] for line in doc['lines'] for p in line['points']}
+    assert kinds == {'anchor', 'joint', 'buoy', 'clump', 'fairlead'}
+    assert_moorpy_agrees(doc, moordyn.write(from_system(held.system, held.state)), tmp_path)
