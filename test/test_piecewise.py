@@ -124,7 +124,7 @@ def test_partials_are_the_derivatives_of_the_tensions():
 
 def test_shape_reaches_the_far_end_above_the_seabed():
     """Walking the solved pieces from end a arrives at end b and stays on or above the seabed."""
-    for pieces, loads, seabed, z_a, z_b, span in random_segments(5, 800, several_types):
+    for pieces, loads, seabed, z_a, z_b, span in random_segments(5, 3000, several_types):
         try:
             raw = composite_raw(0, 0, z_a, span, 0, z_b, pieces, loads, seabed)
         except LineSolveError:

@@ -114,8 +114,9 @@ def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
     """Return the raw scenario of the real vessel.
 
     A copy of ``raw`` with every anchor pinned at the nominal intact position
-    (``anchor.position``), the hull coefficients times ``hull_scale``, the chain weights times
-    ``chain_weight_scale`` and the external load added to the vessel's.
+    (``anchor.position``), the hull coefficients times ``hull_scale``, the weights of every line
+    type (``chains`` and ``line_types``) times ``chain_weight_scale`` and the external load
+    added to the vessel's.
 
     Raises:
         ScenarioError: the nominal scenario is invalid.
@@ -128,8 +129,10 @@ def truth_raw(raw: dict, model_error: ModelMismatch = ModelMismatch()) -> dict:
     hull = vessel['hull']
     for key in HULL_COEFFICIENTS:
         hull[key] = float(hull[key]) * model_error.hull_scale
-    for chain in data['chains'].values():
-        chain['weight'] = float(chain['weight']) * model_error.chain_weight_scale
+    for key in ('chains', 'line_types'):  # every line type, legacy or new
+        for name, chain in (data.get(key) or {}).items():
+            if not str(name).startswith('x-'):
+                chain['weight'] = float(chain['weight']) * model_error.chain_weight_scale
     load = _mapping(vessel, 'external_load')
     for axis, extra in zip(LOAD_AXES, model_error.external_load):
         load[axis] = float(load.get(axis) or 0.0) + extra

@@ -60,9 +60,18 @@ def composite_raw(ax, ay, az, bx, by, bz, pieces, loads, seabed_z):
     seg = _Pieces(pieces, loads)
     if h_a <= _ON_SEABED and h_b <= _ON_SEABED:
         return seg.on_seabed(span, ex, ey)
-    slack = seg.slack(h_a, h_b, span, ex, ey)
-    if slack is not None:
-        return slack
+    if span <= seg.length - h_a - h_b:  # else the hanging parts leave too little for slack
+        slack = seg.slack(h_a, h_b, span, ex, ey)
+        if slack is not None:
+            return slack
+    # the uniform segment of the same length and weight: a start, and a hint of the regime
+    hint = seg.equivalent(az, bz, span, seabed_z)
+    tried = False
+    if hint is not None and hint[0] != 'free':
+        tried = True
+        contact = seg.contact(h_a, h_b, span, ex, ey, hint[1])
+        if contact is not None:
+            return contact
     free = None
     try:
         free = seg.free(span, bz - az, ex, ey)
@@ -71,9 +80,10 @@ def composite_raw(ax, ay, az, bx, by, bz, pieces, loads, seabed_z):
             raise
     if free is not None and not seg.sags_below(free, h_a, h_b):
         return free
-    contact = seg.contact(h_a, h_b, span, ex, ey)
-    if contact is not None:
-        return contact
+    if not tried:
+        contact = seg.contact(h_a, h_b, span, ex, ey, None if hint is None else hint[1])
+        if contact is not None:
+            return contact
     if free is None:
         raise LineSolveError(f'piecewise segment found no static solution (span {span:.6g} m)')
     return free
@@ -142,20 +152,25 @@ class _Pieces:
                     break
         return height, x, dh_dh, dh_dp, dx_dh, dx_dp, hanging, slope, touch_c
 
-    def pull_for(self, height, htens, pieces, loads):
-        """Return the pull P [N] at an end ``height`` above the seabed, for tension H."""
+    def pull_for(self, height, htens, pieces, loads, guess=None):
+        """Return the pull P [N] at an end ``height`` above the seabed, for tension H.
+
+        Returns (P, walk), or (None, None) when even the whole segment hanging from this end
+        does not reach the seabed; (0, None) for an end on the seabed. ``guess``: a start.
+        """
         if height <= _ON_SEABED:
             return 0.0, None
-        whole = self.hang(htens, self.total, pieces, loads)
-        if whole[0] < height:  # even the whole segment hanging from this end stays above
-            return None, None
-        lo, hi = 0.0, self.total
-        w0 = pieces[0][1]
-        pull = w0 * math.sqrt(height * height + 2.0 * htens / w0 * height)
+        lo, hi = 0.0, None
+        if guess is None:
+            w0 = pieces[0][1]
+            guess = w0 * math.sqrt(height * height + 2.0 * htens / w0 * height)
+        pull = min(guess, self.total)
         for _ in range(MAX_ITERATIONS):
             walk = self.hang(htens, pull, pieces, loads)
             value = walk[0] - height
             if value < 0.0:
+                if pull >= self.total:  # the whole segment hangs and stays above the seabed
+                    return None, None
                 lo = pull
             else:
                 hi = pull
@@ -164,7 +179,7 @@ class _Pieces:
             slope = walk[3]
             trial = pull - value / slope if slope > 0.0 else -1.0
             if hi is None:
-                pull = trial if trial > lo else 2.0 * pull + 1.0
+                pull = min(trial if trial > lo else 2.0 * pull + 1.0, self.total)
             else:
                 pull = trial if lo < trial < hi else 0.5 * (lo + hi)
         raise LineSolveError(f'piecewise hanging-part solve did not converge (height '
@@ -217,6 +232,16 @@ class _Pieces:
             top = low - (self.loads[k - 1] if k else 0.0)
         return x, z, dx_dh, dx_dv, dz_dv, low
 
+    def equivalent(self, az, bz, span, seabed_z):
+        """Return the raw solution of one uniform segment of the same length and weight."""
+        compliance = sum(length * c for length, _, c in self.pieces) / self.length
+        try:
+            raw = segment_raw(0.0, 0.0, az, span, 0.0, bz, self.length,
+                              self.total / self.length, seabed_z, compliance)
+        except LineSolveError:
+            return None
+        return raw
+
     def free(self, span, rise, ex, ey):
         """Return the free-hanging solution (no seabed), or raise LineSolveError."""
         chord = math.hypot(span, rise)
@@ -267,10 +292,10 @@ class _Pieces:
         drop = self.hang(htens, -v_a, self.pieces, self.loads)[0]
         return drop > h_a + 1e-9 * self.length
 
-    def contact_state(self, htens, h_a, h_b):
+    def contact_state(self, htens, h_a, h_b, guesses=(None, None)):
         """Return the pulls, the span of the seabed regime and its partials at H."""
-        p_a, walk_a = self.pull_for(h_a, htens, self.pieces, self.loads)
-        p_b, walk_b = self.pull_for(h_b, htens, *self.reverse)
+        p_a, walk_a = self.pull_for(h_a, htens, self.pieces, self.loads, guesses[0])
+        p_b, walk_b = self.pull_for(h_b, htens, *self.reverse, guesses[1])
         if p_a is None or p_b is None:
             return None
         n = len(self.pieces)
@@ -291,19 +316,24 @@ class _Pieces:
         hangs = [k for walk, k in ((walk_a, 1), (walk_b, 2)) if walk is not None]
         return p_a, p_b, x, sum(grounded), jac, min(grounded), hangs
 
-    def contact(self, h_a, h_b, span, ex, ey):
-        """Return the seabed-regime solution, or None when the touchdowns would cross."""
+    def contact(self, h_a, h_b, span, ex, ey, start=None):
+        """Return the seabed-regime solution, or None when the touchdowns would cross.
+
+        ``start``: a first horizontal tension [N] (e.g. the uniform equivalent's).
+        """
         lo, hi = 0.0, None
-        htens = 0.1 * self.total
+        htens = start if start is not None and start > 0.0 else 0.1 * self.total
         state = None
+        guesses = (None, None)
         for it in range(4 * MAX_ITERATIONS):
-            state = self.contact_state(htens, h_a, h_b)
+            state = self.contact_state(htens, h_a, h_b, guesses)
             if state is None:  # an end cannot reach the seabed at this tension: too large
                 hi = htens
                 htens = 0.5 * (lo + hi)
                 if hi - lo <= 1e-14 * hi:
                     return None
                 continue
+            guesses = state[0] or None, state[1] or None
             _, _, x, _, jac, _, hangs = state
             value = x - span
             if value < 0.0:
@@ -321,8 +351,8 @@ class _Pieces:
                 htens = trial if lo < trial < hi else 0.5 * (lo + hi)
         else:
             raise LineSolveError('piecewise seabed-regime solve did not converge')
-        if state is None:
-            return None
+        if state is None or abs(state[2] - span) > 1e-8 * self.length:
+            return None  # no root: the bracket closed on the edge of the seabed regime
         p_a, p_b, _, grounded, jac, smallest, _ = state
         if smallest < -1e-9 * self.length:
             return None  # the touchdowns cross: the segment hangs free
