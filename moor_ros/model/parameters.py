@@ -99,6 +99,45 @@ def _section(data: dict, name: str) -> dict:
     return data[name]
 
 
+def _line_length(line: dict):
+    """Return a raw line's total length [m] (``length``, or the sum of its sections), or None."""
+    if _is_number(line.get('length')):
+        return float(line['length'])
+    sections = line.get('sections')
+    if isinstance(sections, list) and sections and all(
+            isinstance(part, dict) and _is_number(part.get('length')) for part in sections):
+        return float(sum(part['length'] for part in sections))
+    return None
+
+
+def _from_fairlead(buoy, length):
+    """Return a raw buoy's distance from the fairlead [m], or None when it gives none."""
+    if not isinstance(buoy, dict):
+        return None
+    if _is_number(buoy.get('distance_from_fairlead')):
+        return float(buoy['distance_from_fairlead'])
+    if _is_number(buoy.get('distance_from_anchor')) and length is not None:
+        return length - float(buoy['distance_from_anchor'])
+    return None
+
+
+def _fairlead_buoy(line: dict):
+    """Return ``(buoy, distance from the fairlead [m])`` of a raw line's fairlead-nearest buoy.
+
+    Whatever the order of the YAML list; (None, None) when the line has no placed buoy.
+    """
+    buoys = line.get('buoys') if isinstance(line, dict) else None
+    if not isinstance(buoys, list):
+        return None, None
+    length = _line_length(line)
+    placed = [(d, k) for k, d in enumerate(_from_fairlead(b, length) for b in buoys)
+              if d is not None]
+    if not placed:
+        return None, None
+    distance, k = min(placed)
+    return buoys[k], distance
+
+
 def _first_buoy(raw: dict):
     """Return the fairlead-nearest buoy of the first line that has buoys, or None."""
     for line in raw.get('lines') or []:
@@ -113,6 +152,37 @@ def _buoy_lists(data: dict):
         buoys = line.get('buoys') if isinstance(line, dict) else None
         if isinstance(buoys, list) and buoys:
             yield buoys
+
+
+def attachment_limit(lines) -> tuple:
+    """Return where the suspended length must stay below so that every buoy stays on its line.
+
+    ``suspended_length`` moves a line's fairlead-nearest buoy and its other buoys with it
+    (clump weights stay where they are), so the value must stay below the line's length less
+    the span between its fairlead-nearest and anchor-nearest buoys, on every line with buoys.
+
+    Args:
+        lines: the parsed lines (:class:`.scenario.LineSpec`: ``name``, ``length``,
+            ``buoy_distances`` from the fairlead, nearest first).
+
+    Returns:
+        ``(limit [m], reason naming the line)``, or ``(None, '')`` without buoys.
+    """
+    best, why = None, ''
+    for line in lines:
+        distances = tuple(line.buoy_distances)
+        if not distances:
+            continue
+        span = max(distances) - min(distances)
+        limit = line.length - span
+        if best is None or limit < best:
+            best = limit
+            why = (f'{line.name}: its anchor-nearest buoy, {span:g} m beyond the '
+                   f'fairlead-nearest, would reach the anchor end of the {line.length:g} m '
+                   f'line' if span else
+                   f'{line.name}: its buoy would reach the anchor end of the {line.length:g} m '
+                   f'line')
+    return best, why
 
 
 def _reader(section: str, key: str):
@@ -135,6 +205,14 @@ def _read_buoy(key: str):
     return read
 
 
+def _read_suspended_length(raw):
+    """Return the first line with buoys' distance from the fairlead to its nearest buoy."""
+    for line in raw.get('lines') or []:
+        if isinstance(line, dict) and isinstance(line.get('buoys'), list) and line['buoys']:
+            return _fairlead_buoy(line)[1]
+    return None
+
+
 def _write_diameter(data, value):
     for buoys in _buoy_lists(data):
         for buoy in buoys:
@@ -143,20 +221,24 @@ def _write_diameter(data, value):
 
 
 def _write_suspended_length(data, value):
-    """Move the fairlead-nearest buoy of every line to ``value``.
+    """Move the fairlead-nearest buoy of every line to ``value`` from the fairlead.
 
-    The line's other buoys move with it.
+    The line's other buoys move with it (a buoy given from the anchor too); clump weights stay.
     """
-    for buoys in _buoy_lists(data):
-        if not isinstance(buoys[0], dict):
+    for line in data.get('lines') or []:
+        if not isinstance(line, dict):
             continue
-        first = buoys[0].get('distance_from_fairlead')
-        shift = value - (first if _is_number(first) else value)
-        for buoy in buoys:
-            if isinstance(buoy, dict):
-                present = buoy.get('distance_from_fairlead')
-                buoy['distance_from_fairlead'] = (present if _is_number(present) else 0.0) \
-                    + shift
+        _, first = _fairlead_buoy(line)
+        if first is None:
+            continue
+        shift = value - first
+        for buoy in line['buoys']:
+            if not isinstance(buoy, dict):
+                continue
+            if _is_number(buoy.get('distance_from_fairlead')):
+                buoy['distance_from_fairlead'] = buoy['distance_from_fairlead'] + shift
+            elif _is_number(buoy.get('distance_from_anchor')):
+                buoy['distance_from_anchor'] = buoy['distance_from_anchor'] - shift
 
 
 PARAMETERS = {p.name: p for p in (
@@ -183,7 +265,7 @@ PARAMETERS = {p.name: p for p in (
                 'with it)',
         label='suspended length $l_{w2}$', warn=50.0, warn_note='',
         search=('line', 1.0, -1.0), steps=40,  # 1 m to the line length less 1 m
-        read=_read_buoy('distance_from_fairlead'), write=_write_suspended_length,
+        read=_read_suspended_length, write=_write_suspended_length,
         moves_buoys=True),
     Parameter(
         name='current_speed', unit='m/s', yaml_path='current.speed', low=0.0, high=10.0,

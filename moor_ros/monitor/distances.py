@@ -8,11 +8,16 @@ At ``distance_rate`` the monitor hands its newest equilibrium (and the scenario 
 analysed under: nothing is parsed again) to :func:`moor_ros.model.catastrophe.distances.serve` when
 the worker is idle, warm-started from the previous answers (``hints``). An answer for a system the
 monitor no longer analyses (another scenario or condition) is dropped.
+
+The answers include the distances to overload (kind ``overload``: a line reaching the allowed
+utilisation, 1 / the safety factor of the condition analysed); they raise the distance WARN like
+the region changes and have diagnostic values of their own, but are not part of
+``/moor/stability/distances`` (one region change per parameter and direction there).
 """
 
 import time
 
-from moor_ros.model.catastrophe.distances import present_value, serve
+from moor_ros.model.catastrophe.distances import OVERLOAD, present_value, serve
 from moor_ros.model.errors import ModelError
 from moor_ros.monitor.worker import ModelWorker
 
@@ -45,15 +50,17 @@ class LiveDistances:
         if hints:
             self._hints = {}
 
-    def request(self, system, equilibrium, parameters):
+    def request(self, system, equilibrium, parameters, allowed_utilisation=None):
         """Hand an equilibrium of ``system`` to the worker if it is idle.
 
-        ``parameters``: canonical parameter names.
+        ``parameters``: canonical parameter names; ``allowed_utilisation`` [-]: where a line
+        counts as overloaded (None: 1 / the default intact safety factor).
         """
         if self._worker.busy:
             return
-        self._worker.submit(system, (system.scenario, equilibrium.state, tuple(parameters),
-                                     dict(self._hints)))
+        job = (system.scenario, equilibrium.state, tuple(parameters), dict(self._hints))
+        self._worker.submit(system, job if allowed_utilisation is None
+                            else job + (float(allowed_utilisation),))
 
     def _on_answer(self, system, results, elapsed):
         present = {}
@@ -66,15 +73,17 @@ class LiveDistances:
         if system is not now and (now is None or now.dimension != system.dimension
                                   or now.scenario.name != system.scenario.name):
             return  # the scenario or the condition was replaced meanwhile
-        self._hints = {(d.parameter, d.direction): d for d in results}
+        changes = [d for d in results if d.kind != OVERLOAD]
+        self._hints = {(d.parameter, d.direction): d for d in changes}
         self.newest = (results, present, time.monotonic(), elapsed)
-        self._publish(results, present, elapsed)
+        self._publish(changes, present, elapsed)
         self.updates += 1
 
     def near(self, threshold) -> list:
         """Return the texts of the newest distances below their WARN threshold.
 
-        ``threshold(parameter)`` gives the threshold, in the parameter's unit.
+        Region changes and overloads alike. ``threshold(parameter)`` gives the threshold, in
+        the parameter's unit.
         """
         if self.newest is None:
             return []
@@ -86,7 +95,22 @@ class LiveDistances:
         if self.newest is None:
             return {}
         results, _, when, elapsed = self.newest
-        values = {f'distance.{d.parameter}.{d.direction}': d.message for d in results}
+        values = {f'distance.{d.parameter}.{d.direction}'
+                  + ('.overload' if d.kind == OVERLOAD else ''): d.message for d in results}
         values['distances_age_s'] = f'{time.monotonic() - when:.3f}'
         values['distances_time_s'] = f'{elapsed:.3f}'
         return values
+
+
+def allowed_utilisation(safety_factors, condition) -> float:
+    """Return the allowed utilisation [-] of the distances to overload.
+
+    1 / the damaged safety factor once a damaged condition is identified, else 1 / the intact
+    one (as :func:`moor_ros.monitor.utilisation.line_utilisation`).
+
+    Args:
+        safety_factors: (intact, damaged) factors on the breaking strength [-].
+        condition: the identified condition, or None.
+    """
+    damaged = condition is not None and condition.damaged
+    return 1.0 / safety_factors[1 if damaged else 0]

@@ -41,7 +41,7 @@ from moor_ros.model.integrity.conditions import damaged_scenario
 from moor_ros.model.scenario import load, parse
 from moor_ros.model.system import MooringSystem
 from moor_ros.monitor.current import CurrentInUse
-from moor_ros.monitor.distances import LiveDistances
+from moor_ros.monitor.distances import allowed_utilisation, LiveDistances
 from moor_ros.monitor.integrity import Integrity
 from moor_ros.monitor.integrity_status import integrity_status
 from moor_ros.monitor.stability_status import stability_status
@@ -376,7 +376,10 @@ class MonitorNode(Node):
     def _request_distances(self):
         """Timer: hand the newest equilibrium to the worker if it is idle."""
         if self._analysed is not None:
-            self.distances.request(*self._analysed, self._value('distance_parameters'))
+            system, equilibrium = self._analysed
+            condition = self.integrity.condition if system is not self.system else None
+            self.distances.request(system, equilibrium, self._value('distance_parameters'),
+                                   allowed_utilisation(safety_factors(self._value), condition))
 
     def _publish_unknown(self, level, message):
         self._analysed = None

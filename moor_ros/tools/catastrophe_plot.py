@@ -15,7 +15,8 @@ def figure4(results):
 
     Static boundaries (I <-> II) are plain lines, dynamic ones (I <-> III) carry dots. The
     regions of each scenario with boundaries are labelled at the centre of their grid nodes; a
-    set without any boundary is named in the legend with the region it lies in.
+    set without any boundary is named in the legend with the region it lies in. Grid points
+    without an equilibrium (region none: the model failed there) are grey crosses.
 
     Args:
         results: finished :class:`moor_ros.model.catastrophe.plane.CatastropheSet` s sharing axes.
@@ -52,6 +53,13 @@ def figure4(results):
                 handles.append(Line2D([], [], color=colour, ls=style, lw=1.8,
                                       marker=MARKERS[kind], markersize=3,
                                       label=f'{r.spec.label}{depth}: {kind}'))
+    failed = [spec0.values(p.s, p.t) for r in results for row in r.grid for p in row
+              if not p.converged]
+    if failed:
+        xy = np.array(failed)
+        ax.plot(xy[:, 0], xy[:, 1], ls='none', marker='x', color='0.5', markersize=6)
+        handles.append(Line2D([], [], ls='none', marker='x', color='0.5', markersize=6,
+                              label=f'no equilibrium (region none): {len(failed)} point(s)'))
     bounded = [label for label in labels
                if any(r.curves for r in results if r.spec.label == label)]
     for label in bounded:

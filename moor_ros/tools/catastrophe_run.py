@@ -9,7 +9,10 @@ The sets (one per scenario and depth) are computed by :mod:`moor_ros.model.catas
 cluster (:mod:`moor_ros.tools.sweep`: a local one, or ``--scheduler``). Everything is checked
 before the cluster starts. Each set's CSV files are written here, as soon as it is finished, so
 an interrupted run (Ctrl-C) keeps every finished set; the summary (fractions, JSON, figure)
-covers the finished sets.
+covers the finished sets. A grid point where the model fails (no line solution, a scenario
+the values make invalid, no convergence) is that point's result: region ``none`` with the
+reason (the grid CSV's ``reason`` column, the JSON's ``failures``, a grey x in the figure), and
+the set goes on.
 """
 
 from dataclasses import dataclass
@@ -196,15 +199,22 @@ def write_set(out: Path, result, force: bool):
         lines += [f'{curve.kind},{k},{x:.10g},{y:.10g}' for x, y in curve.points]
     write_text(bounds, '\n'.join(lines) + '\n', force)
     lines = [f'{spec.x.name},{spec.y.name},region,margin,static_margin,dynamic_margin,'
-             f'static_test,hopf_test,unstable_real,unstable_pairs,converged,restarted']
+             f'static_test,hopf_test,unstable_real,unstable_pairs,converged,restarted,reason']
     for row in result.grid:
         for p in row:
             x, y = spec.values(p.s, p.t)
             lines.append(f'{x:.10g},{y:.10g},{p.region},{p.margin:.6g},{p.static_margin:.6g},'
                          f'{p.dynamic_margin:.6g},{p.static_test:.6g},{p.hopf_test:.6g},'
                          f'{p.unstable_real},{p.unstable_pairs},{int(p.converged)},'
-                         f'{int(p.restarted)}')
+                         f'{int(p.restarted)},{csv_field(p.reason)}')
     write_text(grid, '\n'.join(lines) + '\n', force)
+
+
+def csv_field(text: str) -> str:
+    """Return a text as one CSV field: quoted when it holds a comma, a quote or a newline."""
+    if any(c in text for c in ',"\n\r'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
 
 
 def axis_dict(axis) -> dict:
@@ -223,6 +233,8 @@ def set_dict(result) -> dict:
                            for c in result.curves],
             'evaluations': result.evaluations, 'restarts': result.restarts,
             'unconverged': sum(not p.converged for row in result.grid for p in row),
+            'failures': [{spec.x.name: float(x), spec.y.name: float(y), 'region': 'none',
+                          'reason': reason} for x, y, reason in result.failures()],
             'compute_s': round(result.compute_s, 2)}
 
 
@@ -265,6 +277,15 @@ def summary_text(doc: dict) -> str:
         rows.append(f'{r["scenario"]:12s} {depth:>7s} {f.get("I", 0):6.3f} {f.get("II", 0):6.3f} '
                     f'{f.get("III", 0):6.3f}  {curves:22s} {r["evaluations"]:10d}  '
                     f'{r["compute_s"]:.0f} s')
+    for r in doc['results']:
+        failures = r.get('failures') or []
+        if failures:
+            depth = '' if r['depth'] is None else f' {r["depth"]:g} m'
+            first = failures[0]
+            at = ', '.join(f'{k} = {v:.6g}' for k, v in first.items()
+                           if k not in ('region', 'reason'))
+            rows.append(f'{r["scenario"]}{depth}: {len(failures)} grid point(s) without an '
+                        f'equilibrium (region none), the first at {at}: {first["reason"]}')
     return '\n'.join(rows)
 
 

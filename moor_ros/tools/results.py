@@ -56,9 +56,14 @@ def dissipativity_dict(system: MooringSystem, state, jacobian=None) -> dict:
 
 def distance_dict(d) -> dict:
     """One entry of the ``distances`` list of the JSON output (a :class:`Distance`)."""
-    return {'parameter': d.parameter, 'direction': d.direction,
-            'critical_value': d.critical_value, 'delta': d.delta, 'kind': d.kind,
-            'mode': d.mode, 'region': d.region, 'message': d.message}
+    out = {'parameter': d.parameter, 'direction': d.direction,
+           'critical_value': d.critical_value, 'delta': d.delta, 'kind': d.kind,
+           'mode': d.mode, 'region': d.region, 'message': d.message,
+           'searched_to': d.searched_to, 'reason': d.reason}
+    if d.kind == 'overload':
+        out.update(line=d.line, utilisation=d.utilisation,
+                   allowed_utilisation=d.allowed_utilisation)
+    return out
 
 
 def state_dict(system: MooringSystem, state: np.ndarray) -> dict:

@@ -107,34 +107,50 @@ def variants(raw: dict) -> list:
 
 
 def summarise(result) -> dict:
-    """Smallest margins over the grid, where they are, and the region shares."""
+    """Smallest margins over the grid, where they are, the region shares and the failures.
+
+    A grid point without an equilibrium (the model failed there) is left out of the margins
+    and listed in ``failures`` with its reason; with none converged the margins are None.
+    """
     points = [p for row in result.grid for p in row if p.converged]
     spec = result.spec
-    worst_dyn = min(points, key=lambda p: p.dynamic_margin)
-    worst_stat = min(points, key=lambda p: p.static_margin)
-    return {'dynamic_margin': worst_dyn.dynamic_margin,
-            'dynamic_at': [round(v, 4) for v in spec.values(worst_dyn.s, worst_dyn.t)],
-            'static_margin': worst_stat.static_margin,
-            'fractions': result.fractions,
-            'unconverged': sum(not p.converged for row in result.grid for p in row)}
+    failures = [{'at': [round(x, 4), round(y, 4)], 'region': 'none', 'reason': reason}
+                for x, y, reason in result.failures()]
+    out = {'dynamic_margin': None, 'dynamic_at': None, 'static_margin': None,
+           'fractions': result.fractions, 'unconverged': len(failures),
+           'failures': failures}
+    if points:
+        worst_dyn = min(points, key=lambda p: p.dynamic_margin)
+        worst_stat = min(points, key=lambda p: p.static_margin)
+        out.update(dynamic_margin=worst_dyn.dynamic_margin,
+                   dynamic_at=[round(v, 4) for v in spec.values(worst_dyn.s, worst_dyn.t)],
+                   static_margin=worst_stat.static_margin)
+    return out
 
 
 def _margin(spec, raw, s, t, start=None):
     """Dynamic margin [1/s] at one node of a modified scenario, and the equilibrium state.
 
     Newton from ``start`` (the node's state at the previous knob value) when given, else (or
-    when that fails) the search from the default start.
+    when that fails) the search from the default start. A model failure at the node gives
+    ``(NaN, None)``, like no equilibrium (:data:`.plane.POINT_FAILURES`).
     """
-    from moor_ros.model.catastrophe.plane import classify
+    from moor_ros.model.catastrophe.plane import classify, POINT_FAILURES
     from moor_ros.model.equilibrium import find_equilibrium, newton
     from moor_ros.model.system import MooringSystem
-    system = MooringSystem(parse(apply_overrides(raw, spec.overrides(s, t))))
-    eq = newton(system, start) if start is not None else None
-    if eq is None or not eq.converged:
-        eq = find_equilibrium(system)
-    if not eq.converged:
+    try:
+        system = MooringSystem(parse(apply_overrides(raw, spec.overrides(s, t))))
+        eq = newton(system, start) if start is not None else None
+    except POINT_FAILURES:
         return math.nan, None
-    return classify(system, eq.state, s, t).dynamic_margin, eq.state
+    try:
+        if eq is None or not eq.converged:
+            eq = find_equilibrium(system)
+        if not eq.converged:
+            return math.nan, None
+        return classify(system, eq.state, s, t).dynamic_margin, eq.state
+    except POINT_FAILURES:
+        return math.nan, None
 
 
 NODES = ((0.0, 0.0), (1.0, 0.0), (0.5, 0.5))
@@ -178,6 +194,8 @@ def hopf_threshold(job) -> dict:
         results = [_margin(spec, _searched(raw, key, value), s, t, states[k])
                    for k, (s, t) in enumerate(NODES)]
         margins = [m for m, _ in results]
+        if all(math.isnan(m) for m in margins):
+            break  # no equilibrium at any node: the search ends here
         worst = int(np.nanargmin(margins))
         if margins[worst] < 0.0 and previous is not None:
             (s, t), state = NODES[worst], states[worst]
@@ -191,7 +209,9 @@ def hopf_threshold(job) -> dict:
             break
         previous, states = value, [state for _, state in results]
     if found is None:
-        found = {'hopf_at': None, 'node': None, 'margin_at_stop': float(np.nanmin(margins))}
+        known = [m for m in margins if not math.isnan(m)]
+        found = {'hopf_at': None, 'node': None,
+                 'margin_at_stop': float(min(known)) if known else None}
     return dict(scenario=spec.label, depth=spec.depth, knob=label, start=start, stop=stop,
                 **found)
 
@@ -279,17 +299,34 @@ def run_sensitivity(names, x, y, out: Path, workers, scheduler, depths=DEFAULT_D
                       'sources': k.sources} for k in KNOBS],
            'results': rows, 'thresholds': thresholds, 'interrupted': interrupted,
            'wall_s': round(time.monotonic() - started, 1)}
-    lines = ['scenario,depth,variant,dynamic_margin,dynamic_at_x,dynamic_at_y,static_margin,'
-             'I,II,III']
-    for r in rows:
-        f = r['fractions']
-        lines.append(f'{r["scenario"]},{r["depth"]:g},"{r["variant"]}",'
-                     f'{r["dynamic_margin"]:.4e},{r["dynamic_at"][0]:g},{r["dynamic_at"][1]:g},'
-                     f'{r["static_margin"]:.4e},{f.get("I", 0):.3f},{f.get("II", 0):.3f},'
-                     f'{f.get("III", 0):.3f}')
-    write_text(out / 'sensitivity.csv', '\n'.join(lines) + '\n', force)
+    write_text(out / 'sensitivity.csv', sensitivity_csv(rows), force)
     write_text(out / 'sensitivity.json', json.dumps(doc, indent=2, default=str) + '\n', force)
     return doc
+
+
+def sensitivity_csv(rows) -> str:
+    """Return ``sensitivity.csv``: a row per scenario, depth and variant.
+
+    With the count of grid points without an equilibrium (``failed``) and the first one's
+    reason (``reason``); the margins are empty when no point has one.
+    """
+    from moor_ros.tools.catastrophe_run import csv_field
+    lines = ['scenario,depth,variant,dynamic_margin,dynamic_at_x,dynamic_at_y,static_margin,'
+             'I,II,III,failed,reason']
+    for r in rows:
+        f = r['fractions']
+        at = [f'{v:g}' for v in r['dynamic_at']] if r['dynamic_at'] else ['', '']
+        failures = r['failures']
+        lines.append(f'{r["scenario"]},{r["depth"]:g},"{r["variant"]}",'
+                     f'{_csv_number(r["dynamic_margin"])},{at[0]},{at[1]},'
+                     f'{_csv_number(r["static_margin"])},{f.get("I", 0):.3f},'
+                     f'{f.get("II", 0):.3f},{f.get("III", 0):.3f},{len(failures)},'
+                     f'{csv_field(failures[0]["reason"]) if failures else ""}')
+    return '\n'.join(lines) + '\n'
+
+
+def _csv_number(value) -> str:
+    return '' if value is None else f'{value:.4e}'
 
 
 def _worst_ends(rows, names, bases) -> dict:
@@ -302,7 +339,8 @@ def _worst_ends(rows, names, bases) -> dict:
             for value in (knob.low, knob.high):
                 label = next(v[0] for v in variants(raw) if v[1] == knob.key and v[2] == value)
                 margins = [r['dynamic_margin'] for r in rows
-                           if r['scenario'] == name and r['variant'] == label]
+                           if r['scenario'] == name and r['variant'] == label
+                           and r['dynamic_margin'] is not None]
                 if margins and min(margins) < best_margin:
                     best, best_margin = value, min(margins)
             if best is not None:
@@ -333,14 +371,22 @@ def sensitivity_text(doc: dict) -> str:
              'the share of region II / III']
     for r in doc['results']:
         f = r['fractions']
-        lines.append(f'{r["scenario"]:9s} {r["depth"]:5.0f} m  {r["variant"]:34s} '
-                     f'{r["dynamic_margin"]:+.3e} at ({r["dynamic_at"][0]:g}, '
+        head = f'{r["scenario"]:9s} {r["depth"]:5.0f} m  {r["variant"]:34s} '
+        failures = r.get('failures') or []
+        failed = (f'  {len(failures)} point(s) without an equilibrium (region none), the first: '
+                  f'{failures[0]["reason"]}' if failures else '')
+        if r['dynamic_margin'] is None:
+            lines.append(f'{head}no equilibrium at any grid point{failed}')
+            continue
+        lines.append(f'{head}{r["dynamic_margin"]:+.3e} at ({r["dynamic_at"][0]:g}, '
                      f'{r["dynamic_at"][1]:g})  static {r["static_margin"]:+.3e}  '
-                     f'II {f.get("II", 0):.2f}  III {f.get("III", 0):.2f}')
+                     f'II {f.get("II", 0):.2f}  III {f.get("III", 0):.2f}{failed}')
     if doc['thresholds']:
         lines.append('what it takes for a Hopf point (at the small-l_w2 corners or the centre):')
     for t in doc['thresholds']:
-        found = (f'none (smallest dynamic margin {t["margin_at_stop"]:+.2e} 1/s)'
+        found = ('none (no equilibrium at the nodes)' if t['hopf_at'] is None
+                 and t['margin_at_stop'] is None else
+                 f'none (smallest dynamic margin {t["margin_at_stop"]:+.2e} 1/s)'
                  if t['hopf_at'] is None else
                  f'Hopf at {t["hopf_at"]:.4g} (node {t["node"][0]:g}, {t["node"][1]:g})')
         lines.append(f'{t["scenario"]:9s} {t["depth"]:5.0f} m  {t["knob"]:40s} '

@@ -5,13 +5,24 @@
 From a given equilibrium, the principal branch is continued in one canonical parameter
 (natural-parameter continuation: step the parameter, rebuild the system through the scenario
 overrides, Newton from the previous equilibrium) in both directions until the region changes,
-the branch ends (Newton fails, a line has no solution, the scenario refuses the value) or the
-search range (:attr:`.parameters.Parameter.search`) is left. A region change is detected by a
-change in the numbers of unstable real eigenvalues and unstable complex pairs, and located by
+the branch ends (Newton fails, a line has no solution, the scenario refuses the value: any
+model failure of :data:`.plane.POINT_FAILURES`; the branch then ends at the last good point,
+with the reason) or the search range (:attr:`.parameters.Parameter.search`; for
+``suspended_length`` clipped to end before a buoy would leave its line) is left. A region
+change is detected by a change in the numbers of unstable real eigenvalues and unstable complex
+pairs, and located by
 bisection on those counts (for one crossing the same as bisection on the sign of
 :func:`.stability.static_test` or :func:`.stability.hopf_test`, but blind to the neutral saddles
 where the Hopf test also vanishes); the critical value is the root of the linear interpolation
 of the test function of the kind that changed across the final bracket.
+
+Overload is a limit too: along the same branch, the first value where a line's utilisation
+(largest tension along it / its breaking strength,
+:func:`.integrity.conditions.line_utilisations`) reaches the allowed utilisation (default
+1 / the intact safety factor, :data:`.integrity.conditions.SAFETY_FACTORS`) is located by
+bisection and reported as one more :class:`Distance` of kind ``'overload'`` after the region's,
+when it lies before the region change (or the branch's end); a line already above the allowed
+at the present value gives one at distance 0.
 
 Warm start (the live monitor): given the previous answers as ``hints``, continuation starts
 with its largest step, lands exactly on the previous bracket's stable end and re-checks the
@@ -24,11 +35,13 @@ present value to the bracket is walked (in large steps) every time.
 from dataclasses import dataclass, field
 import math
 
-from moor_ros.model.catastrophe.plane import MAX_JUMP, MAX_TURN
+from moor_ros.model.catastrophe.plane import (failure_reason, MAX_JUMP, MAX_TURN,
+                                              POINT_FAILURES)
 from moor_ros.model.equilibrium import newton
-from moor_ros.model.errors import DistanceCancelled, DistanceError, ModelError, one_line
+from moor_ros.model.errors import DistanceCancelled, DistanceError
+from moor_ros.model.integrity.conditions import line_utilisations, most_loaded, SAFETY_FACTORS
 from moor_ros.model.jobs import serve_jobs
-from moor_ros.model.parameters import CANONICAL, PARAMETERS
+from moor_ros.model.parameters import attachment_limit, CANONICAL, PARAMETERS
 from moor_ros.model.scenario import Scenario
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from moor_ros.model.system import MooringSystem
@@ -36,6 +49,10 @@ import numpy as np
 
 DIRECTIONS = ('increase', 'decrease')
 MAX_HALVINGS = 6  # step halvings before the branch counts as ended
+OVERLOAD = 'overload'
+"""The kind of a :class:`Distance` to a line reaching its allowed utilisation."""
+ALLOWED_UTILISATION = 1.0 / SAFETY_FACTORS[0]
+"""The default allowed utilisation of the overload distances: 1 / the intact safety factor."""
 
 
 @dataclass(frozen=True)
@@ -58,13 +75,18 @@ class Distance:
         critical_value: the parameter value where the region changes [unit of the parameter,
             see :mod:`.parameters`], or None (none within the range, or the branch ended first).
         delta: critical_value minus the present value (signed), or None.
-        kind: 'static' (a real eigenvalue crossed), 'dynamic' (a complex pair crossed) or None.
+        kind: 'static' (a real eigenvalue crossed), 'dynamic' (a complex pair crossed),
+            'overload' (a line reaches its allowed utilisation: :data:`OVERLOAD`) or None.
         mode: which DOFs take part in the critical eigenvector (see :func:`describe_mode`), or
             None.
         message: what happened, for people.
         region: the region just past the critical value ('I', 'II', 'III'), or None.
         searched_to: the last parameter value reached [unit of the parameter].
         bracket: the :class:`Bracket` located (a warm start for the next call), or None.
+        reason: why the branch ended before any region change (one line), or None.
+        line: the line reaching its allowed utilisation (kind 'overload'), or None.
+        utilisation: that line's utilisation at the present value [-] (kind 'overload').
+        allowed_utilisation: the allowed utilisation it reaches [-] (kind 'overload').
     """
 
     parameter: str
@@ -77,6 +99,10 @@ class Distance:
     region: str = None
     searched_to: float = None
     bracket: Bracket = field(default=None, repr=False, compare=False)
+    reason: str = None
+    line: str = None
+    utilisation: float = None
+    allowed_utilisation: float = None
 
 
 @dataclass(frozen=True)
@@ -87,6 +113,12 @@ class _Point:
     eigenvalues: np.ndarray
     counts: tuple
     region: str
+    loads: dict  # {line: utilisation}, NaN without a breaking strength
+
+    @property
+    def load(self) -> tuple:
+        """(line, utilisation) of the most loaded line; (None, NaN) when none is known."""
+        return most_loaded(self.loads)
 
 
 def parameter_range(scenario: Scenario, parameter: str) -> tuple:
@@ -105,9 +137,11 @@ def parameter_range(scenario: Scenario, parameter: str) -> tuple:
         return present + low, present + high
     if how == 'factor':
         return present * low, present * high
-    if how == 'line':
-        length = min(line.length for line in scenario.lines)
-        return low, length + high
+    if how == 'line':  # up to where a buoy would leave its line
+        limit, _ = attachment_limit(scenario.lines)
+        if limit is None:
+            limit = min(line.length for line in scenario.lines)
+        return low, limit + high
     return low, high
 
 
@@ -147,8 +181,9 @@ def check_parameters(parameters) -> tuple:
 
 
 def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=None,
-              tolerance: float = 1e-4, hints=None, stop=None) -> tuple:
-    """Distance to the first region change in each parameter, both ways.
+              tolerance: float = 1e-4, hints=None, stop=None,
+              allowed_utilisation: float = ALLOWED_UTILISATION) -> tuple:
+    """Distance to the first region change in each parameter, both ways, and to overload.
 
     Args:
         system: the moored system (the parameters are set in its scenario,
@@ -162,13 +197,19 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
             from (see the module text); any value gives the same answers as none, faster.
         stop: optional callable; when it returns True the computation ends with
             :class:`DistanceCancelled` (checked before every equilibrium solve).
+        allowed_utilisation: the utilisation [-] at which a line counts as overloaded.
 
     Returns:
-        One :class:`Distance` per parameter and direction, in the order given.
+        One :class:`Distance` per parameter and direction, in the order given, each followed by
+        one of kind :data:`OVERLOAD` when a line reaches the allowed utilisation first.
     """
     names = check_parameters(parameters)
     if not 0.0 < tolerance <= 0.01:
         raise DistanceError(f'tolerance = {tolerance!r}: must lie in (0, 0.01]')
+    if isinstance(allowed_utilisation, bool) or not isinstance(
+            allowed_utilisation, (int, float)) or not 0.0 < allowed_utilisation < math.inf:
+        raise DistanceError(f'allowed_utilisation = {allowed_utilisation!r}: must be a '
+                            f'positive number')
     if getattr(equilibrium, 'converged', True) is False:
         raise DistanceError(f'equilibrium: not converged ({equilibrium.message})')
     state = np.asarray(getattr(equilibrium, 'state', equilibrium), dtype=float)
@@ -184,23 +225,35 @@ def distances(system: MooringSystem, equilibrium, parameters=CANONICAL, ranges=N
             out += [Distance(name, d, None, None, None, None, str(err)) for d in DIRECTIONS]
             continue
         low, high = (ranges or {}).get(name) or parameter_range(scenario, name)
-        start = _classify(system, state, present)
+        try:
+            start = _classify(system, state, present)
+        except POINT_FAILURES as err:
+            why = f'the model failed at the present value: {failure_reason(err)}'
+            out += [Distance(name, d, None, None, None, None, f'no branch: {why}', reason=why)
+                    for d in DIRECTIONS]
+            continue
         for direction in DIRECTIONS:
             bound = high if direction == 'increase' else low
             hint = (hints or {}).get((name, direction))
-            out.append(_Continuation(scenario, name, (high - low) * tolerance,
-                                     (high - low) / PARAMETERS[name].steps, stop).run(
-                                         start, bound, direction, hint))
+            if getattr(hint, 'kind', None) == OVERLOAD:
+                hint = None
+            found = _Continuation(scenario, name, (high - low) * tolerance,
+                                  (high - low) / PARAMETERS[name].steps, stop,
+                                  allowed_utilisation).run(start, bound, direction, hint)
+            out += [d for d in found if d is not None]
     return tuple(out)
 
 
 class _Continuation:
     """Natural-parameter continuation of the principal branch in one parameter."""
 
-    def __init__(self, scenario, name, tolerance, max_step, stop=None):
+    def __init__(self, scenario, name, tolerance, max_step, stop=None,
+                 allowed=ALLOWED_UTILISATION):
         self.scenario, self.name = scenario, name
         self.tolerance, self.max_step = tolerance, max_step
         self.stop = stop
+        self.allowed = allowed
+        self.overload = None  # the overload Distance found on the branch walked so far
         self._unit = PARAMETERS[name].unit
 
     def system(self, value):
@@ -218,19 +271,28 @@ class _Continuation:
             raise DistanceCancelled('distances: cancelled')
         try:
             system = self.system(value)
-        except (ModelError, ValueError) as err:
-            return None, f'no system at {self.name} = {value:.6g}: {one_line(err)}'
-        eq = newton(system, near.state if guess is None else guess)
-        if not eq.converged:
-            return None, f'Newton failed at {self.name} = {value:.6g}: {eq.message}'
-        s0, s1 = near.state, eq.state
-        if (math.hypot(s1[3] - s0[3], s1[4] - s0[4]) > MAX_JUMP
-                or abs(s1[5] - s0[5]) > MAX_TURN):
-            return None, f'the equilibrium jumped at {self.name} = {value:.6g}'
-        return _classify(system, eq.state, value), ''
+        except POINT_FAILURES as err:
+            return None, f'no system at {self.name} = {value:.6g}: {failure_reason(err)}'
+        try:
+            eq = newton(system, near.state if guess is None else guess)
+            if not eq.converged:
+                return None, f'Newton failed at {self.name} = {value:.6g}: {eq.message}'
+            s0, s1 = near.state, eq.state
+            if (math.hypot(s1[3] - s0[3], s1[4] - s0[4]) > MAX_JUMP
+                    or abs(s1[5] - s0[5]) > MAX_TURN):
+                return None, f'the equilibrium jumped at {self.name} = {value:.6g}'
+            return _classify(system, eq.state, value), ''
+        except POINT_FAILURES as err:
+            return None, f'the model failed at {self.name} = {value:.6g}: {failure_reason(err)}'
 
     def run(self, start, bound, direction, hint=None):
-        """Continue from ``start`` toward ``bound``; the :class:`Distance` found."""
+        """Continue from ``start`` toward ``bound``.
+
+        Returns:
+            ``(region change, overload)``: the :class:`Distance` of the region change (or of
+            none found), and the overload one, or None.
+        """
+        self.overload = self._overloaded(start, direction)
         sign = 1.0 if bound >= start.value else -1.0
         step, here, reason = self.max_step / 4.0, start, ''
         target = getattr(hint, 'bracket', None)
@@ -251,18 +313,74 @@ class _Continuation:
                 step *= 0.5
                 continue
             if there.counts != here.counts:
-                return self.crossing(start, here, there, direction)
+                return self._changed(start, here, there, direction)
+            self._watch(start, here, there, direction)
             here, step = there, min(1.5 * step, self.max_step)
             if target is not None and here.value == target.lo_value:
                 hi, _ = self.point(target.hi_value, here, guess=target.hi_state)
                 target = None
                 if hi is not None and hi.counts != here.counts:
-                    return self.crossing(start, here, hi, direction)
+                    return self._changed(start, here, hi, direction)
         unit = self._unit
         message = (f'branch ends before any region change: {reason}' if reason else
                    f'none within the physical range (to {bound:.6g} {unit})')
         return Distance(self.name, direction, None, None, None, None, message,
-                        searched_to=here.value)
+                        searched_to=here.value, reason=reason or None), self.overload
+
+    def _changed(self, start, lo, hi, direction):
+        """Return the region change in [lo, hi] and an overload before it (see :meth:`run`)."""
+        change = self.crossing(start, lo, hi, direction)
+        self._watch(start, lo, hi, direction, before=change.critical_value)
+        return change, self.overload
+
+    # --- overload ---------------------------------------------------------------------------
+
+    def _overload(self, start, value, line, direction, searched_to):
+        unit = self._unit
+        delta = value - start.value
+        now = start.loads.get(line, math.nan)
+        if delta == 0.0:
+            message = (f'overload at the present value: {line} at {now:.3g} of its breaking '
+                       f'strength, above the allowed {self.allowed:.3g}')
+        else:
+            message = (f'overload at {value:.6g} {unit} ({delta:+.4g} {unit}): {line} reaches '
+                       f'the allowed utilisation {self.allowed:.3g} ({now:.3g} now)')
+        return Distance(self.name, direction, float(value), float(delta), OVERLOAD, None,
+                        message, searched_to=float(searched_to), line=line,
+                        utilisation=float(now), allowed_utilisation=self.allowed)
+
+    def _overloaded(self, start, direction):
+        """Return the overload :class:`Distance` at distance 0 if a line is over it already."""
+        line, peak = start.load
+        if line is None or not peak >= self.allowed:
+            return None
+        return self._overload(start, start.value, line, direction, start.value)
+
+    def _watch(self, start, lo, hi, direction, before=None):
+        """Locate the first overload between two branch points, if it lies there.
+
+        Bisection on whether the most loaded line is over the allowed utilisation, to the
+        tolerance, then linear interpolation of that line's utilisation across the final
+        bracket. Kept only when it lies before ``before`` (the region change), if given.
+        """
+        if self.overload is not None or not hi.load[1] >= self.allowed > lo.load[1]:
+            return
+        while abs(hi.value - lo.value) > self.tolerance:
+            mid, _ = self.point(0.5 * (lo.value + hi.value), lo)
+            if mid is None:
+                break
+            if mid.load[1] >= self.allowed:
+                hi = mid
+            else:
+                lo = mid
+        line = hi.load[0]
+        u_lo, u_hi = lo.loads.get(line, math.nan), hi.loads[line]
+        tau = (self.allowed - u_lo) / (u_hi - u_lo) if u_hi > u_lo else 1.0
+        value = lo.value + min(max(tau, 0.0), 1.0) * (hi.value - lo.value)
+        sign = 1.0 if hi.value >= start.value else -1.0
+        if before is not None and sign * (value - before) > 0.0:
+            return
+        self.overload = self._overload(start, value, line, direction, hi.value)
 
     def crossing(self, start, lo, hi, direction):
         """Bisect the bracket [lo, hi] of a change in unstable counts to the tolerance."""
@@ -299,7 +417,8 @@ def _classify(system, state, value):
     jac = system.jacobian(state)
     stability = analyse(jac)  # one eigenvalue solve serves the counts and the region
     return _Point(float(value), state, jac, stability.eigenvalues,
-                  unstable_counts(stability.eigenvalues), stability.region)
+                  unstable_counts(stability.eigenvalues), stability.region,
+                  line_utilisations(system, state))
 
 
 def _critical_vector(point, kind):
@@ -370,8 +489,9 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
 def serve(connection) -> None:
     """Loop of a worker process: answer distance jobs received on a ``multiprocessing`` pipe.
 
-    A job is ``(Scenario, equilibrium state, parameters, hints)`` (the scenario as the monitor
-    analyses it: nothing is parsed again); the answer is
+    A job is ``(Scenario, equilibrium state, parameters, hints)`` or the same with the allowed
+    utilisation [-] last (the scenario as the monitor analyses it: nothing is parsed again);
+    the answer is
     ``('done', results, elapsed_s)``, ``('failed', reason, elapsed_s)`` or, when anything
     arrives on the pipe during a computation, ``('cancelled', None, elapsed_s)``
     (:func:`moor_ros.model.jobs.serve_jobs`).
@@ -380,7 +500,8 @@ def serve(connection) -> None:
 
 
 def _answer(job, connection):
-    scenario, state, names, hints = job
+    scenario, state, names, hints, *allowed = job
     if not isinstance(scenario, Scenario):
         raise ValueError(f'distance job: a Scenario expected, got {type(scenario).__name__}')
-    return distances(MooringSystem(scenario), state, names, hints=hints, stop=connection.poll)
+    return distances(MooringSystem(scenario), state, names, hints=hints, stop=connection.poll,
+                     allowed_utilisation=allowed[0] if allowed else ALLOWED_UTILISATION)

@@ -36,7 +36,8 @@ class CatastropheSet:
         grid: the grid's :class:`PlanePoint` s, indexed ``grid[j][i]`` (row j along y).
         seeds: boundary points located on grid lines.
         curves: the traced boundary curves.
-        fractions: share of the plane in each region ('I', 'II', 'III'; 'unknown' if any).
+        fractions: share of the plane in each region ('I', 'II', 'III'; 'none' if any point
+            has no equilibrium).
         evaluations: equilibria solved and classified.
         restarts: continuation steps that fell back to the default start.
         compute_s: summed compute time of the tasks [s].
@@ -54,6 +55,11 @@ class CatastropheSet:
     def regions(self) -> np.ndarray:
         """Region labels on the grid, shape (ny, nx)."""
         return np.array([[p.region for p in row] for row in self.grid])
+
+    def failures(self) -> list:
+        """Return the grid points without an equilibrium, ``(x, y, reason)``, row by row."""
+        return [(*(float(v) for v in self.spec.values(p.s, p.t)), p.reason)
+                for row in self.grid for p in row if not p.converged]
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import math
 
 from moor_ros.model.equilibrium import find_equilibrium, newton
-from moor_ros.model.errors import CatastropheError
-from moor_ros.model.parameters import CANONICAL, PARAMETERS
+from moor_ros.model.errors import CatastropheError, ModelError, one_line
+from moor_ros.model.parameters import attachment_limit, CANONICAL, PARAMETERS
 from moor_ros.model.scenario import apply_overrides, parse
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
 from moor_ros.model.system import MooringSystem
@@ -32,6 +32,19 @@ KINDS = ('static', 'dynamic')
 MAX_JUMP = 25.0  # [m] largest vessel displacement accepted in one continuation step
 MAX_TURN = 0.1  # [rad] largest heading change accepted in one continuation step
 MAX_HALVINGS = 5  # parameter-step halvings of one continuation step
+POINT_FAILURES = (ModelError, ValueError, ArithmeticError)
+"""What a model failure at one point of a study raises: a line without a solution
+(LineSolveError), a scenario the value makes invalid or whose anchors cannot be placed
+(ScenarioError), a singular matrix (numpy's LinAlgError is a ValueError), an overflow. A study
+(catastrophe set, sensitivity, distances) makes it that point's result, with the reason, and
+goes on."""
+NO_REGION = 'none'
+"""The region of a study point without an equilibrium (a model failure or no convergence)."""
+
+
+def failure_reason(error: BaseException) -> str:
+    """Return the one-line reason of a model failure (the type named when not the model's)."""
+    return one_line(error, named=not isinstance(error, ModelError))
 
 
 @dataclass(frozen=True)
@@ -110,9 +123,25 @@ class PlaneSpec:
             raise CatastropheError('water_depth is an axis: give no separate depths')
         if not 0.0 < self.tolerance < 0.01:
             raise CatastropheError(f'tolerance = {self.tolerance!r}: must lie in (0, 0.01)')
+        for axis in (self.x, self.y):
+            if axis.name == 'suspended_length':
+                self._check_attachments(axis)
         for s in (0.0, 1.0):
             for t in (0.0, 1.0):
                 parse(apply_overrides(self.raw, self.overrides(s, t)))
+
+    def _check_attachments(self, axis):
+        """Refuse a suspended-length range that would move a buoy off its line.
+
+        The range is refused (not clipped: the user chose it) when its maximum would put a
+        line's anchor-nearest buoy on or past the anchor end
+        (:func:`.parameters.attachment_limit`).
+        """
+        limit, why = attachment_limit(parse(self.raw).lines)
+        if limit is not None and axis.maximum >= limit:
+            raise CatastropheError(
+                f'{axis.name} range {axis.minimum:g}..{axis.maximum:g} {axis.unit}: the maximum '
+                f'must stay below {limit:g} {axis.unit} ({why})')
 
     def overrides(self, s: float, t: float) -> dict:
         """Canonical overrides at scaled coordinates (s, t)."""
@@ -137,10 +166,11 @@ class PlanePoint:
     Attributes:
         s: scaled x coordinate [-].
         t: scaled y coordinate [-].
-        converged: an equilibrium was found (everything below is NaN / 'unknown' otherwise).
+        converged: an equilibrium was found (everything below is NaN, the region
+            :data:`NO_REGION` and ``reason`` says why, otherwise).
         restarted: continuation failed and the equilibrium was searched from the default start.
-        state: the equilibrium state.
-        region: 'I', 'II', 'III' or 'unknown' (:func:`.stability.analyse`).
+        state: the equilibrium state (the last Newton iterate, or None after a model failure).
+        region: 'I', 'II', 'III' (:func:`.stability.analyse`) or :data:`NO_REGION`.
         margin: -max Re(lambda) [1/s].
         static_margin: -max Re of the real eigenvalues [1/s].
         dynamic_margin: -max Re of the complex eigenvalues [1/s].
@@ -149,6 +179,7 @@ class PlanePoint:
         unstable_real: number of unstable real eigenvalues.
         unstable_pairs: number of unstable complex pairs.
         eigenvalues: all eigenvalues, largest real part first [1/s].
+        reason: why there is no equilibrium, one line ('' when converged).
     """
 
     s: float
@@ -156,7 +187,7 @@ class PlanePoint:
     converged: bool
     restarted: bool
     state: np.ndarray = field(repr=False)
-    region: str = 'unknown'
+    region: str = NO_REGION
     margin: float = math.nan
     static_margin: float = math.nan
     dynamic_margin: float = math.nan
@@ -165,6 +196,7 @@ class PlanePoint:
     unstable_real: int = -1
     unstable_pairs: int = -1
     eigenvalues: np.ndarray = field(default=None, repr=False)
+    reason: str = ''
 
     def test(self, kind: str) -> float:
         """The test function of a boundary kind ('static' or 'dynamic') [1/s].
@@ -248,27 +280,42 @@ class PlaneSolver:
                 unconverged point) searches from the default start.
         """
         self.at = (s, t)
-        system = self.spec.system(s, t)
+        self.evaluations += 1
+        try:
+            system = self.spec.system(s, t)
+        except POINT_FAILURES as err:
+            return PlanePoint(s, t, False, False, None, reason=failure_reason(err))
         eq = None
         if start is not None and getattr(start, 'converged', True):
             eq = self._continue(start, s, t, system, MAX_HALVINGS)
         restarted = eq is None and start is not None
-        if eq is None:
-            eq = find_equilibrium(system)
-            self.restarts += int(restarted)
-        self.evaluations += 1
-        if not eq.converged:
-            return PlanePoint(s, t, False, restarted, eq.state)
-        return classify(system, eq.state, s, t, restarted)
+        self.restarts += int(restarted)
+        try:
+            if eq is None:
+                eq = find_equilibrium(system)
+            if not eq.converged:
+                return PlanePoint(s, t, False, restarted, eq.state,
+                                  reason=f'no equilibrium: {eq.message}')
+            return classify(system, eq.state, s, t, restarted)
+        except POINT_FAILURES as err:
+            return PlanePoint(s, t, False, restarted, None, reason=failure_reason(err))
 
     def _continue(self, start, s, t, system, halvings):
-        eq = newton(system, start.state)
-        if eq.converged and _close(start.state, eq.state):
+        """Newton from ``start``, the step halved on failure; None when continuation fails."""
+        try:
+            eq = newton(system, start.state)
+        except POINT_FAILURES:
+            eq = None
+        if eq is not None and eq.converged and _close(start.state, eq.state):
             return eq
         if halvings == 0:
             return None
         sm, tm = 0.5 * (start.s + s), 0.5 * (start.t + t)
-        mid = self._continue(start, sm, tm, self.spec.system(sm, tm), halvings - 1)
+        try:
+            middle = self.spec.system(sm, tm)
+        except POINT_FAILURES:
+            return None
+        mid = self._continue(start, sm, tm, middle, halvings - 1)
         if mid is None:
             return None
         step = _Start(sm, tm, mid.state)

@@ -38,8 +38,10 @@ def fractions(spec: PlaneSpec, grid, seeds, curves) -> dict:
     Every grid row is cut at its boundary crossings (the located seeds and the traced curves'
     intersections with the row) and halfway between neighbouring nodes; a piece holding a node
     takes the node's region, a piece without one takes its left neighbour's, with the flag of
-    the crossing's kind toggled when a crossing separates them. The row lengths are integrated
-    over y by the trapezoidal rule.
+    the crossing's kind toggled when a crossing separates them. A node without an equilibrium
+    gives its pieces the region ``'none'`` (:data:`.plane.NO_REGION`), and so do the pieces
+    after it up to the next node. The row lengths are integrated over y by the trapezoidal
+    rule.
     """
     xs, ys = spec.x.grid(), spec.y.grid()
     weights = np.full(len(ys), 1.0)
@@ -57,7 +59,8 @@ def fractions(spec: PlaneSpec, grid, seeds, curves) -> dict:
             if inside:
                 node = grid[j][min(inside, key=lambda i: abs(xs[i] - 0.5 * (lo + hi)))]
                 region = node.region
-                flags = (node.unstable_real > 0, node.unstable_pairs > 0)
+                flags = ((node.unstable_real > 0, node.unstable_pairs > 0) if node.converged
+                         else None)  # no equilibrium: the piece keeps the node's region
             elif flags is not None and ends[k][1] is not None:
                 kind = ends[k][1]
                 flags = (not flags[0], flags[1]) if kind == 'static' else (flags[0],
