@@ -4,20 +4,23 @@
 
 import json
 import math
+from pathlib import Path
 
 from moor_ros.cli.main import main
 from moor_ros.model.catastrophe import distances as distances_module
 from moor_ros.model.catastrophe.distances import (describe_mode, DistanceCancelled, DistanceError,
-                                                  distances)
+                                                  distances, OVERLOAD)
 from moor_ros.model.catastrophe.plane import Axis, PlaneSolver, PlaneSpec
 from moor_ros.model.equilibrium import find_equilibrium, mirror_equilibria
 from moor_ros.model.integrate import simulate
+from moor_ros.model.integrity.conditions import line_utilisations, most_loaded, SAFETY_FACTORS
 from moor_ros.model.scenario import apply_overrides, load_raw, parse
 from moor_ros.model.system import MooringSystem
 import numpy as np
 import pytest
 
 SCAN_STEP = 0.02  # [m/s] resolution of the brute-force scan in current speed
+FPSO = Path(__file__).parent / 'fixtures' / 'fpso_issue.yaml'  # the user's file of issue 17
 
 
 def _system(name='paper-g1', **overrides):
@@ -69,8 +72,8 @@ def test_no_loss_when_current_slackens(g1_speed):
 def test_critical_buoy_diameter_matches_catastrophe_boundary(g1):
     """G1, l_w2 = 700 m, 750 m: critical D_B = the catastrophe set's static boundary (~6.08 m)."""
     system, eq = g1
-    down, up = sorted(distances(system, eq, ('buoy_diameter',)),
-                      key=lambda d: d.direction)
+    found = distances(system, eq, ('buoy_diameter',))
+    down, up = sorted((d for d in found if d.kind != 'overload'), key=lambda d: d.direction)
     assert up.direction == 'increase' and up.critical_value is None
     spec = PlaneSpec('paper-g1', load_raw('paper-g1'), 750.0, Axis('buoy_diameter', 5.0, 7.0, 2),
                      Axis('suspended_length', 700.0, 750.0, 2))
@@ -192,10 +195,16 @@ def test_cli_distances_json(capsys):
     assert main(['equilibrium', '--scenario', 'paper-g1', '--distances', '--parameters',
                  'buoy_diameter', '--json']) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert [d['direction'] for d in doc['distances']] == ['increase', 'decrease']
+    changes = [d for d in doc['distances'] if d['kind'] != 'overload']
+    assert [d['direction'] for d in changes] == ['increase', 'decrease']
     for entry in doc['distances']:
-        assert {'parameter', 'direction', 'critical_value', 'delta', 'kind', 'mode'} <= set(entry)
-    assert doc['distances'][1]['kind'] == 'static'
+        assert {'parameter', 'direction', 'critical_value', 'delta', 'kind', 'mode',
+                'searched_to', 'reason'} <= set(entry)
+    assert changes[1]['kind'] == 'static'
+    # G1's lines reach the allowed utilisation at D_B ~9.7 m, within the search to 15 m
+    (over,) = [d for d in doc['distances'] if d['kind'] == 'overload']
+    assert over['direction'] == 'increase' and over['line'] in ('line1', 'line2')
+    assert 9.0 < over['critical_value'] < 10.5
 
 
 def test_cli_bad_parameters_exit_2(capsys):
@@ -238,3 +247,121 @@ def test_worker_loop_answers_cancels_and_ends(g1):
     assert parent.recv()[0] == 'cancelled'
     loop.join(30.0)
     assert not loop.is_alive()
+
+
+# --- overload is a limit ----------------------------------------------------------------------
+
+UTILISATION_TOLERANCE = 1e-3  # [-] on the utilisation at a located overload
+
+
+def _utilisation_at(name, **values):
+    """Return the most loaded line and its utilisation at the principal equilibrium."""
+    system = _system(name, **values)
+    eq = find_equilibrium(system)
+    assert eq.converged, eq.message
+    return most_loaded(line_utilisations(system, eq.state))
+
+
+def test_overload_in_buoy_diameter_matches_a_direct_evaluation(g1):
+    """G1: bigger buoys pull the lines harder; the overload value agrees with the model there.
+
+    At the critical D_B the most loaded line is at the allowed utilisation 1/1.67; 5 cm either
+    side it is below and above it.
+    """
+    system, eq = g1
+    (over,) = [d for d in distances(system, eq, ('buoy_diameter',)) if d.kind == OVERLOAD]
+    allowed = 1.0 / SAFETY_FACTORS[0]
+    assert over.direction == 'increase' and over.allowed_utilisation == allowed
+    assert over.delta == pytest.approx(over.critical_value - 7.0, abs=1e-9)
+    line, at = _utilisation_at('paper-g1', buoy_diameter=over.critical_value)
+    assert at == pytest.approx(allowed, abs=UTILISATION_TOLERANCE)
+    assert line_utilisations(system, eq.state)[over.line] == pytest.approx(over.utilisation,
+                                                                           abs=1e-12)
+    assert _utilisation_at('paper-g1', buoy_diameter=over.critical_value - 0.05)[1] < allowed
+    assert _utilisation_at('paper-g1', buoy_diameter=over.critical_value + 0.05)[1] > allowed
+    assert over.line in ('line1', 'line2') and f'{over.line} reaches' in over.message
+
+
+def test_fpso_overload_in_current_speed_matches_a_direct_evaluation():
+    """Issue 17's FPSO: not 'none within 5 m/s': line2 reaches 1/1.67 of its MBS before 3 m/s.
+
+    (At 3 m/s it is at 0.81, the issue's number.)
+    """
+    system = MooringSystem(parse(load_raw(str(FPSO))))
+    eq = find_equilibrium(system)
+    found = distances(system, eq, ('current_speed',))
+    (over,) = [d for d in found if d.kind == OVERLOAD]
+    assert over.direction == 'increase' and over.line == 'line2'
+    assert 1.0 < over.critical_value < 3.0
+    line, at = _utilisation_at(str(FPSO), current_speed=over.critical_value)
+    assert line == 'line2' and at == pytest.approx(over.allowed_utilisation,
+                                                   abs=UTILISATION_TOLERANCE)
+    assert _utilisation_at(str(FPSO), current_speed=3.0)[1] == pytest.approx(0.81, abs=0.01)
+    assert 'overload at' in over.message and 'line2' in over.message
+
+
+def test_a_line_over_the_allowed_already_is_an_overload_at_distance_zero(g1):
+    """With an allowed utilisation below the present one, both ways give distance 0."""
+    system, eq = g1
+    found = distances(system, eq, ('current_speed',), allowed_utilisation=0.1,
+                      ranges={'current_speed': (0.9, 1.2)})
+    over = [d for d in found if d.kind == OVERLOAD]
+    assert [d.direction for d in over] == ['increase', 'decrease']
+    for d in over:
+        assert d.delta == 0.0 and d.critical_value == pytest.approx(1.0289, abs=1e-9)
+        assert d.utilisation > 0.1 and 'at the present value' in d.message
+    with pytest.raises(DistanceError, match='allowed_utilisation'):
+        distances(system, eq, ('current_speed',), allowed_utilisation=0.0)
+
+
+def test_an_overload_counts_only_before_the_region_change(g1):
+    """G1 in current speed: the static loss is at 1.2979 m/s, where line1 is at 0.17699.
+
+    An allowed utilisation of 0.17695 is reached just before it (reported, and the static loss
+    too); one of 0.1770 only just past it, on the branch beyond the loss (not reported).
+    """
+    system, eq = g1
+    before = distances(system, eq, ('current_speed',), allowed_utilisation=0.17695)
+    up = [d for d in before if d.direction == 'increase']
+    assert [d.kind for d in up] == ['static', OVERLOAD]
+    assert 1.2 < up[1].critical_value < up[0].critical_value
+    assert _utilisation_at('paper-g1', current_speed=up[1].critical_value)[1] == pytest.approx(
+        0.17695, abs=1e-5)
+    after = distances(system, eq, ('current_speed',), allowed_utilisation=0.1770)
+    assert [d.kind for d in after if d.direction == 'increase'] == ['static']
+
+
+def test_the_monitor_warns_of_overload_and_keeps_it_out_of_hints_and_the_array(monkeypatch):
+    """LiveDistances: an overload below its threshold is a WARN text, not a hint or published."""
+    from moor_ros.monitor import distances as live
+
+    class Worker:
+        def __init__(self, *args):
+            self.busy, self.jobs = False, []
+
+        def submit(self, context, job):
+            self.jobs.append(job)
+
+        def close(self):
+            pass
+    monkeypatch.setattr(live, 'ModelWorker', Worker)
+    system = _system()
+    published = []
+    monitor = live.LiveDistances(None, lambda: system, lambda *answer: published.append(answer))
+    change = distances_module.Distance('current_speed', 'increase', None, None, None, None,
+                                       'none within the physical range')
+    over = distances_module.Distance('current_speed', 'increase', 1.1, 0.07, OVERLOAD, None,
+                                     'overload at 1.1 m/s (+0.07 m/s): line1 reaches ...',
+                                     line='line1', utilisation=0.5, allowed_utilisation=0.6)
+    monitor._on_answer(system, (change, over), 0.5)
+    assert published[0][0] == [change]
+    assert monitor._hints == {('current_speed', 'increase'): change}
+    assert monitor.near(lambda name: 0.2572) == [
+        'current_speed increase: overload at 1.1 m/s (+0.07 m/s): line1 reaches ...']
+    assert monitor.near(lambda name: 0.05) == []
+    values = monitor.values()
+    assert values['distance.current_speed.increase.overload'].startswith('overload at 1.1')
+    assert values['distance.current_speed.increase'] == 'none within the physical range'
+    eq = find_equilibrium(system)
+    monitor.request(system, eq, ('current_speed',), live.allowed_utilisation((2.0, 1.25), None))
+    assert monitor._worker.jobs[-1][-1] == 0.5

@@ -154,8 +154,9 @@ LAYERS = {  # part -> the other parts it may import
     'moor_ros.model.hull': {'moor_ros.model.errors', 'moor_ros.model.registry'},
     MODEL_CORE: {'moor_ros.model.errors', 'moor_ros.model.parameters', 'moor_ros.model.lines',
                  'moor_ros.model.lines.drag', 'moor_ros.model.hull'},
+    # the distances to overload use the integrity's line utilisation and safety factors
     'moor_ros.model.catastrophe': {'moor_ros.model.errors', 'moor_ros.model.parameters',
-                                   MODEL_CORE},
+                                   MODEL_CORE, 'moor_ros.model.integrity'},
     'moor_ros.model.integrity': {'moor_ros.model.errors', 'moor_ros.model.parameters',
                                  'moor_ros.model.lines', MODEL_CORE},
     'moor_ros.monitor': MODEL,
