@@ -131,6 +131,31 @@ def test_failing_points_reach_the_csv_json_text_and_figure(fpso_near_the_anchor,
     assert any('region none' in label and '2 point' in label for label in labels)
 
 
+def test_moor_catastrophe_on_dask_keeps_the_failing_points(tmp_path):
+    """The issue's `--y suspended_length:1900:2099.9` on the FPSO: exit 0, failures written.
+
+    The range up to 2200 m is refused with exit 2 and one line naming the limit.
+    """
+    out = tmp_path / 'run'
+    command = [sys.executable, '-m', 'moor_ros.cli', 'catastrophe', '--scenario', str(FPSO),
+               '--x', 'buoy_diameter:5:7', '--resolution', '2x3', '--workers', '1', '--out',
+               str(out), '--json']
+    proc = subprocess.run(command + ['--y', 'suspended_length:1900:2099.9'],
+                          capture_output=True, text=True, timeout=240, env=ENV)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (result,) = json.loads(proc.stdout)['results']
+    assert [f['suspended_length'] for f in result['failures']] == [2099.9, 2099.9]
+    assert all('line1' in f['reason'] for f in result['failures'])
+    assert result['fractions']['none'] == pytest.approx(0.25, abs=1e-9)
+    grid = (out / 'fpso_issue_1200m_grid.csv').read_text().splitlines()
+    assert grid[0].endswith(',reason') and grid[-1].split(',')[2] == 'none'
+    assert (out / 'catastrophe.png').read_bytes()[:4] == b'\x89PNG'
+    refused = subprocess.run(command + ['--y', 'suspended_length:1900:2200', '--force'],
+                             capture_output=True, text=True, timeout=120, env=ENV)
+    assert refused.returncode == 2 and refused.stderr.count('\n') == 1
+    assert 'below 2100 m' in refused.stderr and 'Traceback' not in refused.stderr
+
+
 def _plant_failure(monkeypatch, at_diameter):
     """Make the model raise LineSolveError wherever the buoys have the given diameter."""
     real = plane_module.classify

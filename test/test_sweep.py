@@ -137,27 +137,52 @@ def _assert_loopback_only(client, pids):
     assert listening and set(listening) == {LOOPBACK}
 
 
-def test_a_task_that_raises_is_one_line_naming_the_grid_point(specs, local):
-    # the model raises when the plane's system is built at D_B = 6 m, l_w2 = 650 m
+def _inject(local, error):
+    """Make the workers' model raise ``error`` at D_B = 6 m, l_w2 = 650 m (plane system)."""
     patch = ('import moor_ros.model.catastrophe.plane as c\n'
+             'from moor_ros.model.errors import LineSolveError\n'
              'c._system = c.PlaneSpec.system\n'
              'def system(self, s, t):\n'
              '    if abs(s - 0.5) < 1e-12 and abs(t - 1.0 / 3.0) < 1e-12:\n'
-             '        raise ValueError("injected\\nfault")\n'
+             f'        raise {error}\n'
              '    return c._system(self, s, t)\n'
              'c.PlaneSpec.system = system\n')
     local.run(exec, patch, {})
+
+
+def _restore(local):
+    local.run(exec, 'import moor_ros.model.catastrophe.plane as c\n'
+                    'c.PlaneSpec.system = c._system\n', {})
+
+
+def test_a_task_that_raises_is_one_line_naming_the_grid_point(specs, local):
+    """A bug (not a model failure) in a task ends the sweep with one line naming the point."""
+    _inject(local, 'RuntimeError("injected\\nfault")')
     try:
         with pytest.raises(SweepError) as caught:
             run_sets(specs[:1], local, lambda k, r: None)
     finally:
-        local.run(exec, 'import moor_ros.model.catastrophe.plane as c\n'
-                        'c.PlaneSpec.system = c._system\n', {})
+        _restore(local)
     text = str(caught.value)
     assert '\n' not in text
     assert text == ('paper-g1 750 m, grid row 1 (suspended_length = 650 m): failed at '
-                    'buoy_diameter = 6 m, suspended_length = 650 m: ValueError: injected fault')
+                    'buoy_diameter = 6 m, suspended_length = 650 m: RuntimeError: injected fault')
     assert _sweep(local, specs[:1])[0].evaluations == 88  # the cluster is fine afterwards
+
+
+def test_a_model_failure_at_one_point_is_that_points_result_on_the_cluster(specs, local):
+    """A LineSolveError at one grid point: the set completes, that point region none."""
+    _inject(local, 'LineSolveError("line1 segment 2: injected")')
+    try:
+        results, interrupted = run_sets(specs[:1], local, lambda k, r: None)
+    finally:
+        _restore(local)
+    (result,) = results
+    assert not interrupted
+    failures = result.failures()
+    assert failures == [(6.0, 650.0, 'line1 segment 2: injected')]
+    assert result.regions()[1, 2] == 'none'
+    assert sum(p.region == 'none' for row in result.grid for p in row) == 1
 
 
 def _wait_for(predicate, what, timeout=START_TIMEOUT_S):
