@@ -57,7 +57,8 @@ def figure4(results):
               if not p.converged]
     if failed:
         xy = np.array(failed)
-        ax.plot(xy[:, 0], xy[:, 1], ls='none', marker='x', color='0.5', markersize=6)
+        ax.plot(xy[:, 0], xy[:, 1], ls='none', marker='x', color='0.5', markersize=6,
+                clip_on=False, zorder=5)  # visible on the border of the plane too
         handles.append(Line2D([], [], ls='none', marker='x', color='0.5', markersize=6,
                               label=f'no equilibrium (region none): {len(failed)} point(s)'))
     bounded = [label for label in labels
