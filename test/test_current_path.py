@@ -118,7 +118,8 @@ def test_a_current_change_is_one_scenario_that_every_consumer_takes(monkeypatch,
     signature_fit._answer(signature_job, None)
     assert computed == [analysed]
     answer = distances._answer(distance_job, type('Pipe', (), {'poll': lambda self: False})())
-    assert [d.direction for d in answer] == ['increase', 'decrease']
+    # (and an overload: toward 10 deg, paper-g2's line4 reaches 1/1.67 of MBS at ~2.17 m/s)
+    assert [d.direction for d in answer if d.kind != 'overload'] == ['increase', 'decrease']
     assert parses[0] == 0  # the continuation in the current re-uses the scenario too
 
     step = 0.5 * CURRENT_REBUILD
