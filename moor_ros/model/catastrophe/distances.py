@@ -10,11 +10,11 @@ model failure of :data:`.plane.POINT_FAILURES`; the branch then ends at the last
 with the reason) or the search range (:attr:`.parameters.Parameter.search`; for
 ``suspended_length`` clipped to end before a buoy would leave its line) is left. A region
 change is detected by a change in the numbers of unstable real eigenvalues and unstable complex
-pairs, and located by
-bisection on those counts (for one crossing the same as bisection on the sign of
-:func:`.stability.static_test` or :func:`.stability.hopf_test`, but blind to the neutral saddles
-where the Hopf test also vanishes); the critical value is the root of the linear interpolation
-of the test function of the kind that changed across the final bracket.
+pairs, and located by bisection on those counts (for one crossing the same as bisection on the
+sign of :func:`.stability.static_test` or :func:`.stability.hopf_test`, but blind to the
+neutral saddles where the Hopf test also vanishes); the critical value is the root of the
+linear interpolation of the test function of the kind that changed across the final bracket;
+its critical mode is named by :func:`.modes.describe_mode`.
 
 Overload is a limit too: along the same branch, the first value where a line's utilisation
 (largest tension along it / its breaking strength,
@@ -35,6 +35,7 @@ present value to the bracket is walked (in large steps) every time.
 from dataclasses import dataclass, field
 import math
 
+from moor_ros.model.catastrophe.modes import critical_vector, describe_mode
 from moor_ros.model.catastrophe.plane import (failure_reason, MAX_JUMP, MAX_TURN,
                                               POINT_FAILURES)
 from moor_ros.model.equilibrium import newton
@@ -43,7 +44,7 @@ from moor_ros.model.integrity.conditions import line_utilisations, most_loaded, 
 from moor_ros.model.jobs import serve_jobs
 from moor_ros.model.parameters import attachment_limit, CANONICAL, PARAMETERS
 from moor_ros.model.scenario import Scenario
-from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
+from moor_ros.model.stability import analyse, hopf_test, static_test, unstable_counts
 from moor_ros.model.system import MooringSystem
 import numpy as np
 
@@ -400,7 +401,7 @@ class _Continuation:
         value = lo.value + tau * (hi.value - lo.value)
         near = hi if tau > 0.5 else lo
         mode = describe_mode(self.system(near.value), near.state,
-                             _critical_vector(near, kind))
+                             critical_vector(near.jacobian, kind))
         gained = sum(hi.counts) > sum(lo.counts)
         what = (f'{kind} loss' if gained and lo.region == 'I' else
                 f'{kind} change, region {lo.region} -> {hi.region}')
@@ -419,71 +420,6 @@ def _classify(system, state, value):
     return _Point(float(value), state, jac, stability.eigenvalues,
                   unstable_counts(stability.eigenvalues), stability.region,
                   line_utilisations(system, state))
-
-
-def _critical_vector(point, kind):
-    """Eigenvector of the eigenvalue of ``kind`` nearest the imaginary axis."""
-    values, vectors = np.linalg.eig(point.jacobian)
-    real = np.array([is_real(v) for v in values])
-    pool = np.nonzero(real if kind == 'static' else ~real)[0]
-    if not len(pool):
-        pool = np.arange(len(values))
-    k = pool[np.argmin(np.abs(values[pool].real))]
-    return vectors[:, k]
-
-
-def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
-                  share: float = 0.3) -> str:
-    """Short text naming the DOFs that take part in an eigenvector.
-
-    Displacements only (the position entries): vessel surge/sway in the body frame [m], yaw
-    as the displacement of the bow, half the waterline length times the angle [m]; each buoy's
-    displacement split into along its line (horizontal, toward the anchor), sideways and
-    vertical. A DOF takes part when its amplitude is at least ``share`` of the largest.
-
-    Args:
-        system: the moored system.
-        state: the equilibrium state.
-        vector: eigenvector (real or complex) of the Jacobian there.
-        share: threshold relative to the largest amplitude [-].
-
-    Returns:
-        E.g. ``'vessel sway/yaw, buoys line1..line4 sideways'``.
-    """
-    v = np.asarray(vector)
-    psi = state[5]
-    c, s = math.cos(psi), math.sin(psi)
-    half = 0.5 * system.scenario.vessel.hull.length
-    vessel = {'surge': np.abs(c * v[3] + s * v[4]), 'sway': np.abs(-s * v[3] + c * v[4]),
-              'yaw': half * np.abs(v[5])}
-    buoys = []
-    for i, line in enumerate(system.lines):
-        for k in range(len(line.buoys)):
-            j = system.buoy_start[i] + k
-            d = v[system.buoy_columns(j)]
-            pos = state[system.buoy_columns(j)]
-            axis = np.array(line.anchor[:2]) - pos[:2]
-            axis = axis / max(np.linalg.norm(axis), 1e-9)
-            parts = {'along': np.abs(axis[0] * d[0] + axis[1] * d[1]),
-                     'sideways': np.abs(-axis[1] * d[0] + axis[0] * d[1]),
-                     'vertical': np.abs(d[2])}
-            label = line.name if len(line.buoys) == 1 else f'{line.name}.buoy{k + 1}'
-            buoys.append((label, parts))
-    biggest = max([max(vessel.values())] + [max(p.values()) for _, p in buoys] + [1e-300])
-    texts = []
-    moving = [n for n in ('surge', 'sway', 'yaw') if vessel[n] >= share * biggest]
-    if moving:
-        texts.append('vessel ' + '/'.join(moving))
-    groups = {}
-    for label, parts in buoys:
-        if max(parts.values()) >= share * biggest:
-            way = '+'.join(n for n in ('along', 'sideways', 'vertical')
-                           if parts[n] >= 0.5 * max(parts.values()))
-            groups.setdefault(way, []).append(label)
-    for way, labels in groups.items():
-        texts.append(f"buoy{'s' if len(labels) > 1 else ''} {', '.join(labels)} "
-                     f"{way.replace('+', '/')}")
-    return ', '.join(texts) if texts else 'no dominant displacement'
 
 
 def serve(connection) -> None:
