@@ -180,7 +180,9 @@ def hopf_threshold(job) -> dict:
 
     The knob is stepped 8 times from its baseline value to the search's end at every node of
     :data:`NODES` (each equilibrium continued from the previous step's); at the first value
-    that makes a node's dynamic margin negative, the crossing is bisected 10 times.
+    that makes a node's dynamic margin negative, the crossing is bisected 10 times. A node
+    without an equilibrium (a model failure there) is left out; the search ends at a value
+    where no node has one, and a bisection at a point without one.
 
     Args:
         job: ``(spec, key, label, start, stop)``: the plane (its scenario is the baseline), the
@@ -203,6 +205,8 @@ def hopf_threshold(job) -> dict:
             for _ in range(10):
                 mid = 0.5 * (lo + hi)
                 margin, _ = _margin(spec, _searched(raw, key, mid), s, t, state)
+                if math.isnan(margin):
+                    break  # no equilibrium in the bracket: keep it as it is
                 lo, hi = (mid, hi) if margin > 0.0 else (lo, mid)
             found = {'hopf_at': 0.5 * (lo + hi), 'node': list(spec.values(s, t)),
                      'margin_at_stop': None}
