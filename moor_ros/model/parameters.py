@@ -165,6 +165,37 @@ def _buoy_lists(data: dict):
             yield buoys
 
 
+def attachment_limit(lines) -> tuple:
+    """Return where the suspended length must stay below so that every buoy stays on its line.
+
+    ``suspended_length`` moves a line's fairlead-nearest buoy and its other buoys with it
+    (clump weights stay where they are), so the value must stay below the line's length less
+    the span between its fairlead-nearest and anchor-nearest buoys, on every line with buoys.
+
+    Args:
+        lines: the parsed lines (:class:`.scenario.LineSpec`: ``name``, ``length``,
+            ``buoy_distances`` from the fairlead, nearest first).
+
+    Returns:
+        ``(limit [m], reason naming the line)``, or ``(None, '')`` without buoys.
+    """
+    best, why = None, ''
+    for line in lines:
+        distances = tuple(line.buoy_distances)
+        if not distances:
+            continue
+        span = max(distances) - min(distances)
+        limit = line.length - span
+        if best is None or limit < best:
+            best = limit
+            why = (f'{line.name}: its anchor-nearest buoy, {span:g} m beyond the '
+                   f'fairlead-nearest, would reach the anchor end of the {line.length:g} m '
+                   f'line' if span else
+                   f'{line.name}: its buoy would reach the anchor end of the {line.length:g} m '
+                   f'line')
+    return best, why
+
+
 def _reader(section: str, key: str):
     def read(raw):
         part = raw.get(section)
@@ -183,6 +214,14 @@ def _read_buoy(key: str):
         buoy = _first_buoy(raw)
         return buoy.get(key) if buoy is not None else None
     return read
+
+
+def _read_suspended_length(raw):
+    """Return the first line with buoys' distance from the fairlead to its nearest buoy."""
+    for line in raw.get('lines') or []:
+        if isinstance(line, dict) and isinstance(line.get('buoys'), list) and line['buoys']:
+            return _nearest_buoy(line)[1]
+    return None
 
 
 def _write_diameter(data, value):
