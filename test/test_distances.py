@@ -201,10 +201,9 @@ def test_cli_distances_json(capsys):
         assert {'parameter', 'direction', 'critical_value', 'delta', 'kind', 'mode',
                 'searched_to', 'reason'} <= set(entry)
     assert changes[1]['kind'] == 'static'
-    # G1's lines reach the allowed utilisation at D_B ~9.7 m, within the search to 15 m
-    (over,) = [d for d in doc['distances'] if d['kind'] == 'overload']
-    assert over['direction'] == 'increase' and over['line'] in ('line1', 'line2')
-    assert 9.0 < over['critical_value'] < 10.5
+    # bigger buoys reach the surface (D_B ~8.9 m) before G1's lines reach their allowed
+    # utilisation: from there the buoys float partly out and pull no harder (no overload)
+    assert [d for d in doc['distances'] if d['kind'] == 'overload'] == []
 
 
 def test_cli_bad_parameters_exit_2(capsys):
@@ -262,24 +261,23 @@ def _utilisation_at(name, **values):
     return most_loaded(line_utilisations(system, eq.state))
 
 
-def test_overload_in_buoy_diameter_matches_a_direct_evaluation(g1):
-    """G1: bigger buoys pull the lines harder; the overload value agrees with the model there.
+def test_no_overload_in_buoy_diameter_once_the_buoys_reach_the_surface(g1):
+    """G1: bigger buoys pull the lines harder only until they reach the surface.
 
-    At the critical D_B the most loaded line is at the allowed utilisation 1/1.67; 5 cm either
-    side it is below and above it.
+    On main the buoys rose out of the water and the lines reached the allowed utilisation at
+    D_B = 9.66 m; with the buoyancy of the submerged volume the buoys float at the surface
+    (partly out) and the most loaded line stays below the allowed utilisation (searched to
+    15 m; checked directly at 12 m).
     """
     system, eq = g1
-    (over,) = [d for d in distances(system, eq, ('buoy_diameter',)) if d.kind == OVERLOAD]
+    assert [d for d in distances(system, eq, ('buoy_diameter',)) if d.kind == OVERLOAD] == []
     allowed = 1.0 / SAFETY_FACTORS[0]
-    assert over.direction == 'increase' and over.allowed_utilisation == allowed
-    assert over.delta == pytest.approx(over.critical_value - 7.0, abs=1e-9)
-    line, at = _utilisation_at('paper-g1', buoy_diameter=over.critical_value)
-    assert at == pytest.approx(allowed, abs=UTILISATION_TOLERANCE)
-    assert line_utilisations(system, eq.state)[over.line] == pytest.approx(over.utilisation,
-                                                                           abs=1e-12)
-    assert _utilisation_at('paper-g1', buoy_diameter=over.critical_value - 0.05)[1] < allowed
-    assert _utilisation_at('paper-g1', buoy_diameter=over.critical_value + 0.05)[1] > allowed
-    assert over.line in ('line1', 'line2') and f'{over.line} reaches' in over.message
+    line, at = _utilisation_at('paper-g1', buoy_diameter=12.0)
+    assert line in ('line1', 'line2') and 0.3 < at < allowed
+    big = MooringSystem(parse(apply_overrides(load_raw('paper-g1'), {'buoy_diameter': 12.0})))
+    state = find_equilibrium(big).state
+    tops = state[6:].reshape(-1, 6)[:, 5] + 6.0
+    assert np.all(tops > 0.0) and np.all(tops < 12.0)  # every buoy partly out of the water
 
 
 def test_fpso_overload_in_current_speed_matches_a_direct_evaluation():

@@ -4,8 +4,9 @@
 
 A model failure at one point (a line without a solution, a scenario the value makes invalid,
 no convergence) is that point's result, region none with the reason, and the study goes on.
-The failures are real ones (the user's FPSO of issue 17 with its buoys moved to the anchor end)
-or planted at one point by a monkeypatched model; axis ranges account for every buoy of a line.
+The failures are planted at chosen points by a monkeypatched model (the statics no longer fail
+on the issue's FPSO: its top row, the second buoys 0.1 m from the anchors, is solved); axis
+ranges account for every buoy of a line.
 """
 
 import json
@@ -89,10 +90,22 @@ def test_the_distances_search_range_stops_before_a_buoy_leaves_its_line():
 
 @pytest.fixture(scope='module')
 def fpso_near_the_anchor():
-    """Compute the FPSO on a grid whose top row puts the second buoys 0.1 m from the anchors."""
+    """Compute the FPSO on the issue's grid, the model failing on its top row (planted).
+
+    The top row puts the second buoys 0.1 m from the anchors.
+    """
+    real = plane_module.classify
+
+    def failing(system, state, s, t, restarted=False):
+        if abs(system.scenario.lines[0].buoy_distances[0] - 2099.9) < 1e-9:
+            raise LineSolveError(PLANTED)
+        return real(system, state, s, t, restarted)
+
     spec = PlaneSpec('fpso', _fpso_raw(), None, Axis('buoy_diameter', 5.0, 7.0, 2),
                      Axis('suspended_length', 1900.0, 2099.9, 3))
-    return compute_set(spec, 'none')
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(plane_module, 'classify', failing)
+        return compute_set(spec, 'none')
 
 
 def test_a_grid_with_failing_points_completes_with_region_none_and_the_reason(
@@ -102,8 +115,9 @@ def test_a_grid_with_failing_points_completes_with_region_none_and_the_reason(
     assert regions[-1].tolist() == [NO_REGION, NO_REGION]
     assert all(p.converged and p.region == 'I' and p.reason == ''
                for row in result.grid[:-1] for p in row)
-    for p in result.grid[-1]:
-        assert not p.converged and 'line1' in p.reason and '\n' not in p.reason
+    for p in result.grid[-1]:  # planted; at D_B = 7 m the statics of a buoy tethered 0.1 m
+        # above its anchor may fail first, a real failure with its own reason
+        assert not p.converged and p.reason and '\n' not in p.reason
     failures = result.failures()
     assert [(x, y) for x, y, _ in failures] == [(5.0, 2099.9), (7.0, 2099.9)]
     # the top row is half a grid step of the trapezoidal rule: a quarter of the plane
@@ -117,7 +131,7 @@ def test_failing_points_reach_the_csv_json_text_and_figure(fpso_near_the_anchor,
     rows = (tmp_path / 'fpso_grid.csv').read_text().splitlines()
     assert rows[0].endswith(',converged,restarted,reason')
     last = rows[-1]
-    assert last.startswith('7,2099.9,none,') and ',0,' in last and 'line1' in last
+    assert last.startswith('7,2099.9,none,') and ',0,' in last
     assert rows[1].endswith(',1,0,')  # a converged point has an empty reason
     doc = set_dict(result)
     assert doc['unconverged'] == 2 and len(doc['failures']) == 2
@@ -132,7 +146,10 @@ def test_failing_points_reach_the_csv_json_text_and_figure(fpso_near_the_anchor,
 
 
 def test_moor_catastrophe_on_dask_keeps_the_failing_points(tmp_path):
-    """The issue's `--y suspended_length:1900:2099.9` on the FPSO: exit 0, failures written.
+    """The issue's `--y suspended_length:1900:2099.9` on the FPSO: exit 0, the whole grid.
+
+    (It died on main. Its top row puts the second buoys 0.1 m from the anchors; a point there
+    may still fail, and is then that point's result with its one-line reason.)
 
     The range up to 2200 m is refused with exit 2 and one line naming the limit.
     """
@@ -144,11 +161,11 @@ def test_moor_catastrophe_on_dask_keeps_the_failing_points(tmp_path):
                           capture_output=True, text=True, timeout=240, env=ENV)
     assert proc.returncode == 0, proc.stderr[-2000:]
     (result,) = json.loads(proc.stdout)['results']
-    assert [f['suspended_length'] for f in result['failures']] == [2099.9, 2099.9]
-    assert all('line1' in f['reason'] for f in result['failures'])
-    assert result['fractions']['none'] == pytest.approx(0.25, abs=1e-9)
+    assert all(f['suspended_length'] == 2099.9 and f['reason'] and '\n' not in f['reason']
+               for f in result['failures'])
     grid = (out / 'fpso_issue_1200m_grid.csv').read_text().splitlines()
-    assert grid[0].endswith(',reason') and grid[-1].split(',')[2] == 'none'
+    assert grid[0].endswith(',reason') and len(grid) == 1 + 2 * 3
+    assert all(row.split(',')[2] == 'I' for row in grid[1:5])  # the rows below all solved
     assert (out / 'catastrophe.png').read_bytes()[:4] == b'\x89PNG'
     refused = subprocess.run(command + ['--y', 'suspended_length:1900:2200', '--force'],
                              capture_output=True, text=True, timeout=120, env=ENV)
@@ -189,7 +206,7 @@ def test_sensitivity_rows_carry_the_failures(fpso_near_the_anchor):
     assert [f['at'] for f in row['failures']] == [[5.0, 2099.9], [7.0, 2099.9]]
     csv = sensitivity.sensitivity_csv([row]).splitlines()
     assert csv[0].endswith(',failed,reason')
-    assert csv[1].split(',')[-2] == '2' and 'line1' in csv[1]
+    assert csv[1].split(',')[-2] == '2'
     assert 'region none' in sensitivity.sensitivity_text(
         {'results': [row], 'thresholds': [], 'wall_s': 0.0})
 
