@@ -65,7 +65,7 @@ def test_region_two_reports_its_mirror_equilibria():
 
 MIRRORS = (('line1', 'line2'), ('line3', 'line4'))
 CONDITIONS = ['intact'] + [f'line{k} failed' for k in range(1, 5)] + \
-    [f'buoy on line{k} lost' for k in range(1, 5)]
+    [f'line{k}.buoy1 lost' for k in range(1, 5)]
 
 
 @pytest.fixture(scope='module', params=['paper-g1', 'paper-g2'])
@@ -95,7 +95,7 @@ def test_damaged_check_mirrors_symmetric_lines_and_loads_the_rest_more(damaged_j
         assert u == pytest.approx(intact['utilisation'][line['name']], rel=1e-9)
         assert u * 5.159e6 >= max(line['tension_fairlead'], line['tension_anchor']) * (1 - 1e-9)
     for a, b in MIRRORS:
-        for kind in ('{} failed', 'buoy on {} lost'):
+        for kind in ('{} failed', '{}.buoy1 lost'):
             first, second = by[kind.format(a)], by[kind.format(b)]
             assert first['allowed_utilisation'] == pytest.approx(1 / 1.25, rel=1e-12)
             assert first['offset'] > 1.0
@@ -113,7 +113,7 @@ def test_damaged_check_mirrors_symmetric_lines_and_loads_the_rest_more(damaged_j
         assert set(failed['utilisation']) == set(intact['utilisation']) - {a}
         # the symmetric partner of a failed line takes over part of its load
         assert failed['utilisation'][b] > intact['utilisation'][b] * 1.01
-        lost = by[f'buoy on {a} lost']  # a line without its buoy hangs heavier
+        lost = by[f'{a}.buoy1 lost']  # a line without its buoy hangs heavier
         assert lost['utilisation'][a] > intact['utilisation'][a] * 1.2
         assert lost['max_utilisation_line'] == a
 
@@ -190,13 +190,13 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
 
 def test_damaged_table_flags_overloads_and_names_missing_equilibria():
     from moor_ros.tools.results import damaged_text
-    over = {'condition': 'buoy on line1 lost', 'converged': True, 'reason': 'converged',
+    over = {'condition': 'line1.buoy1 lost', 'converged': True, 'reason': 'converged',
             'vessel': {'x': 1.0, 'y': 2.0, 'yaw': 0.0}, 'offset': 2.2,
             'max_utilisation': 0.9, 'max_utilisation_line': 'line1', 'allowed_utilisation': 0.8,
             'lines_over_allowed': ['line1'], 'region': 'II', 'margin': -1e-4}
     lost = {'condition': 'line1 failed', 'converged': False, 'reason': 'Newton failed'}
     rows = damaged_text([over, lost], (1.67, 1.25)).splitlines()
-    assert rows[3].startswith('buoy on line1 lost') and '0.900! ' in rows[3]
+    assert rows[3].startswith('line1.buoy1 lost') and '0.900! ' in rows[3]
     assert rows[4] == f"{'line1 failed':20} no equilibrium: Newton failed"
     assert rows[5] == '! a line above the allowed utilisation'
 

@@ -2,19 +2,21 @@
 # Licensed under the Apache License, Version 2.0
 """Only :class:`~moor_ros.model.integrity.conditions.Condition` spells the kinds of damage.
 
-Its labels (``line3 failed``, ``buoy on line1 lost``), keys (``line3_failed``,
-``buoy_line1_lost``), damage specs (``buoy:line1``) and the simulator's damage parameters
+Its labels (``line3 failed``, ``line1.buoy2 lost``), keys (``line3_failed``,
+``line1_buoy2_lost``), damage specs (``line1.buoy2``; the legacy ``buoy on line1 lost``,
+``buoy_line1_lost``, ``buoy:line1`` too) and the simulator's damage parameters
 (``failed_lines``, ``lost_buoys``) are built and parsed in ``model/integrity/conditions.py``
 alone; every other module asks a condition (``label``, ``key``, ``from_label``, ``from_key``,
 ``from_spec``, ``parameters``, ``from_parameters``, ``union``, ``without``, ``overlaps``). The
 check reads the code, not the docstrings, and derives the patterns from
-:data:`~moor_ros.model.integrity.conditions.KINDS`, so a new kind is checked as well.
+:data:`~moor_ros.model.integrity.conditions.KINDS` (and the legacy spelling
+:data:`~moor_ros.model.integrity.conditions.LEGACY_LOST`), so a new kind is checked as well.
 """
 
 import ast
 from pathlib import Path
 
-from moor_ros.model.integrity.conditions import KINDS
+from moor_ros.model.integrity.conditions import KINDS, LEGACY_LOST
 import pytest
 
 pytestmark = pytest.mark.model
@@ -22,12 +24,13 @@ pytestmark = pytest.mark.model
 PACKAGE = Path(__file__).resolve().parents[1] / 'moor_ros'
 OWNER = PACKAGE / 'model' / 'integrity' / 'conditions.py'
 SEPARATORS = (', ', '+')  # between the parts of a label, of a key
+SPELLINGS = KINDS + (LEGACY_LOST,)  # every spelling, today's and the legacy one
 
 
 def _fragments() -> set:
     """Return the fixed text around a name in a label or a key (``' failed'``, ``'buoy_'``...)."""
     out = set()
-    for kind in KINDS:
+    for kind in SPELLINGS:
         for template in (kind.label, kind.key):
             out.update(piece for piece in template.split('{}') if piece)
     return out
@@ -47,12 +50,12 @@ def _docstrings(tree) -> set:
 def _builds_a_part(values) -> bool:
     """Tell whether an f-string's pieces spell a label or key part around a formatted name."""
     for k, value in enumerate(values):
-        if not isinstance(value, ast.FormattedValue):
-            continue
+        if not isinstance(value, ast.FormattedValue) or value.format_spec is not None:
+            continue  # a name is never formatted with a spec; a count (``{n:d} lost``) is
         before = values[k - 1].value if k and isinstance(values[k - 1], ast.Constant) else ''
         after = (values[k + 1].value if k + 1 < len(values)
                  and isinstance(values[k + 1], ast.Constant) else '')
-        for kind in KINDS:
+        for kind in SPELLINGS:
             for template in (kind.label, kind.key):
                 head, tail = template.split('{}')
                 rest = after[len(tail):]
@@ -89,7 +92,7 @@ def violations(source: str, name: str = '<source>') -> list:
     skip = _docstrings(tree)
     fragments = _fragments()
     fields = {kind.field for kind in KINDS}
-    specs = {kind.spec for kind in KINDS if kind.spec}
+    specs = {kind.spec for kind in SPELLINGS if kind.spec}
     words = {piece.strip(' _') for piece in fragments}  # 'failed', 'buoy on', 'lost', 'buoy'
     pieces = {id(v) for node in ast.walk(tree) if isinstance(node, ast.JoinedStr)
               for v in node.values}  # checked as a whole by _builds_a_part, but for the specs
@@ -126,6 +129,8 @@ def test_the_check_catches_planted_spellings():
         "spec = re.compile(r'^(buoy:)?([^@:]+)@(.+)$')": 1,
         "params = [Parameter('failed_lines', value=names)]": 1,
         "text = f'{healed} failed, {more}'": 1,
+        "label = f'{buoy} lost'": 1,
+        "key = f'{line}_buoy{n}_lost'": 1,
     }
     for source, count in planted.items():
         assert len(violations(source)) == count, (source, violations(source))
@@ -135,6 +140,7 @@ def test_the_check_leaves_other_words_alone():
     benign = ("warn(f'{self._name} failed: {answer}')\n"
               "row = f\"buoy on {b['line']}: ({b['x']:.2f}) m\"\n"
               "status = 'failed' if bad else 'running'\n"
+              "row = f'{rate:.0f} msg/s, {count:d} lost'\n"
               "ok = kind == 'done' or answer == 'failed' or how == 'line'\n"
               "def f():\n    '''Parse ``buoy:line1@600``: ``line3 failed``.'''\n")
     assert violations(benign) == []

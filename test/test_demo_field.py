@@ -17,7 +17,7 @@ from moor_ros.tools.demo_field import integrity_summary, integrity_text, parse_f
 import pytest
 
 LINE3 = Condition(failed_lines=('line3',))
-BOTH = Condition(failed_lines=('line3',), lost_buoys=('line1',))
+BOTH = Condition(failed_lines=('line3',), lost_buoys=('line1.buoy1',))
 MOOR = [sys.executable, '-m', 'moor_ros.cli']
 
 pytestmark = pytest.mark.timeout(400)
@@ -36,7 +36,9 @@ def test_fail_values_parse_in_time_order_and_add_up():
     out = parse_failures(['buoy:line1@900', 'line3@600', 'line2@600'], scenario, 2400.0)
     assert [(i.at_s, i.added.label, i.condition.label) for i in out] == [
         (600.0, 'line2 failed, line3 failed', 'line2 failed, line3 failed'),
-        (900.0, 'buoy on line1 lost', 'line2 failed, line3 failed, buoy on line1 lost')]
+        (900.0, 'line1.buoy1 lost', 'line2 failed, line3 failed, line1.buoy1 lost')]
+    legacy = parse_failures(['buoy:line2@60'], scenario, 2400.0)  # a line with one buoy
+    assert parse_failures(['line2.buoy1@60'], scenario, 2400.0) == legacy
     assert parse_failures([], scenario, 10.0) == ()
 
 
@@ -44,7 +46,8 @@ def test_fail_values_parse_in_time_order_and_add_up():
     (['line9@600'], "'line9': not a line"), (['line3@2400'], 'must lie in [0, 2400)'),
     (['line3@nan'], 'must lie in'), (['line3@soon'], 'not a number'),
     (['line3'], 'expected LINE@SECONDS'), (['buoy:@5'], 'expected LINE@SECONDS'),
-    (['line3@1', 'line3@2'], 'given twice'),
+    (['line3@1', 'line3@2'], 'given twice'), (['buoy:line1@1', 'line1.buoy1@2'], 'given twice'),
+    (['line1.buoy2@5'], 'not a buoy of line1'), (['line1.clump1@5'], 'expected LINE@SECONDS'),
     ([f'line{k}@{k}' for k in range(1, 5)], 'at least one line must remain')])
 def test_bad_fail_values_are_refused(values, text):
     with pytest.raises(ScenarioError) as err:

@@ -134,7 +134,7 @@ def test_lost_buoy_leaves_a_plain_line_and_failures_add_up():
     assert vessel.system.n_buoys == 3
     plain = vessel.sample().tensions['line1']
     vessel.fail(Condition(failed_lines=('line4',)))
-    assert vessel.condition == Condition(failed_lines=('line4',), lost_buoys=('line1',))
+    assert vessel.condition == Condition(failed_lines=('line4',), lost_buoys=('line1.buoy1',))
     assert vessel.sample().tensions['line1'] == pytest.approx(plain, rel=1e-9)
     vessel.advance(30.0)
     assert vessel.failure is None and vessel.t == 30.0
@@ -157,12 +157,12 @@ def test_next_condition_adds_and_never_heals():
     one = next_condition(scenario, INTACT, {'failed_lines': ['line3'], 'lost_buoys': ['']})
     assert one == Condition(failed_lines=('line3',))
     both = next_condition(scenario, one, {'failed_lines': ['line3'], 'lost_buoys': ['line1']})
-    assert both.label == 'line3 failed, buoy on line1 lost'
+    assert both.label == 'line3 failed, line1.buoy1 lost'  # line1: its only buoy
     with pytest.raises(ScenarioError, match='line3 failed: damage cannot be undone'):
         next_condition(scenario, both, {'failed_lines': [], 'lost_buoys': ['line1']})
     with pytest.raises(ScenarioError, match="'lineX'"):
         next_condition(scenario, INTACT, {'failed_lines': ['lineX'], 'lost_buoys': []})
-    with pytest.raises(ScenarioError, match='^line3 failed, buoy on line1 lost: damage cannot'):
+    with pytest.raises(ScenarioError, match='^line3 failed, line1.buoy1 lost: damage cannot'):
         next_condition(scenario, both, {'failed_lines': [''], 'lost_buoys': ['']})
 
 

@@ -173,11 +173,11 @@ def test_what_the_model_itself_cannot_tell_apart_on_paper_g2():
     assert with_cells == {}
     settings = identifier.settings
     for side in ('3', '4'):
-        near = without[f'buoy_line{side}_lost']
+        near = without[f'line{side}_buoy1_lost']
         assert near[f'line{side}_failed'] <= settings.reject  # apart by less than reject
         assert f'line{side}_failed' in without  # and the other way round within separation
     # the mirror pair is told apart by more than an exact model needs
-    assert without['buoy_line3_lost'].get('buoy_line4_lost', math.inf) > settings.reject
+    assert without['line3_buoy1_lost'].get('line4_buoy1_lost', math.inf) > settings.reject
     # the forward lines' failures swing the vessel 1 km: unmistakable
     assert 'line1_failed' not in without and 'line2_failed' not in without
 

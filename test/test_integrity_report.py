@@ -35,9 +35,9 @@ LEARNING_END_S = 60
 # predicted equilibria [m] of paper-g2's conditions (as `moor equilibrium --damaged` prints them)
 PREDICTED = {'intact': (40.0, 0.0), 'line1_failed': (-429.8, 969.8),
              'line2_failed': (-429.8, -969.8), 'line3_failed': (123.7, 36.1),
-             'line4_failed': (123.7, -36.1), 'buoy_line1_lost': (40.9, 4.7),
-             'buoy_line2_lost': (40.9, -4.7), 'buoy_line3_lost': (93.0, 18.2),
-             'buoy_line4_lost': (93.0, -18.2)}
+             'line4_failed': (123.7, -36.1), 'line1_buoy1_lost': (40.9, 4.7),
+             'line2_buoy1_lost': (40.9, -4.7), 'line3_buoy1_lost': (93.0, 18.2),
+             'line4_buoy1_lost': (93.0, -18.2)}
 TYPES = {'/clock': Clock, '/moor/vessel/odom': Odometry, '/diagnostics': DiagnosticArray,
          '/moor/integrity/conditions': Float64MultiArray, '/moor/integrity/condition': String}
 
@@ -129,6 +129,8 @@ def integrity_bag(tmp_path_factory):
 def test_condition_labels_from_keys():
     assert integrity_report.condition_label('intact') == 'intact'
     assert integrity_report.condition_label('line3_failed') == 'line3 failed'
+    assert integrity_report.condition_label('line1_buoy2_lost') == 'line1.buoy2 lost'
+    # a recording from before buoys were named: the line's only buoy, spelled as then
     assert integrity_report.condition_label('buoy_line1_lost') == 'buoy on line1 lost'
     assert integrity_report.condition_label('weird') == 'weird'
 

@@ -43,7 +43,7 @@ def bench_text(doc: dict) -> str:
         rows.append(('recorder', 'error', '-', '-', rec['error']))
     else:
         rows.append((f'recorder [msg/s recorded, lost] over {rec["duration_s"]:g} s',
-                     f'{rec["msgs_per_s"]:.0f}, {rec["lost"]} lost', '-', '-',
+                     f'{rec["msgs_per_s"]:.0f}, {rec["lost"]:g} lost', '-', '-',
                      f'>= {rec["target_msgs_per_s"]:,.0f} msg/s, 0 lost'))
     mem = doc['memory']
     if 'error' in mem:

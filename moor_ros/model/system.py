@@ -32,6 +32,7 @@ from moor_ros.model.lines.drag import registry as line_drags
 from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
+from moor_ros.model.lines.names import system_buoy_names
 from moor_ros.model.lines.statics import place_anchor
 from moor_ros.model.scenario import Scenario
 import numpy as np
@@ -321,11 +322,14 @@ class MooringSystem:
     # --- layout -----------------------------------------------------------------------------
 
     def labels(self) -> list:
-        """Names of the state entries, e.g. ``vessel.u``, ``line1.buoy1.z``."""
+        """Names of the state entries, e.g. ``vessel.u``, ``line1.buoy1.z``.
+
+        A buoy's entries carry its name (:mod:`~moor_ros.model.lines.names`: numbered from
+        the anchor; in a damaged system the remaining buoys keep their intact numbers).
+        """
         names = [f'vessel.{n}' for n in VESSEL_LABELS]
-        for line in self.lines:
-            for k in range(len(line.buoys)):
-                names += [f'{line.name}.buoy{k + 1}.{n}' for n in BUOY_LABELS]
+        for buoy in system_buoy_names(self):
+            names += [f'{buoy}.{n}' for n in BUOY_LABELS]
         return names
 
     def buoy_columns(self, j: int) -> slice:

@@ -2,9 +2,10 @@
 # Licensed under the Apache License, Version 2.0
 """`moor demo --field`: the failures to inject and how well the monitor identified them.
 
-``--fail line3@600`` breaks line3 at 600 simulated seconds, ``--fail buoy:line1@600`` detaches
-line1's buoys then. The demo sets the simulator's ``failed_lines`` / ``lost_buoys`` when the
-simulated time passes each time; afterwards the recorded ``moor_monitor: integrity`` statuses
+``--fail line3@600`` breaks line3 at 600 simulated seconds, ``--fail line1.buoy2@600`` detaches
+line1's second buoy from the anchor then (``buoy:line1`` names the buoy of a line with one).
+The demo sets the simulator's ``failed_lines`` / ``lost_buoys`` when the simulated time passes
+each time; afterwards the recorded ``moor_monitor: integrity`` statuses
 (``/diagnostics``) are compared with what was injected (:func:`integrity_summary`).
 """
 
@@ -12,7 +13,8 @@ from dataclasses import dataclass
 import math
 
 from moor_ros.model.errors import ScenarioError
-from moor_ros.model.integrity.conditions import check_condition, Condition, INTACT
+from moor_ros.model.integrity.conditions import (check_condition, Condition, INTACT,
+                                                 resolve_condition)
 from moor_ros.model.integrity.field import combined
 
 INTEGRITY_STATUS = 'moor_monitor: integrity'
@@ -63,11 +65,11 @@ def parse_failures(items, scenario, duration: float) -> tuple:
     parsed.sort(key=lambda p: p[0])
     out, condition = [], INTACT
     for at_s, added, item in parsed:
-        if added.overlaps(condition):
-            raise ScenarioError(f'--fail {item!r}: given twice')
-        condition = combined(condition, added)
         try:
-            check_condition(scenario, condition)
+            added = resolve_condition(scenario, added)
+            if added.overlaps(condition):
+                raise ScenarioError('given twice')
+            condition = check_condition(scenario, combined(condition, added))
         except ScenarioError as err:
             raise ScenarioError(f'--fail {item!r}: {err}') from None
         if out and out[-1].at_s == at_s:

@@ -29,8 +29,9 @@ STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
 def condition_label(key: str) -> str:
     """Return the label of a condition key.
 
-    ``line3_failed`` -> ``line3 failed``, ``buoy_line1_lost`` -> ``buoy on line1 lost``,
-    ``intact`` -> ``intact``; an unrecognised key is returned as is.
+    ``line3_failed`` -> ``line3 failed``, ``line1_buoy2_lost`` -> ``line1.buoy2 lost``,
+    ``intact`` -> ``intact`` (a recording's legacy ``buoy_line1_lost`` -> ``buoy on line1
+    lost``); an unrecognised key is returned as is.
     """
     try:
         return Condition.from_key(key).label

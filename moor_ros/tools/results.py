@@ -8,6 +8,7 @@ from moor_ros.model.diagnostics import dissipativity
 from moor_ros.model.equilibrium import Equilibrium
 from moor_ros.model.errors import LineSolveError
 from moor_ros.model.integrity.conditions import ConditionResult, line_utilisations
+from moor_ros.model.lines.names import system_buoy_names
 from moor_ros.model.lines.report import line_report
 from moor_ros.model.stability import Stability
 from moor_ros.model.system import MooringSystem
@@ -92,10 +93,11 @@ def state_dict(system: MooringSystem, state: np.ndarray) -> dict:
                           'utilisation': _finite(utilisation.get(line.name))})
         lines.append(entry)
     buoys = []
-    for j, buoy in enumerate(system.buoys):
+    for j, (buoy, name) in enumerate(zip(system.buoys, system_buoy_names(system))):
         centre = state[system.buoy_columns(j)]
         line_index = max(i for i, s in enumerate(system.buoy_start) if s <= j)
-        buoys.append({'line': system.lines[line_index].name, 'x': float(centre[0]),
+        buoys.append({'name': name, 'line': system.lines[line_index].name,
+                      'x': float(centre[0]),
                       'y': float(centre[1]), 'z': float(centre[2]),
                       'position': [float(c) for c in centre],
                       'attachment': [float(centre[0]), float(centre[1]),
@@ -141,8 +143,15 @@ def equilibrium_text(doc: dict) -> str:
                     f"{line['horizontal_tension_ac'] / 1e3:10.2f} "
                     f"{line['horizontal_tension_sc'] / 1e3:10.2f} "
                     f"{_number(line.get('utilisation'))}")
+    nearest = {}  # line -> [number of buoys, name of the one nearest the fairlead]
+    for b in doc['buoys']:  # anchor first on each line
+        nearest[b['line']] = [nearest.get(b['line'], [0])[0] + 1, b.get('name', b['line'])]
+    several = [name for count, name in nearest.values() if count > 1]
+    if several:
+        rows.append(f"h1, h2A, h2B of a line with several buoys refer to its buoy nearest the "
+                    f"fairlead ({', '.join(several)})")
     for b in doc['buoys']:
-        rows.append(f"buoy on {b['line']}: ({b['x']:.2f}, {b['y']:.2f}, {b['z']:.2f}) m, "
+        rows.append(f"{b.get('name', b['line'])}: ({b['x']:.2f}, {b['y']:.2f}, {b['z']:.2f}) m, "
                     f"D = {b['diameter']:g} m, net buoyancy {b['net_buoyancy'] / 1e3:.1f} kN")
     for k, mirror in enumerate(doc['mirror_equilibria']):
         mv = mirror['vessel']

@@ -28,6 +28,7 @@ from moor_ros.model.catastrophe.plane import MAX_JUMP, MAX_TURN
 from moor_ros.model.equilibrium import newton
 from moor_ros.model.errors import DistanceCancelled, DistanceError, ModelError, one_line
 from moor_ros.model.jobs import serve_jobs
+from moor_ros.model.lines.names import system_buoy_names
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import Scenario
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
@@ -338,6 +339,7 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
     vessel = {'surge': np.abs(c * v[3] + s * v[4]), 'sway': np.abs(-s * v[3] + c * v[4]),
               'yaw': half * np.abs(v[5])}
     buoys = []
+    names = system_buoy_names(system)
     for i, line in enumerate(system.lines):
         for k in range(len(line.buoys)):
             j = system.buoy_start[i] + k
@@ -348,7 +350,7 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
             parts = {'along': np.abs(axis[0] * d[0] + axis[1] * d[1]),
                      'sideways': np.abs(-axis[1] * d[0] + axis[0] * d[1]),
                      'vertical': np.abs(d[2])}
-            label = line.name if len(line.buoys) == 1 else f'{line.name}.buoy{k + 1}'
+            label = line.name if len(line.buoys) == 1 else names[j]
             buoys.append((label, parts))
     biggest = max([max(vessel.values())] + [max(p.values()) for _, p in buoys] + [1e-300])
     texts = []

@@ -156,8 +156,7 @@ def next_condition(scenario, present: Condition, parameters: dict) -> Condition:
         ScenarioError: an unknown line, a line without buoys, every line failed, or a name
             removed again (a broken line or a lost buoy does not come back).
     """
-    wanted = Condition.from_parameters(parameters)
-    check_condition(scenario, wanted)
+    wanted = check_condition(scenario, Condition.from_parameters(parameters))
     healed = present.without(wanted)
     if healed.damaged:
         raise errors.ScenarioError(f'{healed.label}: damage cannot be undone (a broken '
@@ -287,7 +286,7 @@ class FieldVessel:
         nominal = parse(raw) if raw is not self.raw else self.nominal
         if [spec.name for spec in nominal.lines] != list(self.line_names):
             raise errors.ScenarioError('the lines of a field vessel cannot change')
-        check_condition(nominal, condition)
+        condition = check_condition(nominal, condition)
         system = MooringSystem(parse(damaged_raw(truth_raw(raw, self.model_error), condition)))
         state = map_state(self.system.labels(), system.labels(), self._state)
         return Restart(raw, condition, system, self._simulation(system, state))
