@@ -148,7 +148,7 @@ def equilibrium_text(doc: dict) -> str:
         nearest[b['line']] = [nearest.get(b['line'], [0])[0] + 1, b.get('name', b['line'])]
     several = [name for count, name in nearest.values() if count > 1]
     if several:
-        rows.append(f"h1, h2A, h2B of a line with several buoys refer to its buoy nearest the "
+        rows.append(f'h1, h2A, h2B of a line with several buoys refer to its buoy nearest the '
                     f"fairlead ({', '.join(several)})")
     for b in doc['buoys']:
         rows.append(f"{b.get('name', b['line'])}: ({b['x']:.2f}, {b['y']:.2f}, {b['z']:.2f}) m, "

@@ -28,7 +28,6 @@ from moor_ros.model.catastrophe.plane import MAX_JUMP, MAX_TURN
 from moor_ros.model.equilibrium import newton
 from moor_ros.model.errors import DistanceCancelled, DistanceError, ModelError, one_line
 from moor_ros.model.jobs import serve_jobs
-from moor_ros.model.lines.names import system_buoy_names
 from moor_ros.model.parameters import CANONICAL, PARAMETERS
 from moor_ros.model.scenario import Scenario
 from moor_ros.model.stability import analyse, hopf_test, is_real, static_test, unstable_counts
@@ -339,7 +338,7 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
     vessel = {'surge': np.abs(c * v[3] + s * v[4]), 'sway': np.abs(-s * v[3] + c * v[4]),
               'yaw': half * np.abs(v[5])}
     buoys = []
-    names = system_buoy_names(system)
+    names = [label.rpartition('.')[0] for label in system.labels()[6::6]]  # line1.buoy2
     for i, line in enumerate(system.lines):
         for k in range(len(line.buoys)):
             j = system.buoy_start[i] + k

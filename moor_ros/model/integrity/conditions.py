@@ -150,7 +150,7 @@ class Condition:
 
     SPEC_FORMS = ('LINE', attachment_name('LINE', BUOY, 1).replace('1', 'N'))
     """The forms of a damage spec, for messages."""
-    SPEC_METAVAR = '|'.join(SPEC_FORMS)
+    SPEC_METAVAR = f'LINE[.{BUOY}N]'
     """How a damage spec reads (:meth:`from_spec`), for help texts."""
     SPEC_HELP = (f'break LINE at the fairlead ({SPEC_FORMS[1]}: detach that buoy, numbered from '
                  f'the anchor)')
@@ -188,7 +188,10 @@ class Condition:
 
     @property
     def key(self) -> str:
-        """For labelled arrays and JSON keys: ``intact``, ``line3_failed``, ``line1_buoy2_lost``."""
+        """Return the name for labelled arrays and JSON keys.
+
+        E.g. ``intact``, ``line3_failed``, ``line1_buoy2_lost`` (several joined by ``+``).
+        """
         parts = [_spell(kind, name, True) for kind, group in zip(KINDS, self._names())
                  for name in group]
         return _KEY_SEPARATOR.join(parts) if parts else 'intact'

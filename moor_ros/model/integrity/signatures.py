@@ -6,7 +6,8 @@ For every condition of :func:`~moor_ros.model.integrity.conditions.single_condit
 present current, the model gives the damaged mooring's equilibrium (region, margin, line
 utilisation, offset from the intact equilibrium) and the transient that leads there: the damaged
 system is integrated from the intact equilibrium (the state mapped by label: a failed line's buoys
-leave the state) and sampled as the vessel's pose shift and every line's fairlead tension change.
+and a lost buoy leave the state, the other buoys keep their names) and sampled as the vessel's
+pose shift and every line's fairlead tension change.
 The identifier (:mod:`moor_ros.model.integrity.identify`) compares the observed shift history with
 these transients; comparing shifts rather than absolute positions is what survives the model's
 errors.
@@ -37,10 +38,10 @@ class ConditionSummary:
     """The model's answer for one condition, as plain numbers (picklable, small).
 
     Attributes:
-        key: the condition's key (``intact``, ``line3_failed``, ``buoy_line1_lost``).
-        label: its label (``intact``, ``line3 failed``, ``buoy on line1 lost``).
+        key: the condition's key (``intact``, ``line3_failed``, ``line1_buoy2_lost``).
+        label: its label (``intact``, ``line3 failed``, ``line1.buoy2 lost``).
         failed_lines: names of the failed lines.
-        lost_buoys: names of the lines whose buoys are lost.
+        lost_buoys: names of the lost buoys (``line1.buoy2``, numbered from the anchor).
         converged: an equilibrium was found.
         reason: the equilibrium search's message.
         state: the equilibrium state (in the damaged system's layout).

@@ -29,7 +29,7 @@ _NAME = re.compile(r'(.+)\.(' + '|'.join(KINDS) + r')([1-9][0-9]*)')
 
 
 def attachment_name(line: str, kind: str, number: int) -> str:
-    """Return the name of a line's attachment: ``attachment_name('line1', 'buoy', 2)``.
+    """Return the name of a line's attachment, e.g. ``line1.buoy2``.
 
     ``number`` counts from the anchor, from 1.
     """
