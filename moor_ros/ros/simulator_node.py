@@ -8,8 +8,8 @@ that fails is refused with the reason and nothing changes. When a step fails (a 
 taut), the node stops integrating, publishes no further state and reports ERROR on
 ``/diagnostics`` until a parameter change restarts it.
 
-Naming lines in ``failed_lines`` / ``lost_buoys`` breaks them at the fairlead / detaches their
-buoys from that moment (never undone). With ``sensors_only`` the node plays a real vessel
+Naming lines in ``failed_lines`` breaks them at the fairlead, naming buoys (``line1.buoy2``) in
+``lost_buoys`` detaches them, from that moment (never undone). With ``sensors_only`` the node plays a real vessel
 (:class:`moor_ros.model.integrity.field.FieldVessel`): it publishes only noisy odometry, current
 and fairlead tensions, and ``/moor/scenario`` stays the nominal intact one whatever fails;
 otherwise a failure re-publishes the damaged scenario with the full state.
