@@ -9,10 +9,10 @@ taut), the node stops integrating, publishes no further state and reports ERROR 
 ``/diagnostics`` until a parameter change restarts it.
 
 Naming lines in ``failed_lines`` breaks them at the fairlead, naming buoys (``line1.buoy2``) in
-``lost_buoys`` detaches them, from that moment (never undone). With ``sensors_only`` the node plays a real vessel
-(:class:`moor_ros.model.integrity.field.FieldVessel`): it publishes only noisy odometry, current
-and fairlead tensions, and ``/moor/scenario`` stays the nominal intact one whatever fails;
-otherwise a failure re-publishes the damaged scenario with the full state.
+``lost_buoys`` detaches them, from that moment (never undone). With ``sensors_only`` the node
+plays a real vessel (:class:`moor_ros.model.integrity.field.FieldVessel`): it publishes only
+noisy odometry, current and fairlead tensions, and ``/moor/scenario`` stays the nominal intact
+one whatever fails; otherwise a failure re-publishes the damaged scenario with the full state.
 """
 
 import math
