@@ -34,6 +34,7 @@ from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
 from moor_ros.model.lines.piecewise import composite_raw
+from moor_ros.model.lines.names import system_buoy_names
 from moor_ros.model.lines.statics import place_anchor
 from moor_ros.model.scenario import Scenario
 import numpy as np
@@ -326,11 +327,14 @@ class MooringSystem:
     # --- layout -----------------------------------------------------------------------------
 
     def labels(self) -> list:
-        """Names of the state entries, e.g. ``vessel.u``, ``line1.buoy1.z``."""
+        """Names of the state entries, e.g. ``vessel.u``, ``line1.buoy1.z``.
+
+        A buoy's entries carry its name (:mod:`~moor_ros.model.lines.names`: numbered from
+        the anchor; in a damaged system the remaining buoys keep their intact numbers).
+        """
         names = [f'vessel.{n}' for n in VESSEL_LABELS]
-        for line in self.lines:
-            for k in range(len(line.buoys)):
-                names += [f'{line.name}.buoy{k + 1}.{n}' for n in BUOY_LABELS]
+        for buoy in system_buoy_names(self):
+            names += [f'{buoy}.{n}' for n in BUOY_LABELS]
         return names
 
     def buoy_columns(self, j: int) -> slice:
@@ -388,6 +392,7 @@ class MooringSystem:
             LineSolveError: the state has no line solution.
         """
         solutions, fairleads = self.solve_lines(x)
+        buoy_names = system_buoy_names(self)  # a damaged system keeps the intact numbers
         out = []
         for i, (line, sol) in enumerate(zip(self.lines, solutions)):
             points = [{'kind': 'anchor', 'label': f'{line.name}.anchor',
@@ -398,7 +403,7 @@ class MooringSystem:
                                    'label': label,
                                    'position': tuple(float(c) for c in where)})
                 if k < len(line.buoys):
-                    points.append({'kind': 'buoy', 'label': f'{line.name}.buoy{k + 1}',
+                    points.append({'kind': 'buoy', 'label': buoy_names[self.buoy_start[i] + k],
                                    'position': tuple(float(c) for c in sol.nodes[k + 1])})
             points.append({'kind': 'fairlead', 'label': f'{line.name}.fairlead',
                            'position': tuple(float(c) for c in fairleads[i])})

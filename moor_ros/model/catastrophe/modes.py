@@ -52,6 +52,7 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
     vessel = {'surge': np.abs(c * v[3] + s * v[4]), 'sway': np.abs(-s * v[3] + c * v[4]),
               'yaw': half * np.abs(v[5])}
     buoys = []
+    names = [label.rpartition('.')[0] for label in system.labels()[6::6]]  # line1.buoy2
     for i, line in enumerate(system.lines):
         for k in range(len(line.buoys)):
             j = system.buoy_start[i] + k
@@ -62,7 +63,7 @@ def describe_mode(system: MooringSystem, state: np.ndarray, vector: np.ndarray,
             parts = {'along': np.abs(axis[0] * d[0] + axis[1] * d[1]),
                      'sideways': np.abs(-axis[1] * d[0] + axis[0] * d[1]),
                      'vertical': np.abs(d[2])}
-            label = line.name if len(line.buoys) == 1 else f'{line.name}.buoy{k + 1}'
+            label = line.name if len(line.buoys) == 1 else names[j]
             buoys.append((label, parts))
     biggest = max([max(vessel.values())] + [max(p.values()) for _, p in buoys] + [1e-300])
     texts = []
