@@ -32,8 +32,8 @@ LINE_DAMPING = -1.0
 """BA/-zeta written: critical internal damping (MoorDyn's negative = damping ratio); no statics
 depend on it."""
 SPHERE_ADDED_MASS = 0.5
-"""Ca written for a buoy: a sphere's added mass is rho V / 2, as the model's (docs/model.md
-§3)."""
+"""Ca written for a buoy (a sphere): its added mass is rho V / 2, as the model's
+(docs/model.md §3)."""
 DEFAULTS = {'g': 9.81, 'rho': 1025.0}
 """MoorDyn-C's defaults of the options a file may leave out."""
 _KINDS = (('fibre', ('poly', 'fibre', 'fiber', 'nylon', 'rope', 'hmpe', 'dyneema', 'aramid',

@@ -216,14 +216,6 @@ def _read_buoy(key: str):
     return read
 
 
-def _read_suspended_length(raw):
-    """Return the first line with buoys' distance from the fairlead to its nearest buoy."""
-    for line in raw.get('lines') or []:
-        if isinstance(line, dict) and isinstance(line.get('buoys'), list) and line['buoys']:
-            return _nearest_buoy(line)[1]
-    return None
-
-
 def _write_diameter(data, value):
     for buoys in _buoy_lists(data):
         for buoy in buoys:

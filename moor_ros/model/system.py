@@ -33,8 +33,8 @@ from moor_ros.model.lines.drag import registry as line_drags
 from moor_ros.model.lines.drag.base import F_A, F_B, PACKED_AB, PACKED_BB
 from moor_ros.model.lines.line import Chain
 from moor_ros.model.lines.line import Line, LineSolution
-from moor_ros.model.lines.piecewise import composite_raw
 from moor_ros.model.lines.names import system_buoy_names
+from moor_ros.model.lines.piecewise import composite_raw
 from moor_ros.model.lines.statics import place_anchor
 from moor_ros.model.scenario import Scenario
 import numpy as np
