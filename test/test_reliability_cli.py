@@ -192,7 +192,7 @@ CASES = [
     (CATASTROPHE + ['--y', 'suspended_length:a:b'], 'MIN and MAX must be numbers'),
     (CATASTROPHE + ['--x', 'buoy_diameter:nan:7'], 'MIN and MAX must be finite'),
     (CATASTROPHE + ['--x', 'buoy_diameter:-1:7'], 'diameter = -1: must be > 0'),
-    (CATASTROPHE + ['--y', 'suspended_length:600:1600'], 'the line length 1500 m'),
+    (CATASTROPHE + ['--y', 'suspended_length:600:1600'], 'below 1500 m (line1'),
     (CATASTROPHE + ['--depths', '700,,800'], "'' is not a number"),
     (CATASTROPHE + ['--depths', '700,abc'], "'abc' is not a number"),
     (CATASTROPHE + ['--depths', '-5'], 'each depth must lie in (0, 12000] m'),

@@ -349,13 +349,13 @@ def test_the_builtin_fpso_is_chain_polyester_chain_with_buoys_and_a_clump():
     for spec in sc.lines:
         assert spec.length == 2400.0
         assert [(c.kind, length) for c, length in spec.sections] == \
-            [('chain', 200.0), ('fibre', 2000.0), ('chain', 200.0)]
+            [('chain', 700.0), ('fibre', 1500.0), ('chain', 200.0)]
         poly = spec.sections[1][0]
         assert 1.5e8 <= poly.axial_stiffness <= 3e8 and poly.breaking_strength == 12e6
     assert [len(spec.buoys) for spec in sc.lines] == [2, 2, 2, 2, 0, 0, 0, 0]
-    assert all(b.diameter == 6.0 for spec in sc.lines for b in spec.buoys)
+    assert all(b.diameter == 5.0 for spec in sc.lines for b in spec.buoys)
     assert [len(spec.clumps) for spec in sc.lines] == [0, 0, 0, 0, 1, 0, 0, 0]
-    assert sc.lines[4].clumps[0].weight == 2e5 and sc.lines[4].clump_distances == (2000.0,)
+    assert sc.lines[4].clumps[0].weight == 2e5 and sc.lines[4].clump_distances == (1600.0,)
     assert [spec.pretension for spec in sc.lines] == [1.5e6] * 4 + [1.2e6] * 4
 
 

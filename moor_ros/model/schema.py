@@ -837,11 +837,11 @@ lines:
     fairlead: [-138.0, 25.0, 0.0]
     orientation: 132.0
     sections:                        # anchor -> fairlead
-      - {type: r4_studless_120, length: 200.0}
-      - {type: polyester_200, length: 2000.0}
+      - {type: r4_studless_120, length: 700.0}
+      - {type: polyester_200, length: 1500.0}
       - {type: r4_studless_120, length: 200.0}
     clumps:
-      - {distance_from_anchor: 400.0, weight: 2.0e+5}   # line5.clump1
+      - {distance_from_anchor: 800.0, weight: 2.0e+5}   # line5.clump1
     anchor: {pretension: 1.2e+6}
 """
 """The docs' example: the built-in fpso's line types and its line5 (a test checks they agree)."""
