@@ -23,6 +23,10 @@ def add_arguments(parser):
     parser.add_argument('--output', default='moor_run', help='bag directory to write')
     parser.add_argument('--time-scale', type=float, default=100.0,
                         help='simulated seconds per wall second (best effort)')
+    parser.add_argument('--monitor-rate', type=float, default=5.0, metavar='HZ',
+                        help='the monitor\'s analyses per simulated second (its update_rate '
+                             'and integrity_rate); lower it for a large mooring at a high '
+                             'time scale')
     parser.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
                         help='initial perturbation of the equilibrium (default vessel.y=5)')
     parser.add_argument('--force', action='store_true', help='replace an existing bag')
@@ -44,6 +48,8 @@ def main(args) -> int:
     check_seconds(args.duration, '--duration')
     if not (math.isfinite(args.time_scale) and 0.01 <= args.time_scale <= 1e5):
         raise UsageError(f'--time-scale {args.time_scale}: must lie in [0.01, 1e5]')
+    if not (math.isfinite(args.monitor_rate) and 0.01 <= args.monitor_rate <= 100.0):
+        raise UsageError(f'--monitor-rate {args.monitor_rate}: must lie in [0.01, 100] Hz')
     if args.fail and not args.field:
         raise UsageError('--fail needs --field (failures are injected into the field vessel)')
     changes = overrides(args.set)
@@ -54,7 +60,7 @@ def main(args) -> int:
     perturb = args.perturb or ([] if args.field else ['vessel.y=5'])
     doc = run_demo(args.scenario, changes, args.duration, args.output, args.time_scale,
                    args.force, perturb, progress=None if args.json else sys.stderr,
-                   field=args.field, failures=failures)
+                   field=args.field, failures=failures, monitor_rate=args.monitor_rate)
     if args.json:
         print(json.dumps(doc, indent=2))
     else:

@@ -464,8 +464,11 @@ class MooringSystem:
             return (xl[b], xl[b + 1], xl[b + 2] - self._radii[j])
         return fair[j] if kind == _FAIRLEAD else self._anchors[j]
 
-    def _solve_one(self, index, xl, fair):
-        """segment_raw of segment ``index`` with its ends taken from the state list xl."""
+    def _solve_one(self, index, xl, fair, near=None):
+        """segment_raw of segment ``index`` with its ends taken from the state list xl.
+
+        ``near``: its solution at nearby ends, a warm start for a segment of several pieces.
+        """
         i, k, length, weight, compliance, composite = self._solve_rows[index]
         end_a, end_b = self._segment_ends[index]
         a = self._node(end_a, xl, fair)
@@ -473,7 +476,7 @@ class MooringSystem:
         try:
             if composite is not None:
                 return composite_raw(a[0], a[1], a[2], b[0], b[1], b[2], *composite,
-                                     self.seabed_z)
+                                     self.seabed_z, near)
             return segment_raw(a[0], a[1], a[2], b[0], b[1], b[2], length, weight,
                                self.seabed_z, compliance)
         except LineSolveError as err:
@@ -671,11 +674,11 @@ class MooringSystem:
         forces = forces[:-1].reshape(self._force_rows, n)
         if drag:
             if self._line_drag_moves(xl):
-                self._drag_shape_columns(xl, forces)
+                self._drag_shape_columns(xl, forces, raw=raw)
             elif ANALYTIC_HEADING_AT_REST and self._drag.reciprocal:
                 self._drag_heading_column(xl, forces, drag_rows)
             else:
-                self._drag_shape_columns(xl, forces, [5])
+                self._drag_shape_columns(xl, forces, [5], raw)
         jac = np.zeros((n, n))
         jac[self._force_targets] = forces / self._force_masses  # accelerations
         jac[0, 1] += self.mass_sway * r / self.mass_surge
@@ -787,7 +790,7 @@ class MooringSystem:
                                                 dv[0][2], dv[1][2]), c, s, line))
         return out
 
-    def _drag_shape_columns(self, xl, forces, cols=None):
+    def _drag_shape_columns(self, xl, forces, cols=None, raw=None):
         """Central differences of the line drag in the position columns (shape dependence).
 
         A column moves the fairleads (x, y, psi) or one buoy: only the segments ending there are
@@ -808,7 +811,7 @@ class MooringSystem:
                 fair = self._fairleads(xp) if col < 6 else base_fair
                 velocity = self._velocities(xp)[0] if col == 5 else base_velocity
                 for index in affected:
-                    sol = self._solve_one(index, xp, fair)
+                    sol = self._solve_one(index, xp, fair, None if raw is None else raw[index])
                     inputs.append(self._drag_input(index, sol, xp, velocity))
                     where.append((col, sign, index, xp[5]))
         rows = self._drag.rows(inputs, self.current, False)

@@ -100,8 +100,10 @@ def _inject(simulator, injection, end_time):
 
 def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_scale: float,
              force: bool, perturbation=(), progress=sys.stderr, field: bool = False,
-             failures=()) -> dict:
+             failures=(), monitor_rate: float = 5.0) -> dict:
     """Run the three nodes until ``duration`` simulated seconds; returns the bag's summary.
+
+    ``monitor_rate``: the monitor's ``update_rate`` and ``integrity_rate`` [Hz, simulated].
 
     With ``field`` the simulator runs ``sensors_only`` and the ``failures``
     (:class:`moor_ros.tools.demo_field.Injection`) are injected when the simulated time passes
@@ -157,9 +159,11 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         executor = SingleThreadedExecutor(context=context)
         simulator = SimulatorNode(parameter_overrides=params, context=context)
         nodes.append(simulator)
-        monitor = MonitorNode(parameter_overrides=[Parameter('update_rate', value=5.0),
-                                                   Parameter('distance_rate', value=1.0),
-                                                   Parameter('integrity_rate', value=5.0)],
+        monitor = MonitorNode(parameter_overrides=[Parameter('update_rate', value=monitor_rate),
+                                                   Parameter('distance_rate',
+                                                             value=min(1.0, monitor_rate)),
+                                                   Parameter('integrity_rate',
+                                                             value=monitor_rate)],
                               context=context)
         nodes.append(monitor)
         _wait_until(lambda: all(p.get_subscription_count() > 0

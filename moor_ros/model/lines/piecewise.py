@@ -35,7 +35,7 @@ from moor_ros.model.lines.catenary import MAX_ITERATIONS, segment_raw
 _ON_SEABED = 1e-6  # [m] an end this close to the seabed rests on it (as in .catenary)
 
 
-def composite_raw(ax, ay, az, bx, by, bz, pieces, loads, seabed_z):
+def composite_raw(ax, ay, az, bx, by, bz, pieces, loads, seabed_z, near=None):
     """Return the piecewise segment's solution as a :class:`.catenary.SegmentRaw` tuple.
 
     Args:
@@ -43,10 +43,48 @@ def composite_raw(ax, ay, az, bx, by, bz, pieces, loads, seabed_z):
         pieces: per piece from a to b, ``(length [m], weight [N/m], compliance [1/N])``.
         loads: the downward point load [N] between consecutive pieces (``len(pieces) - 1``).
         seabed_z: seabed height [m].
+        near: the solution of the same segment with its ends nearby (e.g. a finite-difference
+            step away): its regime is tried first, from its tensions; the same answer as
+            without it, found in fewer iterations.
 
     Raises:
         LineSolveError: taut, or a solve did not converge.
     """
+    if near is not None and len(pieces) > 1:
+        warm = _warm(ax, ay, az, bx, by, bz, pieces, loads, seabed_z, near)
+        if warm is not None:
+            return warm
+    return _cold(ax, ay, az, bx, by, bz, pieces, loads, seabed_z)
+
+
+def _warm(ax, ay, az, bx, by, bz, pieces, loads, seabed_z, near):
+    """Return the solution in the regime of ``near``, started from it, or None."""
+    if not all(math.isfinite(v) for v in (ax, ay, az, bx, by, bz)):
+        return None
+    regime = near[0]
+    dx, dy = bx - ax, by - ay
+    span = math.hypot(dx, dy)
+    ex, ey = (dx / span, dy / span) if span > 0.0 else (1.0, 0.0)
+    h_a = max(az - seabed_z, 0.0)
+    h_b = max(bz - seabed_z, 0.0)
+    if h_a <= _ON_SEABED and h_b <= _ON_SEABED:
+        return None
+    seg = _Pieces(pieces, loads)
+    try:
+        if regime == 'free' and near[1] > 0.0:
+            free = seg.free(span, bz - az, ex, ey, (near[1], near[3]))
+            if not seg.sags_below(free, h_a, h_b):
+                return free
+        elif regime == 'seabed' and near[1] > 0.0:
+            guesses = (-near[2] or None, near[3] or None)
+            return seg.contact(h_a, h_b, span, ex, ey, near[1], guesses)
+    except LineSolveError:
+        return None
+    return None
+
+
+def _cold(ax, ay, az, bx, by, bz, pieces, loads, seabed_z):
+    """Return the solution from nothing: slack, then the regime the uniform equivalent hints."""
     if len(pieces) == 1:
         length, w, c = pieces[0]
         return segment_raw(ax, ay, az, bx, by, bz, length, w, seabed_z, c)
@@ -242,14 +280,19 @@ class _Pieces:
             return None
         return raw
 
-    def free(self, span, rise, ex, ey):
-        """Return the free-hanging solution (no seabed), or raise LineSolveError."""
+    def free(self, span, rise, ex, ey, start=None):
+        """Return the free-hanging solution (no seabed), or raise LineSolveError.
+
+        ``start``: (H, V_b) to begin from.
+        """
         chord = math.hypot(span, rise)
         if self.inextensible and chord >= self.length:
             raise LineSolveError(f'segment is taut: chord {chord:.3f} m >= length '
                                  f'{self.length:.3f} m')
         mean = self.total / self.length
-        if chord < self.length:
+        if start is not None:
+            htens, v_b = start
+        elif chord < self.length:
             deep = -abs(rise) - 2.0 * self.length  # a seabed the segment cannot reach
             raw = segment_raw(0.0, 0.0, 0.0, span, 0.0, rise, self.length, mean, deep, 0.0)
             htens, v_b = max(raw[1], 1e-9 * self.total), raw[3]
@@ -316,15 +359,15 @@ class _Pieces:
         hangs = [k for walk, k in ((walk_a, 1), (walk_b, 2)) if walk is not None]
         return p_a, p_b, x, sum(grounded), jac, min(grounded), hangs
 
-    def contact(self, h_a, h_b, span, ex, ey, start=None):
+    def contact(self, h_a, h_b, span, ex, ey, start=None, guesses=(None, None)):
         """Return the seabed-regime solution, or None when the touchdowns would cross.
 
-        ``start``: a first horizontal tension [N] (e.g. the uniform equivalent's).
+        ``start``: a first horizontal tension [N] (e.g. the uniform equivalent's);
+        ``guesses``: first pulls at the ends [N].
         """
         lo, hi = 0.0, None
         htens = start if start is not None and start > 0.0 else 0.1 * self.total
         state = None
-        guesses = (None, None)
         for it in range(4 * MAX_ITERATIONS):
             state = self.contact_state(htens, h_a, h_b, guesses)
             if state is None:  # an end cannot reach the seabed at this tension: too large
