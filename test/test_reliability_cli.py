@@ -166,6 +166,7 @@ CASES = [
     (['demo', '--scenario', 'wrongtype.yaml', '--output', 'bag'], 'must be a number'),
     (['demo', '--set', 'water_depth=3000', '--output', 'bag'], 'cannot reach the seabed'),
     (['demo', '--set', 'suspended_length=1500', '--output', 'bag'], 'the line length 1500 m'),
+    (['demo', '--monitor-rate', '0', '--output', 'bag'], '--monitor-rate 0'),
     (['demo', '--set', 'current_speed=-0.5', '--output', 'bag'], 'must be >= 0'),
     (['demo', '--set', 'buoy_diameter=0', '--output', 'bag'], 'must be > 0'),
     (['demo', '--perturb', 'vessel.q=1', '--output', 'bag'], "--perturb 'vessel.q=1'"),

@@ -24,7 +24,7 @@ def add_arguments(parser):
     parser.add_argument('--time-scale', type=float, default=100.0,
                         help='simulated seconds per wall second (best effort)')
     parser.add_argument('--monitor-rate', type=float, default=5.0, metavar='HZ',
-                        help='the monitor\'s analyses per simulated second (its update_rate '
+                        help='analyses of the monitor per simulated second (its update_rate '
                              'and integrity_rate); lower it for a large mooring at a high '
                              'time scale')
     parser.add_argument('--perturb', action='append', default=[], metavar='LABEL=VALUE',
