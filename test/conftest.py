@@ -20,6 +20,7 @@ collection, i.e. before any test module is imported; the nodes its tests start i
 import fcntl
 import os
 import shutil
+import signal
 import tempfile
 
 from moor_ros.ros.dds import apply_loopback_environment
@@ -142,3 +143,23 @@ def pytest_collection_modifyitems(config, items):
     """In an xdist worker, put the longest groups first and the load tests last (stable)."""
     if getattr(config, 'workerinput', None) is not None:
         items.sort(key=_group_rank)
+
+
+SIGNAL_HANDLERS = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+"""The handlers the test process started with."""
+
+
+@pytest.fixture(autouse=True)
+def signal_handlers_restored():
+    """Give every test the SIGINT and SIGTERM handlers the test process started with.
+
+    Code run in-process can leave other handlers: a node's ``main()`` (the recorder ignores a
+    second signal while it finishes its bag), a local Dask cluster's preload. An ignored
+    SIGINT is inherited by every child process a later test starts, and a Python child that
+    starts with SIGINT ignored never raises KeyboardInterrupt: the Ctrl-C tests' children
+    would run on to the end.
+    """
+    for sig, handler in SIGNAL_HANDLERS.items():
+        if handler is not None:  # always: a C library may have changed it behind Python
+            signal.signal(sig, handler)
+    yield
