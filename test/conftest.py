@@ -151,15 +151,17 @@ SIGNAL_HANDLERS = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.
 
 @pytest.fixture(autouse=True)
 def signal_handlers_restored():
-    """Give every test the SIGINT and SIGTERM handlers the test process started with.
+    """Give every test the SIGINT and SIGTERM handlers the test process started with, unblocked.
 
     Code run in-process can leave other handlers: a node's ``main()`` (the recorder ignores a
-    second signal while it finishes its bag), a local Dask cluster's preload. An ignored
-    SIGINT is inherited by every child process a later test starts, and a Python child that
-    starts with SIGINT ignored never raises KeyboardInterrupt: the Ctrl-C tests' children
-    would run on to the end.
+    second signal while it finishes its bag), a local Dask cluster's preload, a C library that
+    blocks signals in the thread that calls it. An ignored or blocked SIGINT is inherited by
+    every child process a later test starts, which then never sees Ctrl-C: the Ctrl-C tests'
+    children ran on to the end in the full suite.
     """
     for sig, handler in SIGNAL_HANDLERS.items():
         if handler is not None:  # always: a C library may have changed it behind Python
             signal.signal(sig, handler)
+    # a blocked signal stays blocked in every child started from this thread, too
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, tuple(SIGNAL_HANDLERS))
     yield
