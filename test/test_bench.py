@@ -98,6 +98,7 @@ def test_bad_flags_exit_2_with_one_line(flags):
 
 
 @pytest.mark.timeout(180)
+@pytest.mark.exclusive  # conftest.py: alone; under the suite's load the signal came too late
 def test_ctrl_c_during_the_recorder_step_stops_cleanly(tmp_path):
     proc = subprocess.Popen(MOOR + ['bench', '--quick'], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=loopback_environment(),

@@ -365,6 +365,7 @@ def test_cli_writes_csv_json_and_figure(tmp_path):
     assert again.returncode == 2 and '--force' in again.stderr
 
 
+@pytest.mark.exclusive  # conftest.py: alone; under the suite's load the signal came too late
 def test_ctrl_c_keeps_the_finished_sets(tmp_path):
     """SIGINT to `moor catastrophe` during a sweep keeps the finished sets.
 
