@@ -165,3 +165,14 @@ def signal_handlers_restored():
     # a blocked signal stays blocked in every child started from this thread, too
     signal.pthread_sigmask(signal.SIG_UNBLOCK, tuple(SIGNAL_HANDLERS))
     yield
+
+
+def default_signals():
+    """Give a child process (``preexec_fn``) default SIGINT/SIGTERM, none blocked.
+
+    Whatever the test process inherited or was left with, the Ctrl-C tests' children must see
+    the signal the way a user's shell gives it.
+    """
+    for sig in SIGNAL_HANDLERS:
+        signal.signal(sig, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_SETMASK, ())

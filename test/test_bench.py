@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 
+from conftest import default_signals
 from moor_ros.bag import BagReader, BagWriter
 from moor_ros.bench.monitor import scaled_raw, scaling_cases
 from moor_ros.bench.run import KEYS
@@ -102,7 +103,8 @@ def test_bad_flags_exit_2_with_one_line(flags):
 def test_ctrl_c_during_the_recorder_step_stops_cleanly(tmp_path):
     proc = subprocess.Popen(MOOR + ['bench', '--quick'], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=loopback_environment(),
-                            start_new_session=True)  # only this process gets the SIGINT
+                            start_new_session=True,  # only this process gets the SIGINT
+                            preexec_fn=default_signals)
     children = set()
     try:
         deadline = time.monotonic() + 120.0

@@ -19,6 +19,7 @@ import subprocess
 import sys
 import time
 
+from conftest import default_signals
 from moor_ros.cli import main as cli
 from moor_ros.model import scenario
 from moor_ros.model.catastrophe.plan import compute_set
@@ -376,7 +377,8 @@ def test_ctrl_c_keeps_the_finished_sets(tmp_path):
     proc = subprocess.Popen(MOOR + ['--scenario', 'paper-g2,paper-g1', '--depths', '700,750',
                                     '--resolution', '6x6', '--workers', '2', '--out', str(out),
                                     '--no-plot'],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                            preexec_fn=default_signals)
     children = []
     try:
         first = out / 'paper-g2_700m_grid.csv'
