@@ -29,11 +29,14 @@ LINE1_CHANGE = 0.3  # line2 failed: line1's relative fairlead tension change [-]
 NOISE = (1.0, math.radians(0.2), 0.02)  # position [m], heading [rad], tension [relative]
 
 
-def _summary(key, label, failed=()):
-    return ConditionSummary(key=key, label=label, failed_lines=failed, lost_buoys=(),
+def _summary(key, label, failed=(), shift=(0.0, 0.0, 0.0), lost=()):
+    """Return a made-up condition whose equilibrium is ``shift`` (x, y, yaw) from intact."""
+    vessel = tuple(INTACT_POSE + np.asarray(shift, dtype=float))
+    return ConditionSummary(key=key, label=label, failed_lines=failed, lost_buoys=lost,
                             converged=True, reason='converged', state=np.zeros(3),
-                            vessel=tuple(INTACT_POSE), offset=0.0, heading_change=0.0,
-                            region='I', margin=1e-3, utilisation={}, allowed_utilisation=0.6)
+                            vessel=vessel, offset=float(np.hypot(*shift[:2])),
+                            heading_change=float(shift[2]), region='I', margin=1e-3,
+                            utilisation={}, allowed_utilisation=0.6)
 
 
 def _line2_response(lag):
@@ -49,8 +52,8 @@ def _signatures():
     pose, tension = _line2_response(times)
     items = (Signature(_summary('intact', 'intact'), np.array([0.0, 3600.0]), np.zeros((2, 3)),
                        np.zeros((2, 2)), 'intact: no change'),
-             Signature(_summary('line2_failed', 'line2 failed', ('line2',)), times, pose,
-                       tension, 'whole duration'))
+             Signature(_summary('line2_failed', 'line2 failed', ('line2',), DRIFT), times,
+                       pose, tension, 'whole duration'))
     return Signatures(scenario_name='synthetic', current=(1.0, math.pi), line_names=LINES,
                       intact_tensions=INTACT_TENSION, items=items,
                       current_sensitivity=np.zeros((3, 2)), elapsed=0.0)
@@ -249,10 +252,10 @@ def _two_failures():
     zeros = np.zeros((len(times), 2))
     items = (Signature(_summary('intact', 'intact'), np.array([0.0, 3600.0]), np.zeros((2, 3)),
                        np.zeros((2, 2)), 'intact: no change'),
-             Signature(_summary('line1_failed', 'line1 failed', ('line1',)), times,
-                       share * OTHER_DRIFT, zeros, 'whole duration'),
-             Signature(_summary('line2_failed', 'line2 failed', ('line2',)), times,
-                       share * BIG * DRIFT, zeros, 'whole duration'))
+             Signature(_summary('line1_failed', 'line1 failed', ('line1',), OTHER_DRIFT),
+                       times, share * OTHER_DRIFT, zeros, 'whole duration'),
+             Signature(_summary('line2_failed', 'line2 failed', ('line2',), BIG * DRIFT),
+                       times, share * BIG * DRIFT, zeros, 'whole duration'))
     return Signatures(scenario_name='synthetic', current=(1.0, math.pi), line_names=LINES,
                       intact_tensions=INTACT_TENSION, items=items,
                       current_sensitivity=np.zeros((3, 2)), elapsed=0.0)
@@ -319,3 +322,91 @@ def test_magnitude_range_is_checked():
     with pytest.raises(ValueError, match='magnitude_range'):
         IdentifySettings(magnitude_range=(0.0, 1.0))
     assert len(IdentifySettings().time_scales) >= 5
+
+
+# An aft line's failure and the loss of its own buoy, shaped as paper-g2's line3 (docs/model.md
+# §12): the same direction, the buoy loss 0.6 times as far, both overshooting their new
+# equilibrium (damping ratio about 0.5) and peaking 14-17 % beyond it after 17-20 minutes.
+STERN = np.array([85.7, 35.9, 0.087])  # line3 failed: equilibrium shift [m, m, rad]
+STERN_BUOY = np.array([52.8, 17.9, 0.053])  # line3's buoy lost
+
+
+def _damped(lag, zeta, peak_time):
+    """Return the share of the equilibrium shift of a damped step response, ``lag`` [s] on."""
+    wd = math.pi / peak_time
+    wn = wd / math.sqrt(1.0 - zeta ** 2)
+    lag = np.maximum(np.asarray(lag, dtype=float), 0.0)
+    decay = np.exp(-zeta * wn * lag)
+    return 1.0 - decay * (np.cos(wd * lag) + zeta / math.sqrt(1.0 - zeta ** 2) * np.sin(wd * lag))
+
+
+def _stern_signatures():
+    times = np.arange(0.0, 3600.0 + 1.0, 10.0)
+    zeros = np.zeros((len(times), 2))
+    line = _damped(times, 0.53, 1230.0)[:, None] * STERN
+    buoy = _damped(times, 0.50, 1000.0)[:, None] * STERN_BUOY
+    items = (Signature(_summary('intact', 'intact'), np.array([0.0, 3600.0]), np.zeros((2, 3)),
+                       np.zeros((2, 2)), 'intact: no change'),
+             Signature(_summary('line2_failed', 'line2 failed', ('line2',), STERN), times, line,
+                       zeros, 'whole duration'),
+             Signature(_summary('line2_buoy1_lost', 'line2.buoy1 lost', (), STERN_BUOY,
+                                ('line2.buoy1',)), times, buoy, zeros, 'whole duration'))
+    return Signatures(scenario_name='synthetic', current=(1.0, math.pi), line_names=LINES,
+                      intact_tensions=INTACT_TENSION, items=items,
+                      current_sensitivity=np.zeros((3, 2)), elapsed=0.0)
+
+
+def _stern_run(path, settings=IdentifySettings(), failure=600.0, duration=3000.0, seed=5):
+    """Return [(t, Verdict)] every 60 s of a vessel whose shift ``path(lag)`` starts at failure."""
+    rng = np.random.default_rng(seed)
+    ident = Identifier(LINES, settings)
+    ident.set_signatures(_stern_signatures())
+    verdicts = []
+    for t in np.arange(0.0, duration, 1.0):
+        pose = INTACT_POSE + path(max(t - failure, 0.0))
+        pose = pose + rng.normal(0.0, 1.0, 3) * (NOISE[0], NOISE[0], NOISE[1])
+        ident.add_current(t, -1.0, 0.0)
+        assert ident.add_pose(t, *pose) is None
+        if t % 60.0 == 0.0:
+            verdicts.append((t, ident.update(t)))
+    return verdicts
+
+
+def _no_overshoot(lag):
+    """1.05 times the line failure's equilibrium shift, critically damped (no overshoot)."""
+    return 1.05 * STERN * (1.0 - math.exp(-lag / 250.0) * (1.0 + lag / 250.0))
+
+
+def test_a_line_failure_that_does_not_overshoot_is_told_from_its_buoy_once_at_rest():
+    """The vessel goes 1.05 times the line failure's way without overshooting (more damping).
+
+    1.3 times the buoy loss's overshoot peak (85 m) reaches within the tolerance of the 98 m, so
+    on the transient both stay consistent for half an hour; once the vessel has rested 10
+    minutes its position is compared with each condition's new equilibrium, which the buoy loss
+    (at most 1.3 x 56 = 73 m) cannot reach: line2 failed, and never the buoy.
+    """
+    failure = 600.0
+    verdicts = _stern_run(_no_overshoot, failure=failure)
+    assert all(v.state in ('learning', 'intact') for t, v in verdicts if t < failure)
+    named = {v.key for _, v in verdicts if v.state == 'identified'}
+    assert named == {'line2_failed'}
+    declared = next(t for t, v in verdicts if v.state == 'identified')
+    assert declared - failure <= 1900.0  # on the transient alone: 2100 s
+    last = verdicts[-1][1]
+    assert last.residuals['line2_failed'] <= 1.0 and last.residuals['line2_buoy1_lost'] > 1.5
+    # on the transient alone (never at rest) the same stream is still undecided then
+    without = dict(_stern_run(_no_overshoot, IdentifySettings(settle_time=1e6), failure=failure,
+                              duration=declared + 1.0))
+    assert without[declared].state == 'event' and without[declared].located == ('line2',)
+    assert without[declared].residuals['line2_buoy1_lost'] < 1.5
+
+
+def test_a_buoy_loss_beyond_its_model_is_never_called_its_lines_failure():
+    """The vessel does what the buoy loss's model does, 1.2 times as far (overshoot and all).
+
+    0.75 times the line failure reaches it too, in the transient and at rest: no verdict, the
+    damaged line located; never line2 failed.
+    """
+    verdicts = _stern_run(lambda lag: 1.2 * STERN_BUOY * _damped(lag, 0.50, 1000.0))
+    assert not any(v.state == 'identified' for _, v in verdicts)
+    assert verdicts[-1][1].located == ('line2',)

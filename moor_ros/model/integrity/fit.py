@@ -54,6 +54,10 @@ class SignatureFit:
         self.peaks = {item.summary.key: float(np.linalg.norm(item.pose * self.weights,
                                                              axis=1).max())
                       for item in signatures.items}  # largest weighted pose shift [m]
+        self.reach = {item.summary.key: _reach(item, self.weights, settings.unexplained_after)
+                      for item in signatures.items}  # ... within the identifier's window [m]
+        self.equilibria = {item.summary.key: _equilibrium(item, signatures.intact, settings)
+                           for item in signatures.items}  # weighted shift at rest, or None
 
     def residuals(self, times, shifts, changes, onsets) -> dict:
         """Return ``{condition key: residual}`` of an observed history.
@@ -167,16 +171,48 @@ class SignatureFit:
 
         A tension signature (load cells present, a predicted change of at least twice
         ``min_tension_change``) is; otherwise the weighted pose shift must have grown to
-        ``min_share`` of the condition's predicted peak at the lowest magnitude factor. With a
-        free time scale and magnitude the first metres of a slow shift fit the start of many a
-        large transient; a verdict waits until the shift says which.
+        ``min_share`` of the condition's predicted peak within ``unexplained_after`` (the
+        window in which the identifier expects a shift to be explained; a drift that goes on
+        for hours counts by what it does in that window) at the lowest magnitude factor. With
+        a free time scale and magnitude the first metres of a slow shift fit the start of many
+        a large transient; a verdict waits until the shift says which.
         """
         s = self.settings
         item = self.signatures.by_key(key)
         if load_cells and item.peak_tension_change >= 2.0 * s.min_tension_change:
             return True
         size = float(np.linalg.norm(np.asarray(shift) * self.weights))
-        return size >= s.min_share * s.magnitude_range[0] * self.peaks[key]
+        return size >= s.min_share * s.magnitude_range[0] * self.reach[key]
+
+    def equilibrium_residuals(self, shift) -> dict:
+        """Return ``{condition key: residual}`` of a shift at rest against the new equilibria.
+
+        ``shift``: the weighted pose shift [m] (x, y, heading times ``heading_length``) of a
+        vessel that has come to rest. Each condition's damaged equilibrium (statics: what the
+        model knows best) is scaled by the factor within ``magnitude_range`` closest to the
+        shift along it; the misfit along and across is normalised as in the transient fit
+        (``shape_allowance``, ``direction_allowance``). The transient's overshoot peak, which
+        the damping sets (what the model knows least), no longer counts once the vessel has
+        stopped there. Conditions without an equilibrium, or whose transient does not reach it
+        within the signature's horizon, are left out.
+        """
+        s = self.settings
+        low, high = s.magnitude_range
+        shift = np.asarray(shift, dtype=float)
+        out = {}
+        for key, target in self.equilibria.items():
+            if target is None:
+                continue
+            size = float(np.linalg.norm(target))
+            if size < 1e-9:
+                out[key] = float(np.linalg.norm(shift)) / s.min_shift
+                continue
+            along = float(shift @ target) / size
+            across = math.sqrt(max(float(shift @ shift) - along ** 2, 0.0))
+            scaled = min(max(along / size, low), high) * size
+            out[key] = max(abs(along - scaled) / (s.min_shift + s.shape_allowance * scaled),
+                           across / (s.min_shift + s.direction_allowance * scaled))
+        return out
 
     def undetectable(self, load_cells: bool) -> dict:
         """Return ``{key: reason}`` of the conditions whose signature the sensors cannot show.
@@ -201,6 +237,37 @@ class SignatureFit:
     def both_confusions(self) -> dict:
         """:meth:`confusions` with and without load cells, ``{True: ..., False: ...}``."""
         return {cells: self.confusions(cells) for cells in (True, False)}
+
+
+def _reach(item, weights, window: float) -> float:
+    """Return the largest weighted pose shift [m] of a signature within ``window`` [s]."""
+    keep = item.times <= window
+    if not keep.any():
+        keep = item.times <= item.times[0]
+    return float(np.linalg.norm(item.pose[keep] * weights, axis=1).max())
+
+
+def _equilibrium(item, intact, settings: IdentifySettings):
+    """Return a condition's weighted equilibrium shift from the intact one [m], or None.
+
+    None without an equilibrium, and when the predicted transient has not come to it by the
+    signature's end (its last sample farther from it than ``min_shift`` plus
+    ``shape_allowance`` of it): a mooring with a mode slower than the horizon (paper-g1's
+    sway after a failure creeps for hours) may look at rest long before it is there.
+    """
+    summary = item.summary
+    if not (summary.converged and intact.converged):
+        return None
+    weights = pose_weights(settings)
+    shift = np.array([summary.vessel[0] - intact.vessel[0], summary.vessel[1] - intact.vessel[1],
+                      summary.heading_change], dtype=float) * weights
+    if not np.all(np.isfinite(shift)):
+        return None
+    size = float(np.linalg.norm(shift))
+    if float(np.linalg.norm(item.pose[-1] * weights - shift)) > \
+            settings.min_shift + settings.shape_allowance * size:
+        return None
+    return shift
 
 
 def _uniform_interp(signal, taus, columns) -> np.ndarray:

@@ -27,7 +27,10 @@ predicted shift history (:mod:`moor_ros.model.integrity.signatures`).
 5. **Verdict.** A condition is identified when it is consistent and every other condition has
    a residual above ``reject`` and above ``separation`` times its own, for ``confirm_time``
    seconds on end, and the evidence has grown enough (:meth:`.SignatureFit.grown_enough`: a
-   tension signature, or a shift of ``min_share`` of the condition's peak). A shift that no
+   tension signature, or a shift of ``min_share`` of the condition's peak). Once the vessel has
+   come to rest (``settle_time``, ``settle_share``) each condition's new equilibrium must also
+   match the shift (:meth:`.SignatureFit.equilibrium_residuals`): the residual is the larger of
+   the two, so an overshoot peak the vessel did not make no longer explains it. A shift that no
    condition explains for ``unexplained_after`` seconds is reported as unexplained. A verdict is
    never revised automatically (a broken line does not heal).
 6. **Undetectable** conditions (a predicted peak shift below twice ``min_shift`` and, without
@@ -469,7 +472,26 @@ class Identifier:
         shifts = (poses - ev.pose - effect) * self._weights  # (n, 3) [m]
         changes = self._tension_change(tens, ev.tensions)  # (n, lines)
         onsets = np.arange(ev.time, start - 1e-9, -s.onset_step)
-        return self.fit.residuals(times, shifts, changes, onsets)
+        residuals = self.fit.residuals(times, shifts, changes, onsets)
+        if self._at_rest(times, shifts):
+            at_rest = self.fit.equilibrium_residuals(shifts[-1])
+            residuals = {k: max(r, at_rest.get(k, r)) for k, r in residuals.items()}
+        return residuals
+
+    def _at_rest(self, times, shifts) -> bool:
+        """Return whether the vessel has come to rest since the event.
+
+        Its weighted shift has stayed within ``min_shift`` plus ``settle_share`` of the present
+        one for the last ``settle_time`` seconds, all after the event: then it is at (or near)
+        the damaged mooring's equilibrium, not at a passing peak.
+        """
+        s = self.settings
+        ev = self._event
+        if times[-1] - ev.time < s.settle_time:
+            return False
+        recent = shifts[times >= times[-1] - s.settle_time]
+        band = s.min_shift + s.settle_share * float(np.linalg.norm(shifts[-1]))
+        return bool(np.linalg.norm(recent - shifts[-1], axis=1).max() <= band)
 
     def drift(self, window: float) -> tuple:
         """How far the filtered pose and tensions moved over the last ``window`` seconds.
