@@ -6,7 +6,9 @@
 [DURATION_S] [no,yes]``: for each load-cell setting, case (``line3``, ``line1.buoy1``,
 ``intact``) and seed 0 ... SEEDS-1, :func:`truth.harness.run_case` (failure at 600 s) decimated
 to 1 Hz (intact runs keep 10 Hz), driven through the monitor's policy as ``moor field-eval``
-does; one JSON line per run.
+does; one JSON line per run. The current is ``table.py``'s (the scenario's head current as
+(speed, direction), or DIRECTION_DEG), so the truths ``table.py`` cached
+(``MOOR_TRUTH_CACHE``) are reused; a duration other than 1800 s (2400 s intact) is a new truth.
 """
 
 import json
@@ -23,6 +25,7 @@ from moor_ros.model.integrity.signatures import with_current  # noqa: E402
 from moor_ros.model.scenario import load  # noqa: E402
 from moor_ros.monitor.integrity import InProcess, Integrity, replay  # noqa: E402
 from truth.harness import run_case  # noqa: E402
+from truth.table import _current  # noqa: E402
 
 AT_S = 600.0
 DECIMATE = 10
@@ -70,7 +73,8 @@ def main(argv):
                 started = time.monotonic()
                 samples = run_case(name, None if case == 'intact' else case, at_s=AT_S,
                                    duration_s=duration, seed=seed, load_cells=load_cells,
-                                   current=None if direction is None else (1.0289, direction))
+                                   current=_current(name, 'head') if direction is None
+                                   else (1.0289, direction))
                 if case != 'intact':
                     samples = samples[::DECIMATE]
                 result = identify(name, samples, failure)

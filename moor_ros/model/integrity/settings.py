@@ -44,8 +44,8 @@ class IdentifySettings:
     max_speed: float = 3.0  # [m/s] fastest a moored vessel moves (for the jump gate)
     jump_reset: float = 30.0  # [s] a jump persisting this long restarts the baseline
     settle_time: float = 600.0  # [s] the vessel has come to rest when its filtered shift has
-    # stayed this long within min_shift + settle_share of it (longer than a damped overshoot
-    # peak of the slow surge mode); then each condition's new EQUILIBRIUM must match it too
+    # stayed this long within min_shift + settle_share of it (about as long as paper-g2's
+    # overshoot peaks stay there); then each condition's new EQUILIBRIUM must match it too
     settle_share: float = 0.05  # [-] band of the shift's change that still counts as at rest
 
     def __post_init__(self):
