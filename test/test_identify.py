@@ -11,6 +11,7 @@ samples.
 
 import math
 
+from moor_ros.model.integrity.fit import pose_weights, SignatureFit
 from moor_ros.model.integrity.identify import Identifier
 from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.model.integrity.settings import IdentifySettings
@@ -410,3 +411,26 @@ def test_a_buoy_loss_beyond_its_model_is_never_called_its_lines_failure():
     verdicts = _stern_run(lambda lag: 1.2 * STERN_BUOY * _damped(lag, 0.50, 1000.0))
     assert not any(v.state == 'identified' for _, v in verdicts)
     assert verdicts[-1][1].located == ('line2',)
+
+
+def test_at_rest_a_condition_reaches_its_equilibrium_times_the_range_and_no_further():
+    """The equilibrium test in numbers, and no test for a transient that never gets there."""
+    settings = IdentifySettings()
+    fit = SignatureFit(_stern_signatures(), settings)
+    weights = pose_weights(settings)
+    line, buoy = STERN * weights, STERN_BUOY * weights
+    at_rest = fit.equilibrium_residuals(1.05 * line)
+    assert at_rest['line2_failed'] == pytest.approx(0.0, abs=1e-6)
+    along = 1.05 * float(line @ buoy) / float(np.linalg.norm(buoy))
+    reach = 1.3 * float(np.linalg.norm(buoy))
+    assert at_rest['line2_buoy1_lost'] >= (along - reach) / (2.0 + 0.15 * reach) > 1.5
+    assert at_rest['intact'] == pytest.approx(1.05 * np.linalg.norm(line) / 2.0)
+    # a transient still 40 % short of its equilibrium after the hour: left out
+    times = np.arange(0.0, 3600.0 + 1.0, 10.0)
+    slow = Signature(_summary('line2_failed', 'line2 failed', ('line2',), STERN), times,
+                     (0.6 * times / 3600.0)[:, None] * STERN, np.zeros((len(times), 2)),
+                     'whole duration')
+    signatures = _stern_signatures()
+    signatures = Signatures(**{**signatures.__dict__,
+                               'items': (signatures.items[0], slow, signatures.items[2])})
+    assert 'line2_failed' not in SignatureFit(signatures, settings).equilibrium_residuals(line)

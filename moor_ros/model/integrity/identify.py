@@ -483,7 +483,8 @@ class Identifier:
 
         Its weighted shift has stayed within ``min_shift`` plus ``settle_share`` of the present
         one for the last ``settle_time`` seconds, all after the event: then it is at (or near)
-        the damaged mooring's equilibrium, not at a passing peak.
+        the damaged mooring's equilibrium, or at a broad overshoot peak, which the magnitude
+        range and the tolerance absorb for the true condition (docs/model.md §12).
         """
         s = self.settings
         ev = self._event
