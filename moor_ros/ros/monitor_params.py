@@ -138,9 +138,12 @@ def safety_factors(value) -> tuple:
 def identify_settings(value, system) -> IdentifySettings:
     """Return the identifier's tuning from the ``integrity.*`` parameters.
 
-    The heading is weighted by half the hull length of ``system`` when given.
+    The heading is weighted by half the hull length of ``system`` when given; the filters'
+    time constants of the current and the wind are the monitor's own.
     """
     values = {field: value(name) for name, (field, _) in INTEGRITY_SETTINGS.items()}
+    values['current_filter_time_constant'] = value('current_time_constant')  # its lag undone
+    values['wind_filter_time_constant'] = value('wind_time_constant')
     if system is not None:
         values['heading_length'] = 0.5 * system.scenario.vessel.hull.length
     return IdentifySettings(**values)

@@ -13,7 +13,9 @@ predicted shift history (:mod:`moor_ros.model.integrity.signatures`).
    ``pose_time_constant``, exact for irregular sampling); a sample that jumps further than a
    vessel can move is rejected (``jump_gate``), and a jump that persists restarts the baseline.
 2. **Baseline.** The filtered pose ``baseline_lag`` seconds ago, corrected for the change of the
-   measured current since then with the model's sensitivity of the intact equilibrium.
+   measured current and wind since then: the intact mooring's predicted response to them,
+   quasi-static target and slow dynamics (:class:`~.signatures.IntactResponse`, one step per
+   history sample), so an environment change is no shift.
 3. **Event.** When the shift from the baseline exceeds ``min_shift`` (position, heading scaled by
    ``heading_length``) or a tension changes by more than ``min_tension_change``, the baseline is
    frozen.
@@ -41,7 +43,7 @@ from moor_ros.model.integrity.fit import pose_weights, SignatureFit
 from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.model.integrity.sample import SensorSample
 from moor_ros.model.integrity.settings import IdentifySettings
-from moor_ros.model.integrity.signatures import Signatures, wind_effect
+from moor_ros.model.integrity.signatures import IntactResponse, Signatures
 import numpy as np
 
 STATES = ('learning', 'intact', 'event', 'identified', 'unexplained')
@@ -98,6 +100,7 @@ class _Event:
     pose: np.ndarray
     tensions: np.ndarray
     current: np.ndarray
+    response: np.ndarray = None  # the intact response predicted at the baseline (x, y, yaw)
     candidate: str = None
     candidate_since: float = math.nan
     quiet_since: float = math.nan
@@ -136,6 +139,7 @@ class Identifier:
         self._current = None
         self._first = None
         self._hist_t, self._hist_pose, self._hist_tension, self._hist_current = [], [], [], []
+        self._hist_response, self._response = [], None  # the intact response to the environment
         self._next_history = -math.inf
         self._last_accepted = None
         self._jump_since = None
@@ -156,6 +160,7 @@ class Identifier:
             raise ValueError(f'signatures for lines {signatures.line_names}, the identifier '
                              f'has {self.line_names}')
         self.signatures = signatures
+        self._response = None  # predicted again from the history with these signatures
         self.fit = SignatureFit(signatures, self.settings)
         self._confusions = confusions if confusions is not None else \
             self.fit.both_confusions()
@@ -292,9 +297,47 @@ class Identifier:
         self._hist_tension.append(self._tension.value.copy() if self._tension.value is not None
                                   else np.full(len(self.line_names), math.nan))
         self._hist_current.append(self._environment().copy())
+        self._sync_response()
         while self._hist_t and self._hist_t[0] < t - s.history_length:
-            for h in (self._hist_t, self._hist_pose, self._hist_tension, self._hist_current):
-                h.pop(0)
+            for h in (self._hist_t, self._hist_pose, self._hist_tension, self._hist_current,
+                      self._hist_response):
+                if h:
+                    h.pop(0)
+
+    def _sync_response(self):
+        """Predict the intact response for every history sample that has none yet.
+
+        From scratch over the whole history with new signatures (their sensitivities and
+        dynamics), one step per new sample otherwise; nothing without signatures.
+        """
+        if self.signatures is None:
+            self._hist_response, self._response = [], None
+            return
+        s = self.settings
+        if self._response is None or len(self._hist_response) > len(self._hist_t):
+            self._response = IntactResponse(
+                self.signatures, s.current_deadband, s.wind_deadband,
+                (s.current_filter_time_constant, s.wind_filter_time_constant))
+            self._hist_response = []
+            if self._event is not None:
+                self._event.response = None
+        for k in range(len(self._hist_response), len(self._hist_t)):
+            self._hist_response.append(self._response.step(self._hist_t[k],
+                                                           self._hist_current[k]))
+        ev = self._event
+        if ev is not None and ev.response is None:
+            k = int(np.searchsorted(self._hist_t, ev.baseline_time))
+            ev.response = self._hist_response[k].copy() if k < len(self._hist_t) and \
+                self._hist_t[k] == ev.baseline_time else np.zeros(3)
+
+    def _response_now(self) -> np.ndarray:
+        """Return the intact response predicted at the newest pose sample (x, y, yaw)."""
+        self._sync_response()
+        if self._response is None or not self._hist_t:
+            return np.zeros(3)
+        if self._pose.t > self._hist_t[-1]:
+            return self._response.step(self._pose.t, self._environment(), commit=False)
+        return self._hist_response[-1]
 
     # --- the verdict ---------------------------------------------------------------------------
 
@@ -403,33 +446,29 @@ class Identifier:
         return min(k, len(times) - 1)
 
     def _present_shift(self):
+        now = self._response_now()
         if self._event is not None:
-            pose, tensions, current = self._event.pose, self._event.tensions, \
-                self._event.current
+            pose, tensions, response = self._event.pose, self._event.tensions, \
+                self._event.response
         else:
             k = self._baseline_index(self._pose.t)
-            pose, tensions, current = (self._hist_pose[k], self._hist_tension[k],
-                                       self._hist_current[k])
-        now_current = self._current if self._current is not None else current
-        shift = self._pose.value - pose - self._current_effect(now_current, current)
+            pose, tensions = self._hist_pose[k], self._hist_tension[k]
+            response = self._hist_response[k] if self._hist_response else None
+        shift = self._pose.value - pose - self._environment_effect(now, response)
         now_t = self._tension.value if self._tension.value is not None else \
             np.full(len(self.line_names), math.nan)
         return shift, self._tension_change(now_t, tensions)
 
-    def _current_effect(self, current, baseline_current):
-        if self.signatures is None or current is None or baseline_current is None:
+    @staticmethod
+    def _environment_effect(response, baseline_response) -> np.ndarray:
+        """Return the intact pose change the environment made from the baseline (x, y, yaw).
+
+        The difference of the predicted intact responses (:class:`IntactResponse`): zero
+        without signatures.
+        """
+        if response is None or baseline_response is None:
             return np.zeros(3)
-        wind = wind_effect(self.signatures, current[3:6], baseline_current[3:6],
-                           self.settings.wind_deadband) if len(current) >= 6 and \
-            len(baseline_current) >= 6 else np.zeros(3)
-        delta = np.asarray(current[:2]) - np.asarray(baseline_current[:2])
-        size = float(np.linalg.norm(delta))
-        band = max(self.settings.current_deadband,
-                   5.0 * math.hypot(current[2], baseline_current[2]))  # noise is no change
-        if not math.isfinite(size) or size <= band:
-            return wind
-        delta *= 1.0 - band / size
-        return self.signatures.current_sensitivity @ delta + wind
+        return np.asarray(response) - np.asarray(baseline_response)
 
     def _intact_residual(self, shift, tension_change) -> float:
         s = self.settings
@@ -444,12 +483,15 @@ class Identifier:
         self._event = _Event(time=t, baseline_time=self._hist_t[k],
                              pose=self._hist_pose[k].copy(),
                              tensions=self._hist_tension[k].copy(),
-                             current=self._hist_current[k].copy())
+                             current=self._hist_current[k].copy(),
+                             response=self._hist_response[k].copy() if self._hist_response
+                             else None)
 
     def _residuals(self) -> dict:
         """Residual of each condition over the history since the event's window start."""
         s = self.settings
         ev = self._event
+        now = self._response_now()
         times = np.asarray(self._hist_t)
         start = ev.time - s.max_onset_lead
         keep = times >= start
@@ -459,13 +501,14 @@ class Identifier:
             poses = np.vstack(self._hist_pose + [self._pose.value])
             tens = np.vstack(self._hist_tension + [self._tension.value if self._tension.value
                                                    is not None else self._hist_tension[-1]])
-            currents = np.vstack(self._hist_current + [self._current if self._current is not
-                                                       None else self._hist_current[-1]])
+            responses = self._hist_response + [now]
         else:
             poses, tens = np.vstack(self._hist_pose), np.vstack(self._hist_tension)
-            currents = np.vstack(self._hist_current)
-        times, poses, tens, currents = times[keep], poses[keep], tens[keep], currents[keep]
-        effect = np.array([self._current_effect(c, ev.current) for c in currents])
+            responses = list(self._hist_response)
+        times, poses, tens = times[keep], poses[keep], tens[keep]
+        effect = np.array([self._environment_effect(r, ev.response)
+                           for r, k in zip(responses, keep) if k]).reshape(-1, 3) \
+            if responses else np.zeros((len(times), 3))
         shifts = (poses - ev.pose - effect) * self._weights  # (n, 3) [m]
         changes = self._tension_change(tens, ev.tensions)  # (n, lines)
         onsets = np.arange(ev.time, start - 1e-9, -s.onset_step)

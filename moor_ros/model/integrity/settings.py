@@ -43,6 +43,9 @@ class IdentifySettings:
     jump_gate: float = 30.0  # [m] a sample this far beyond where the vessel can be is rejected
     max_speed: float = 3.0  # [m/s] fastest a moored vessel moves (for the jump gate)
     jump_reset: float = 30.0  # [s] a jump persisting this long restarts the baseline
+    current_filter_time_constant: float = 300.0  # [s] of the filter the measured current comes
+    # through (the monitor's current_time_constant): the intact response to it undoes its lag
+    wind_filter_time_constant: float = 150.0  # [s] the same for the wind (wind_time_constant)
 
     def __post_init__(self):
         """Every number must be finite and positive (ValueError naming it)."""

@@ -131,6 +131,13 @@ class Signatures:
             scenario's wind, to correct observed shifts for a changing wind
             (:func:`wind_effect`); None: no correction.
         wind: (speed [m/s], direction [rad]) of the wind they were computed for.
+        current_curvature: second derivatives of the intact (x, y, yaw) in the current (x, y),
+            shape (3, 2, 2), so a current change of some tenths of m/s is predicted to second
+            order (the hull's current load is quadratic in the speed); None: first order only.
+        intact_dynamics: the intact mooring's linearised slow dynamics at its equilibrium, the
+            (6, 6) Jacobian of (u', v', r', x', y', psi') with the buoys quasi-static
+            (:mod:`~moor_ros.model.integrity.reduced`), for :class:`IntactResponse`; None when
+            unstable or unavailable (the environment is then corrected quasi-statically).
     """
 
     scenario_name: str
@@ -142,6 +149,8 @@ class Signatures:
     elapsed: float
     wind_sensitivity: np.ndarray = None
     wind: tuple = None
+    current_curvature: np.ndarray = None
+    intact_dynamics: np.ndarray = None
 
     @property
     def intact(self) -> ConditionSummary:
@@ -274,12 +283,15 @@ def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0
         times, pose, tension, message = transient(result, intact, names, intact_tensions,
                                                   duration, interval, model)
         items.append(Signature(summarise(result), times, pose, tension, message))
+    sensitivity, curvature = _current_derivatives(scenario, intact)
     return Signatures(scenario_name=scenario.name,
                       current=(scenario.current_speed, scenario.current_direction),
                       line_names=names, intact_tensions=intact_tensions, items=tuple(items),
-                      current_sensitivity=_current_sensitivity(scenario, intact),
+                      current_sensitivity=sensitivity,
                       wind_sensitivity=_wind_sensitivity(scenario, intact),
                       wind=(scenario.wind_speed, scenario.wind_direction),
+                      current_curvature=curvature,
+                      intact_dynamics=_intact_dynamics(intact),
                       elapsed=time.monotonic() - started)
 
 
@@ -314,18 +326,62 @@ def expected_seconds(scenario: Scenario, duration: float = 3600.0) -> float:
     return float((n - 1) * per * share + n * analysis)
 
 
-def _current_sensitivity(scenario: Scenario, intact, step: float = 0.02) -> np.ndarray:
-    """d(intact x, y, yaw)/d(current x, y) by one-sided differences (zero where they fail)."""
+CURRENT_STEP = 0.05
+"""[m/s] step of the central differences of the intact pose in the current (x, y)."""
+
+
+def _current_derivatives(scenario: Scenario, intact, step: float = CURRENT_STEP) -> tuple:
+    """Return d(intact x, y, yaw)/d(current x, y) (3, 2) and the second derivatives (3, 2, 2).
+
+    Central differences (five more equilibria); where one fails, the first derivative is
+    one-sided and the second ones zero.
+    """
     speed, direction = scenario.current_speed, scenario.current_direction
     cx, cy = speed * math.cos(direction), speed * math.sin(direction)
-    out = np.zeros((3, 2))
-    for k, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
+    base = intact.equilibrium.state[3:6]
+
+    def pose(dx, dy):
         nx, ny = cx + dx, cy + dy
         system = MooringSystem(with_current(scenario, math.hypot(nx, ny), math.atan2(ny, nx)))
         eq = find_equilibrium(system, start=intact.equilibrium.state)
-        if eq.converged:
-            out[:, k] = (eq.state[3:6] - intact.equilibrium.state[3:6]) / step
-    return out
+        return eq.state[3:6] - base if eq.converged else None
+
+    first, second = np.zeros((3, 2)), np.zeros((3, 2, 2))
+    units = ((step, 0.0), (0.0, step))
+    plus = [pose(*u) for u in units]
+    minus = [pose(-u[0], -u[1]) for u in units]
+    for k in range(2):
+        if plus[k] is not None and minus[k] is not None:
+            first[:, k] = (plus[k] - minus[k]) / (2.0 * step)
+            second[:, k, k] = (plus[k] + minus[k]) / step ** 2
+        elif plus[k] is not None or minus[k] is not None:
+            first[:, k] = plus[k] / step if plus[k] is not None else -minus[k] / step
+    both = pose(step, step)
+    if both is not None and all(p is not None for p in plus + minus):
+        second[:, 0, 1] = second[:, 1, 0] = (both - plus[0] - plus[1]) / step ** 2
+    return first, second
+
+
+def _intact_dynamics(intact):
+    """Return the intact slow dynamics' Jacobian (6, 6) at its equilibrium; None if unstable."""
+    try:
+        model = reduced.QuasiStatic(intact.system, intact.equilibrium.state)
+        z = np.asarray(intact.equilibrium.state, dtype=float)[:6]
+        model.state(z)
+        jacobian = model.jacobian(0.0, z)
+    except (LineSolveError, reduced._BuoysFailed):
+        return None
+    return jacobian if _modes(jacobian) is not None else None
+
+
+def _modes(jacobian):
+    """Return (eigenvalues, eigenvectors, their inverse) of stable dynamics, else None."""
+    if jacobian is None:
+        return None
+    values, vectors = np.linalg.eig(np.asarray(jacobian, dtype=float))
+    if not np.all(values.real < 0.0) or np.linalg.cond(vectors) > 1e8:
+        return None  # unstable, marginal or defective: no dynamic prediction
+    return values, vectors, np.linalg.inv(vectors)
 
 
 WIND_SPEEDS = tuple(2.5 * k for k in range(11))  # [m/s] 0 ... 25 m/s, the table's speeds
@@ -397,3 +453,129 @@ def wind_effect(signatures: Signatures, wind, baseline_wind, deadband: float) ->
     now = then + (now - then) * (1.0 - band / size)
     table = signatures.wind_sensitivity
     return _wind_pose(table, *now) - _wind_pose(table, *then)
+
+
+def current_pose(signatures: Signatures, current) -> np.ndarray:
+    """Return the intact pose change (x, y, yaw) from the signatures' current to ``current``.
+
+    ``current``: (cx, cy) [m/s], toward; second order in the change when the signatures carry
+    :attr:`Signatures.current_curvature`, first order otherwise.
+    """
+    speed, direction = signatures.current
+    delta = np.asarray(current[:2], dtype=float) - (speed * math.cos(direction),
+                                                    speed * math.sin(direction))
+    out = np.asarray(signatures.current_sensitivity, dtype=float) @ delta
+    if signatures.current_curvature is not None:
+        out = out + 0.5 * np.einsum('ijk,j,k->i', signatures.current_curvature, delta, delta)
+    return out
+
+
+class IntactResponse:
+    """The intact mooring's predicted pose response to the measured environment, causally.
+
+    Fed with the filtered measured environment (:meth:`step`, one history sample at a time),
+    it returns where the INTACT vessel is expected to be, relative to where it was at the first
+    sample: the quasi-static target (the intact equilibrium's change with the current, second
+    order, and with the wind, from the wind table) followed with the vessel's slow dynamics,
+    the intact system linearised at the signatures' equilibrium
+    (:attr:`Signatures.intact_dynamics`): z' = A (z - z_target(t)), solved exactly over each
+    step with the target held. It starts at rest at the first sample. Without the dynamics
+    (unstable, or signatures without them) it is the quasi-static target itself.
+
+    Noise is no change: each measured input (current, wind) drives the target only through a
+    play (backlash) of width the larger of its deadband and five root-two standard errors of
+    the filtered value, so a reading wandering within it moves nothing, and a real change
+    counts less that width.
+
+    The vessel feels the environment as it is, the identifier gets it through the monitor's
+    low-pass filters (time constant tau: a 10 m/s wind rise over 10 minutes is measured some
+    150 s late). The input of the dynamics is therefore the filter undone, the tracked value
+    plus tau times its rate over the step (exact for a first-order filter; its noise, some
+    0.2 m/s per 10 s step, is what the vessel's own slow dynamics average away). The
+    quasi-static target alone (no dynamics) takes the filtered value.
+
+    Args:
+        signatures: the mooring's signatures (their sensitivities and dynamics).
+        current_deadband: [m/s] play of the current.
+        wind_deadband: [m/s] play of the wind.
+        filter_time_constants: (current, wind) time constants of the filters the measured
+            values come through [s] (0: taken as they are).
+    """
+
+    def __init__(self, signatures: Signatures, current_deadband: float, wind_deadband: float,
+                 filter_time_constants=(0.0, 0.0)):
+        self.signatures = signatures
+        self._modes = _modes(signatures.intact_dynamics)
+        self._bands = (current_deadband, wind_deadband)
+        self._taus = tuple(float(v) for v in filter_time_constants)
+        self._previous = [None, None]  # tracked values at the last step (the filters' rates)
+        self._yaw0 = float(signatures.intact.vessel[2])
+        self._tracked = [None, None]
+        self._first = [None, None]  # each input's first tracked value: the reference
+        self._t = None
+        self._z = np.zeros(6)  # the state's change since the start
+
+    def _play(self, environment):
+        """Move the tracked current and wind with the measured ones (outside the play)."""
+        for g in range(2):
+            value = np.asarray(environment[3 * g:3 * g + 2], dtype=float)
+            error = float(environment[3 * g + 2])
+            if not np.all(np.isfinite(value)):
+                continue
+            if self._tracked[g] is None:
+                self._tracked[g] = value.copy()
+                self._first[g] = value.copy()
+                continue
+            band = max(self._bands[g], 5.0 * math.sqrt(2.0) * (error if math.isfinite(error)
+                                                                else 0.0))
+            gap = value - self._tracked[g]
+            size = float(np.linalg.norm(gap))
+            if size > band:
+                self._tracked[g] = self._tracked[g] + gap * (1.0 - band / size)
+
+    def _equilibrium(self, inputs):
+        """Return the intact equilibrium (u, v, r, x, y, yaw) under inputs, less the signatures'."""
+        sig = self.signatures
+        pose = np.zeros(3)
+        current, wind = inputs
+        if current is not None:
+            pose = pose + current_pose(sig, current)
+        if wind is not None and sig.wind_sensitivity is not None:
+            pose = pose + _wind_pose(sig.wind_sensitivity, *wind)
+        out = np.zeros(6)
+        out[3:6] = pose
+        if current is not None:  # at rest over ground: the water flows past at -current
+            c, s = math.cos(self._yaw0 + pose[2]), math.sin(self._yaw0 + pose[2])
+            out[0] = -(c * current[0] + s * current[1])
+            out[1] = s * current[0] - c * current[1]
+        return out
+
+    def step(self, t: float, environment, commit: bool = True) -> np.ndarray:
+        """Return the predicted intact pose change (x, y, yaw) at ``t`` [s] since the first step.
+
+        ``environment``: (current x, y, its standard error, wind x, y, its standard error),
+        filtered [m/s], NaN where not measured. ``commit`` False: a look ahead that leaves the
+        state as it was (the present, between history samples).
+        """
+        def copy(values):
+            return [None if v is None else v.copy() for v in values]
+
+        kept = (copy(self._tracked), copy(self._first), copy(self._previous), self._t,
+                self._z.copy())
+        self._previous = copy(self._tracked)
+        self._play(environment)
+        dt = float(t) - self._t if self._t is not None else 0.0
+        if self._modes is None or self._t is None or dt <= 0.0:
+            self._z = self._equilibrium(self._tracked) - self._equilibrium(self._first)
+        else:
+            felt = [v if v is None or p is None else v + tau * (v - p) / dt
+                    for v, p, tau in zip(self._tracked, self._previous, self._taus)]
+            target = self._equilibrium(felt) - self._equilibrium(self._first)
+            values, vectors, inverse = self._modes
+            grow = np.exp(values * dt)
+            self._z = target + np.real(vectors @ (grow * (inverse @ (self._z - target))))
+        self._t = float(t)
+        out = self._z[3:6].copy()
+        if not commit:
+            self._tracked, self._first, self._previous, self._t, self._z = kept
+        return out
