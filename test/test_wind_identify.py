@@ -1,25 +1,26 @@
 # Copyright 2026 moor_ros maintainers
 # Licensed under the Apache License, Version 2.0
-"""Test that the identifier corrects for a measured wind change, as for the current.
+"""Test that the identifier corrects for a measured wind or current change (issue 20).
 
 The field vessel on ``paper-g2-ocimf`` (windage tables) sees the wind rise from calm to 10 m/s
-across the beam over 10 minutes; its anemometer (noise 0.5 m/s) is low-pass filtered as the
-monitor does, and the samples go through :func:`moor_ros.monitor.integrity.replay` with
-in-process signatures; the same run with the wind readings withheld is the comparison.
+across the beam over 10 minutes, or the head current rise by 0.3 m/s over 10 minutes; its
+anemometer (noise 0.5 m/s) and current meter (0.05 m/s) are low-pass filtered as the monitor
+does, and the samples go through :func:`moor_ros.monitor.integrity.replay` with in-process
+signatures. The identifier subtracts the intact mooring's predicted response (quasi-static
+target and slow dynamics, :class:`~moor_ros.model.integrity.signatures.IntactResponse`), so
+neither change is an event, and a line that fails while the wind rises is still identified.
 """
 
-import copy
-import dataclasses
 import math
 
 from moor_ros.model.equilibrium import find_equilibrium
+from moor_ros.model.integrity.conditions import Condition
 from moor_ros.model.integrity.field import FieldVessel
 from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.model.integrity.sample import filter_current, filter_wind
 from moor_ros.model.integrity.settings import IdentifySettings
-from moor_ros.model.integrity.signatures import (compute, wind_effect,
-                                                 with_current, with_wind)
-from moor_ros.model.scenario import load
+from moor_ros.model.integrity.signatures import compute, wind_effect, with_current, with_wind
+from moor_ros.model.scenario import apply_overrides, load
 from moor_ros.model.system import MooringSystem
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT, WIND_TIME_CONSTANT
 from moor_ros.monitor.integrity import InProcess, Integrity, replay
@@ -30,54 +31,60 @@ pytestmark = pytest.mark.model
 
 SCENARIO = 'paper-g2-ocimf'
 WIND_TO = 90.0  # [deg] toward: across the beam of the head-on tanker
-RAMP = (1800.0, 2400.0)  # [s] the wind rises from 0 to 10 m/s, linearly
-DURATION = 4200.0  # [s]
+RAMP = (1200.0, 1800.0)  # [s] the change, linear over 10 minutes
+DURATION = 3600.0  # [s] the vessel swings past its new position and settles in the next 30 min
 RATE = 1.0  # [Hz]
 
 
-def _raw_with_wind(raw, speed):
-    out = copy.deepcopy(raw)
-    out.setdefault('environment', {})['wind'] = {
-        **(raw.get('environment', {}).get('wind') or {}), 'speed': float(speed),
-        'direction': WIND_TO}
-    return out
+def _ramp(t, size):
+    return size * min(max((t - RAMP[0]) / (RAMP[1] - RAMP[0]), 0.0), 1.0)
 
 
-def _samples(vessel, raw, with_wind):
+def _samples(vessel, raw, environment, fail_at=math.inf):
+    """Yield the filtered samples; the truth follows ``environment(t)`` in small steps.
+
+    ``environment(t)``: (wind speed [m/s], current speed [m/s]); the truth is restarted when
+    the wind moved 0.5 m/s or the current 0.02 m/s (20 and 15 restarts over the ramps).
+    """
     current_filter, wind_filter = LowPass(CURRENT_TIME_CONSTANT), LowPass(WIND_TIME_CONSTANT)
-    speed = 0.0
+    now = environment(0.0)
     for k in range(int(DURATION * RATE) + 1):
         t = k / RATE
-        wanted = 10.0 * min(max((t - RAMP[0]) / (RAMP[1] - RAMP[0]), 0.0), 1.0)
-        if abs(wanted - speed) >= 0.5 - 1e-9 or (wanted == 10.0 and speed != 10.0):
-            speed = wanted  # the truth's wind in 0.5 m/s steps (20 restarts)
-            vessel.apply(vessel.prepare(raw=_raw_with_wind(raw, speed)))
+        wanted = environment(t)
+        if abs(wanted[0] - now[0]) >= 0.5 - 1e-9 or abs(wanted[1] - now[1]) >= 0.02 - 1e-9 \
+                or (t >= RAMP[1] and wanted != now):
+            now = wanted
+            vessel.apply(vessel.prepare(raw=apply_overrides(raw, {
+                'wind_speed': now[0], 'wind_direction': WIND_TO, 'current_speed': now[1]})))
+        if t >= fail_at and vessel.condition.label == 'intact':
+            vessel.fail(Condition(failed_lines=('line3',)))
         vessel.advance(t)
         assert vessel.failure is None and vessel.t >= t, vessel.failure
-        sample = filter_current(vessel.sample(), current_filter)
-        if with_wind:
-            yield filter_wind(sample, wind_filter)
-        else:
-            yield dataclasses.replace(sample, wind=None)
+        yield filter_wind(filter_current(vessel.sample(), current_filter), wind_filter)
 
 
-def _run(with_wind):
-    """Return (events, final verdict, the largest weighted shift [m]) of one run."""
+def _run(environment, fail_at=math.inf):
+    """Return (events, the first identified verdict or the last, largest weighted shift [m])."""
     scenario = load(SCENARIO)
     vessel = FieldVessel(scenario.source, seed=3)
     integrity = Integrity(compute=InProcess)
     settings = IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length)
     integrity.use(scenario, settings)
     previous, events, largest = None, 0, 0.0
-    for sample, verdict, _ in replay(integrity, _samples(vessel, scenario.source, with_wind),
+    for sample, verdict, _ in replay(integrity, _samples(vessel, scenario.source, environment,
+                                                         fail_at),
                                      lambda s: with_current(scenario, math.hypot(*s.current),
                                                             math.atan2(*s.current[::-1]))):
         if verdict.state == 'event' and previous != 'event':
             events += 1
         previous = verdict.state
         x, y, yaw = verdict.shift
-        if sample.t > RAMP[0] and math.isfinite(x):
+        if sample.t > RAMP[0] and math.isfinite(x) and sample.t < fail_at:
             largest = max(largest, math.hypot(x, y, yaw * settings.heading_length))
+        if verdict.state == 'identified':
+            break
+    print(f'{events} events, largest shift {largest:.2f} m, {verdict.state}: '
+          f'{verdict.message}')
     return events, verdict, largest
 
 
@@ -87,11 +94,13 @@ def test_the_wind_sensitivity_spans_a_10_m_s_step():
     From calm, the intact equilibrium under 10 m/s toward 90 deg and 180 deg (on the table),
     8.75 m/s toward 90 deg, 8 m/s toward 135 deg and 17 m/s toward 50 deg (between its speeds
     and directions) moves the vessel; the correction predicts that move within 10 % (or
-    0.3 m).
+    0.3 m). The slow dynamics are linearised there too, stable.
     """
     scenario = load(SCENARIO)
     sig = compute(scenario, duration=60.0, interval=30.0)
     assert sig.wind_sensitivity.shape == (24, 11, 3)
+    assert sig.wind_dynamics.shape == (24, 3, 6, 6)
+    assert np.all(np.linalg.eigvals(sig.intact_dynamics).real < 0.0)
     calm = find_equilibrium(MooringSystem(scenario)).state[3:6]
     for speed, toward in ((10.0, 90.0), (10.0, 180.0), (8.75, 90.0), (8.0, 135.0), (17.0, 50.0)):
         w = (speed * math.cos(math.radians(toward)), speed * math.sin(math.radians(toward)))
@@ -106,21 +115,37 @@ def test_the_wind_sensitivity_spans_a_10_m_s_step():
     assert not wind_effect(sig, (5.0, 0.0, 0.0), (math.nan, math.nan, math.nan), 0.1).any()
 
 
-@pytest.mark.timeout(900)
-def test_a_measured_wind_rise_is_mostly_corrected_for():
-    """Check the wind correction on a 10 m/s rise over 10 min (issue 20: 0 events).
+@pytest.mark.timeout(600)
+def test_a_measured_wind_rise_is_no_event():
+    """Check a 10 m/s beam wind rise over 10 min: 0 events (issue 20).
 
-    The quasi-static correction takes out most of the shift: its largest weighted shift after
-    the rise starts is at most half of the uncorrected run's (the same run, the wind readings
-    withheld). What is left is the vessel's slow-dynamic response (it swings past its new
-    position and turns late), which the correction does not model yet: measured 1 event,
-    largest 5.09 m corrected against 18.56 m uncorrected (``min_shift`` 2.0 m), with the
-    monitor's 150 s wind filter.
+    Uncorrected, the intact vessel moves 18.6 m (weighted) and swings past its new position
+    for half an hour after the rise; the predicted intact response keeps the shift below the
+    2 m ``min_shift`` (measured 1.73 m; the quasi-static correction alone left 5.1 m and an
+    event).
     """
-    corrected = _run(with_wind=True)
-    plain = _run(with_wind=False)
-    for name, (events, verdict, largest) in (('with', corrected), ('without', plain)):
-        print(f'{name} the wind correction: {events} events, largest shift {largest:.2f} m, '
-              f'final {verdict.state}: {verdict.message}')
-    assert plain[0] >= 1 and plain[2] > 2.0 * IdentifySettings().min_shift
-    assert corrected[2] < 0.5 * plain[2]
+    events, verdict, largest = _run(lambda t: (_ramp(t, 10.0), 1.0289))
+    assert events == 0 and verdict.state == 'intact', verdict.message
+    assert largest < IdentifySettings().min_shift
+
+
+@pytest.mark.timeout(600)
+def test_a_measured_current_change_is_no_event():
+    """Check the head current rising by 0.3 m/s (1.03 to 1.33 m/s) over 10 min: 0 events.
+
+    The intact vessel goes 30 m aft; the current's second-order sensitivity and the slow
+    dynamics predict it within the 2 m tolerance.
+    """
+    events, verdict, largest = _run(lambda t: (0.0, 1.0289 + _ramp(t, 0.3)))
+    assert events == 0 and verdict.state == 'intact', verdict.message
+    assert largest < IdentifySettings().min_shift
+
+
+@pytest.mark.timeout(600)
+def test_a_line_failure_during_a_wind_rise_is_identified():
+    """Check line3 failing half way through the 10 m/s wind rise: identified as line3 failed."""
+    fail_at = 0.5 * (RAMP[0] + RAMP[1])
+    events, verdict, largest = _run(lambda t: (_ramp(t, 10.0), 1.0289), fail_at)
+    assert verdict.state == 'identified' and verdict.key == 'line3_failed', verdict.message
+    assert fail_at <= verdict.first_reached <= fail_at + 300.0
+    assert largest < IdentifySettings().min_shift

@@ -39,6 +39,12 @@ def add_arguments(parser):
                         help='how the real vessel differs from the model: hull=factor, '
                              'weight=chain weight factor, surge=N, sway=N, yaw=N m (default '
                              'none)')
+    parser.add_argument('--weather', default='steady', metavar='steady|gust=G,turn=DEG,...',
+                        help='wind and current varying slowly about the scenario\'s, seeded '
+                             'with --seed: gust=share of the mean wind speed, gust_time=s, '
+                             'turn=deg, turn_time=s (the wind direction), current=m/s, '
+                             'current_turn=deg, current_time=s, step=s (default steady; '
+                             'docs/validation.md, "Slowly varying weather")')
     parser.add_argument('--no-load-cells', action='store_true',
                         help='the identifier gets no fairlead tensions')
     parser.add_argument('--seed', type=int, default=0, help='noise seed (default 0)')
@@ -73,15 +79,16 @@ def main(args) -> int:
     """Run `moor field-eval`; returns the exit status (1: a run stopped early, 130: Ctrl-C)."""
     from moor_ros.model.integrity.field import FieldVessel
     from moor_ros.model.scenario import load
-    from moor_ros.tools.field_eval import (number_text, parse_model_error, result_dict, run_one,
-                                           RunSettings, summary_text)
+    from moor_ros.tools.field_eval import (number_text, parse_model_error, parse_weather,
+                                           result_dict, run_one, RunSettings, summary_text)
     scenario = load(args.scenario, overrides(args.set))
     base = _plan(args, scenario)
     plans = [(injections, seed) for seed in range(args.seed, args.seed + args.seeds)
              for injections in base]
     settings = RunSettings(duration=args.duration, rate=args.rate,
                            model_error=parse_model_error(args.model_error),
-                           load_cells=not args.no_load_cells, seed=args.seed)
+                           load_cells=not args.no_load_cells, seed=args.seed,
+                           weather=parse_weather(args.weather))
     FieldVessel(scenario.source, settings.model_error, settings.noise, settings.seed)
     if args.output:  # refuse an output that cannot be appended to before the first run
         with open(args.output, 'a', encoding='utf-8'):
@@ -122,7 +129,8 @@ def main(args) -> int:
 
 
 def _settings_dict(settings) -> dict:
-    from moor_ros.tools.field_eval import model_error_text
+    from moor_ros.tools.field_eval import model_error_text, weather_text
     doc = dataclasses.asdict(settings)
     doc['model_error'] = model_error_text(settings.model_error)
+    doc['weather'] = weather_text(settings.weather)
     return doc

@@ -18,9 +18,10 @@ import dataclasses
 import math
 import time
 
-from moor_ros.model.errors import ScenarioError
+from moor_ros.model.errors import ModelError, ScenarioError
 from moor_ros.model.integrity.conditions import INTACT, single_conditions
-from moor_ros.model.integrity.field import FieldVessel, ModelMismatch, SensorNoise
+from moor_ros.model.integrity.field import (FieldVessel, ModelMismatch, SensorNoise, Weather,
+                                            WeatherSeries)
 from moor_ros.model.integrity.lowpass import LowPass
 from moor_ros.model.integrity.sample import filter_current, filter_wind
 from moor_ros.model.integrity.settings import IdentifySettings
@@ -30,6 +31,7 @@ from moor_ros.monitor.integrity import InProcess, Integrity, replay
 from moor_ros.tools.demo_field import Injection
 
 MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
+WEATHER_KEYS = tuple(f.name for f in dataclasses.fields(Weather))
 
 
 def parse_model_error(text: str) -> ModelMismatch:
@@ -71,6 +73,42 @@ def model_error_text(error: ModelMismatch) -> str:
             f'sway={sway:g},yaw={yaw:g}')
 
 
+def parse_weather(text: str) -> Weather:
+    """Parse the ``--weather`` value.
+
+    ``steady`` or ``gust=0.1,gust_time=100,turn=10,turn_time=1800,current=0.05,
+    current_turn=5,current_time=3600,step=20`` (any subset; :class:`Weather`'s fields).
+
+    Raises:
+        ScenarioError: a malformed item, an unknown key or a bad number (one-line reason).
+    """
+    if text.strip().lower() == 'steady':
+        return Weather()
+    values = {}
+    for item in text.split(','):
+        key, sep, value = item.partition('=')
+        key = key.strip()
+        if not sep or key not in WEATHER_KEYS:
+            raise ScenarioError(f'--weather {text!r}: expected steady or KEY=VALUE,... with KEY '
+                                f'one of {", ".join(WEATHER_KEYS)}')
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise ScenarioError(f'--weather {text!r}: {value.strip()!r} is not a '
+                                f'number') from None
+    try:
+        return Weather(**values)
+    except ModelError as err:
+        raise ScenarioError(f'--weather {text!r}: {err}') from None
+
+
+def weather_text(weather: Weather) -> str:
+    """Return the ``--weather`` spelling of a weather."""
+    if weather.steady:
+        return 'steady'
+    return ','.join(f'{k}={getattr(weather, k):g}' for k in WEATHER_KEYS)
+
+
 def every_single_failure(scenario, at_s: float) -> tuple:
     """One injection list per single line failure and single buoy loss, at ``at_s`` [s]."""
     return tuple((Injection(at_s, c, c),) for c in single_conditions(scenario) if c.damaged)
@@ -86,7 +124,8 @@ class RunSettings:
         model_error: how the real vessel differs from the model.
         noise: the sensors' noise.
         load_cells: fairlead tensions reach the identifier.
-        seed: noise seed.
+        seed: noise seed (and the weather's).
+        weather: how wind and current vary about the scenario's (seeded with ``seed``).
     """
 
     duration: float
@@ -95,6 +134,7 @@ class RunSettings:
     noise: SensorNoise = SensorNoise()
     load_cells: bool = True
     seed: int = 0
+    weather: Weather = Weather()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -165,11 +205,11 @@ def _truth(injections, t):
     return at_s, condition
 
 
-def _samples(vessel, injections, settings, current_filter):
+def _samples(vessel, injections, settings, current_filter, weather=None):
     """Yield the field vessel's samples, failing each injection at its time.
 
     At ``settings.rate`` with the FILTERED current; each injection fails at the first sample at
-    or after its time.
+    or after its time; the truth follows ``weather`` (a :class:`WeatherSeries`) when given.
     """
     pending = list(injections)
     wind_filter = LowPass(WIND_TIME_CONSTANT)  # the anemometer, filtered as the monitor does
@@ -181,6 +221,8 @@ def _samples(vessel, injections, settings, current_filter):
             return
         while pending and pending[0].at_s <= t:
             vessel.fail(pending.pop(0).added)
+        if weather is not None:
+            vessel.follow(weather, t)
         yield filter_wind(filter_current(vessel.sample(tensions=settings.load_cells),
                                          current_filter), wind_filter)
 
@@ -209,8 +251,10 @@ def run_one(scenario, injections, settings: RunSettings) -> RunResult:
     computed, verdict, t = [], None, 0.0
     declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
     identified, correct, delay = None, False, math.nan
+    weather = None if settings.weather.steady else \
+        WeatherSeries(settings.weather, scenario, settings.seed)
     for sample, verdict, requested in replay(
-            integrity, _samples(vessel, injections, settings, current_filter),
+            integrity, _samples(vessel, injections, settings, current_filter, weather),
             lambda sample: with_current(scenario, *_current(sample))):
         t = sample.t
         if verdict.state == 'identified' and previous != 'identified':
@@ -307,8 +351,8 @@ def summary_text(results, settings: RunSettings, scenario_name: str) -> str:
     seeds = sorted({r.seed for r in results}) or [settings.seed]
     lines = [f'moor field-eval: {scenario_name}, {settings.duration:g} s at {settings.rate:g} Hz,'
              f' model error {model_error_text(settings.model_error)}, load cells '
-             f'{"on" if settings.load_cells else "off"}, seed '
-             f'{", ".join(str(s) for s in seeds)}']
+             f'{"on" if settings.load_cells else "off"}, weather '
+             f'{weather_text(settings.weather)}, seed {", ".join(str(s) for s in seeds)}']
     for seed in seeds:
         if len(seeds) > 1:
             lines.append(f'seed {seed}')

@@ -8,7 +8,8 @@ weight scales, a steady external load). :class:`FieldVessel` integrates the trut
 fail and buoys detach at any moment (:meth:`FieldVessel.fail`) and samples what a vessel's
 sensors give (a :class:`~moor_ros.model.integrity.sample.SensorSample`): DGPS pose and velocity
 over ground, a current meter and fairlead load cells, each with seeded Gaussian white noise
-(:class:`SensorNoise`). Buoy positions are never sampled.
+(:class:`SensorNoise`). Buoy positions are never sampled. The weather may vary slowly about
+the scenario's (:class:`Weather`: seeded wind gusts and turning, a slowly varying current).
 """
 
 import copy
@@ -21,7 +22,7 @@ from moor_ros.model.integrate import Simulation
 from moor_ros.model.integrity.conditions import (check_condition, Condition, damaged_raw,
                                                  fairlead_tensions, INTACT, map_state)
 from moor_ros.model.integrity.sample import SensorSample
-from moor_ros.model.scenario import parse
+from moor_ros.model.scenario import apply_overrides, parse
 from moor_ros.model.system import MooringSystem
 import numpy as np
 
@@ -71,6 +72,96 @@ class SensorNoise:
 
 NO_NOISE = SensorNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 WIND_STREAM = 20  # the anemometer's noise: numpy Generator seeded (seed, WIND_STREAM)
+
+
+WEATHER_STREAM = 21  # the weather: numpy Generator seeded (seed, WEATHER_STREAM)
+
+
+@dataclass(frozen=True)
+class Weather:
+    """A slowly varying wind and current about the scenario's, seeded (the field's weather).
+
+    Each of wind speed, wind direction, current speed and current direction is the scenario's
+    value plus an Ornstein-Uhlenbeck process (a first-order Markov process: Gaussian, standard
+    deviation and integral time scale given, exponential autocorrelation), sampled exactly every
+    ``step`` seconds and held in between; it starts at the scenario's value. For the wind speed
+    this is the low-frequency end of a gust spectrum (API RP 2A / NPD's, the band that moves a
+    moored vessel) reduced to its variance and integral time scale; the directions turn as
+    random walks held to their mean. The numbers are the run's options (docs/validation.md,
+    "Slowly varying weather"), none here.
+
+    Attributes:
+        gust: standard deviation of the wind speed as a share of its mean (the turbulence
+            intensity of the slow gusts) [-].
+        gust_time: integral time scale of the wind speed [s].
+        turn: standard deviation of the wind direction [deg].
+        turn_time: its integral time scale [s].
+        current: standard deviation of the current speed [m/s].
+        current_turn: standard deviation of the current direction [deg].
+        current_time: integral time scale of both [s].
+        step: the truth's weather changes this often [s] (each change restarts its integration).
+    """
+
+    gust: float = 0.0
+    gust_time: float = 100.0
+    turn: float = 0.0
+    turn_time: float = 1800.0
+    current: float = 0.0
+    current_turn: float = 0.0
+    current_time: float = 3600.0
+    step: float = 20.0
+
+    def __post_init__(self):
+        """Refuse negative levels and non-positive times (ModelError naming the value)."""
+        for name, value in self.__dict__.items():
+            low_ok = value >= 0.0 if name in ('gust', 'turn', 'current', 'current_turn') \
+                else value > 0.0
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or not low_ok:
+                bound = '>= 0' if name in ('gust', 'turn', 'current', 'current_turn') else '> 0'
+                raise errors.ModelError(f'weather.{name} = {value!r}: must be a finite number '
+                                        f'{bound}')
+
+    @property
+    def steady(self) -> bool:
+        """Nothing varies."""
+        return not (self.gust or self.turn or self.current or self.current_turn)
+
+
+class WeatherSeries:
+    """The seeded weather of one run: canonical values at any time, held per step.
+
+    Args:
+        weather: the variation.
+        scenario: the nominal scenario (its wind and current are the means).
+        seed: the run's seed (a stream of its own: the sensor noise does not depend on it).
+    """
+
+    def __init__(self, weather: Weather, scenario, seed: int = 0):
+        self.weather = weather
+        self._rng = np.random.default_rng((seed, WEATHER_STREAM))
+        self._mean = np.array([scenario.wind_speed, math.degrees(scenario.wind_direction),
+                               scenario.current_speed, math.degrees(scenario.current_direction)])
+        w = weather
+        self._sd = np.array([w.gust * scenario.wind_speed, w.turn, w.current, w.current_turn])
+        times = np.array([w.gust_time, w.turn_time, w.current_time, w.current_time])
+        self._keep = np.exp(-w.step / times)
+        self._new = self._sd * np.sqrt(1.0 - self._keep ** 2)
+        self._values = [np.zeros(4)]
+
+    def values(self, t: float) -> dict:
+        """Return the canonical values at ``t`` [s] (wind_speed, wind_direction [deg], ...)."""
+        k = max(int(math.floor(t / self.weather.step + 1e-9)), 0)
+        while len(self._values) <= k:
+            x = self._values[-1] * self._keep + self._new * self._rng.standard_normal(4)
+            self._values.append(x)
+        x = self._mean + self._values[k]
+        return {'wind_speed': max(float(x[0]), 0.0), 'wind_direction': float(x[1]),
+                'current_speed': max(float(x[2]), 0.0), 'current_direction': float(x[3])}
+
+    def raw(self, raw: dict, t: float) -> dict:
+        """Return the raw scenario under the weather at ``t`` [s]."""
+        return apply_overrides(raw, self.values(t))
 
 
 @dataclass(frozen=True)
@@ -217,6 +308,8 @@ class FieldVessel:
         self.line_names = tuple(spec.name for spec in self.nominal.lines)
         self.condition = INTACT
         self.failure = None
+        self._weather = None  # the canonical values of the weather followed (:meth:`follow`)
+        self._weather_base = None  # the raw scenario the weather is applied to
         system = MooringSystem(parse(truth_raw(self.raw, model_error)))
         eq = find_equilibrium(system)
         if not eq.converged:
@@ -316,6 +409,21 @@ class FieldVessel:
                                                             restart.system, restart.simulation)
         self._state = restart.simulation.state
         self.failure = None
+
+    def follow(self, series: WeatherSeries, t: float) -> bool:
+        """Take the weather of ``series`` at ``t`` [s] when it changed; returns whether it did.
+
+        The lines, the damage and the state stay; the scenario's wind and current change (a
+        restart of the integration, as :meth:`prepare` and :meth:`apply`).
+        """
+        values = series.values(t)
+        if values == self._weather:
+            return False
+        if self._weather_base is None:
+            self._weather_base = copy.deepcopy(self.raw)
+        self._weather = values
+        self.apply(self.prepare(raw=apply_overrides(self._weather_base, values)))
+        return True
 
     def fail(self, condition: Condition) -> None:
         """Fail the condition's lines and drop its buoys, now, in addition to earlier damage.

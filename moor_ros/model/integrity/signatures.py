@@ -138,6 +138,9 @@ class Signatures:
             (6, 6) Jacobian of (u', v', r', x', y', psi') with the buoys quasi-static
             (:mod:`~moor_ros.model.integrity.reduced`), for :class:`IntactResponse`; None when
             unstable or unavailable (the environment is then corrected quasi-statically).
+        wind_dynamics: the same at the intact equilibria under the winds of the table's
+            directions and :data:`WIND_DYNAMICS_SPEEDS`, shape (directions, speeds, 6, 6), the
+            first calm; None: not linearised again in the wind.
     """
 
     scenario_name: str
@@ -151,6 +154,7 @@ class Signatures:
     wind: tuple = None
     current_curvature: np.ndarray = None
     intact_dynamics: np.ndarray = None
+    wind_dynamics: np.ndarray = None
 
     @property
     def intact(self) -> ConditionSummary:
@@ -284,14 +288,19 @@ def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0
                                                   duration, interval, model)
         items.append(Signature(summarise(result), times, pose, tension, message))
     sensitivity, curvature = _current_derivatives(scenario, intact)
+    dynamics = _intact_dynamics(intact)
+    wind_dynamics = []
+    wind_table = _wind_sensitivity(scenario, intact, wind_dynamics if dynamics is not None
+                                   else None)
     return Signatures(scenario_name=scenario.name,
                       current=(scenario.current_speed, scenario.current_direction),
                       line_names=names, intact_tensions=intact_tensions, items=tuple(items),
                       current_sensitivity=sensitivity,
-                      wind_sensitivity=_wind_sensitivity(scenario, intact),
+                      wind_sensitivity=wind_table,
                       wind=(scenario.wind_speed, scenario.wind_direction),
                       current_curvature=curvature,
-                      intact_dynamics=_intact_dynamics(intact),
+                      intact_dynamics=dynamics,
+                      wind_dynamics=wind_dynamics[0] if wind_dynamics else None,
                       elapsed=time.monotonic() - started)
 
 
@@ -386,9 +395,11 @@ def _modes(jacobian):
 
 WIND_SPEEDS = tuple(2.5 * k for k in range(11))  # [m/s] 0 ... 25 m/s, the table's speeds
 WIND_DIRECTIONS = 24  # the table's directions, every 15 deg
+WIND_DYNAMICS_SPEEDS = (0, 4, 8)  # indices of WIND_SPEEDS (0, 10, 20 m/s) where the intact
+# slow dynamics are linearised again (:attr:`Signatures.wind_dynamics`)
 
 
-def _wind_sensitivity(scenario: Scenario, intact) -> np.ndarray:
+def _wind_sensitivity(scenario: Scenario, intact, dynamics=None) -> np.ndarray:
     """Return the intact pose under winds of a polar grid, shape (directions, speeds, 3).
 
     The intact equilibrium's (x, y, yaw) under a wind of each of :data:`WIND_SPEEDS` toward
@@ -398,23 +409,49 @@ def _wind_sensitivity(scenario: Scenario, intact) -> np.ndarray:
     far from linear even in the square of the wind (the vessel turns, and the relative wind
     angle with it: on paper-g2-ocimf 8 m/s toward 135 deg moves it 16 m in y, the sum of its
     two axes' responses 2 m).
+
+    ``dynamics``: a list that gets the intact slow dynamics (:func:`_intact_dynamics`) at the
+    equilibria of :data:`WIND_DYNAMICS_SPEEDS`, shape (directions, speeds, 6, 6) (left empty
+    without windage or when one is unstable).
     """
     out = np.zeros((WIND_DIRECTIONS, len(WIND_SPEEDS), 3))
     if scenario.vessel.windage is None:
         return out
+    jacobians = np.zeros((WIND_DIRECTIONS, len(WIND_DYNAMICS_SPEEDS), 6, 6))
+    stable = True
     base = intact.equilibrium.state
-    calm = find_equilibrium(MooringSystem(with_wind(scenario, 0.0, 0.0)), start=base)
+    calm_system = MooringSystem(with_wind(scenario, 0.0, 0.0))
+    calm = find_equilibrium(calm_system, start=base)
     start0 = calm.state if calm.converged else base
+    if dynamics is not None:
+        jacobian = _intact_dynamics(_Point(calm_system, calm)) if calm.converged else None
+        stable = jacobian is not None
+        jacobians[:, 0] = jacobian if stable else 0.0
     for i in range(WIND_DIRECTIONS):
         direction = 2.0 * math.pi * i / WIND_DIRECTIONS
         start = start0
         out[i, 0] = start0[3:6]
         for j, speed in enumerate(WIND_SPEEDS[1:], start=1):
-            eq = find_equilibrium(MooringSystem(with_wind(scenario, speed, direction)),
-                                  start=start)
+            system = MooringSystem(with_wind(scenario, speed, direction))
+            eq = find_equilibrium(system, start=start)
             out[i, j] = eq.state[3:6] if eq.converged else out[i, j - 1]
             start = eq.state if eq.converged else start
+            if dynamics is not None and stable and j in WIND_DYNAMICS_SPEEDS:
+                jacobian = _intact_dynamics(_Point(system, eq)) if eq.converged else None
+                stable = jacobian is not None
+                if stable:
+                    jacobians[i, WIND_DYNAMICS_SPEEDS.index(j)] = jacobian
+    if dynamics is not None and stable:
+        dynamics.append(jacobians)
     return out - base[3:6]
+
+
+@dataclass
+class _Point:
+    """An equilibrium with its system (as :func:`_intact_dynamics` takes the intact one)."""
+
+    system: MooringSystem
+    equilibrium: object
 
 
 def _wind_pose(table: np.ndarray, wx: float, wy: float) -> np.ndarray:
@@ -432,6 +469,24 @@ def _wind_pose(table: np.ndarray, wx: float, wy: float) -> np.ndarray:
         slope = (column[-1] - column[-2]) / (speeds[-1] - speeds[-2])
         return column[-1] + slope * (speed - speeds[-1])
     return np.array([np.interp(speed, speeds, column[:, c]) for c in range(3)])
+
+
+def _wind_jacobian(table: np.ndarray, wx: float, wy: float) -> np.ndarray:
+    """Return the intact slow dynamics (6, 6) under a wind (x, y) [m/s] from their table.
+
+    Bilinear in direction (periodic) and speed (:data:`WIND_DYNAMICS_SPEEDS`), the last speed's
+    beyond it.
+    """
+    speeds = np.asarray([WIND_SPEEDS[k] for k in WIND_DYNAMICS_SPEEDS])
+    n = table.shape[0]
+    a = (math.atan2(wy, wx) % (2.0 * math.pi)) / (2.0 * math.pi) * n
+    i = int(math.floor(a)) % n
+    f = a - math.floor(a)
+    column = (1.0 - f) * table[i] + f * table[(i + 1) % n]  # (speeds, 6, 6)
+    speed = min(math.hypot(wx, wy), float(speeds[-1]))
+    j = min(int(np.searchsorted(speeds, speed, side='right')) - 1, len(speeds) - 2)
+    g = (speed - speeds[j]) / (speeds[j + 1] - speeds[j])
+    return (1.0 - g) * column[j] + g * column[j + 1]
 
 
 def wind_effect(signatures: Signatures, wind, baseline_wind, deadband: float) -> np.ndarray:
@@ -526,8 +581,8 @@ class IntactResponse:
                 self._tracked[g] = value.copy()
                 self._first[g] = value.copy()
                 continue
-            band = max(self._bands[g], 5.0 * math.sqrt(2.0) * (error if math.isfinite(error)
-                                                                else 0.0))
+            noise = error if math.isfinite(error) else 0.0
+            band = max(self._bands[g], 5.0 * math.sqrt(2.0) * noise)
             gap = value - self._tracked[g]
             size = float(np.linalg.norm(gap))
             if size > band:
@@ -550,6 +605,19 @@ class IntactResponse:
             out[1] = s * current[0] - c * current[1]
         return out
 
+    def _dynamics(self):
+        """Return the modes of the slow dynamics under the tracked wind (the intact ones else).
+
+        Linearised again with the wind (:attr:`Signatures.wind_dynamics`): a 10 m/s beam wind
+        turns a head-on tanker by 7 deg and changes its sway and yaw damping by tens of per
+        cent, which the dynamics about the calm equilibrium miss.
+        """
+        table, wind = self.signatures.wind_dynamics, self._tracked[1]
+        if table is None or wind is None:
+            return self._modes
+        modes = _modes(_wind_jacobian(table, *wind))
+        return modes if modes is not None else self._modes
+
     def step(self, t: float, environment, commit: bool = True) -> np.ndarray:
         """Return the predicted intact pose change (x, y, yaw) at ``t`` [s] since the first step.
 
@@ -571,7 +639,7 @@ class IntactResponse:
             felt = [v if v is None or p is None else v + tau * (v - p) / dt
                     for v, p, tau in zip(self._tracked, self._previous, self._taus)]
             target = self._equilibrium(felt) - self._equilibrium(self._first)
-            values, vectors, inverse = self._modes
+            values, vectors, inverse = self._dynamics()
             grow = np.exp(values * dt)
             self._z = target + np.real(vectors @ (grow * (inverse @ (self._z - target))))
         self._t = float(t)
