@@ -15,7 +15,9 @@ predicted shift history (:mod:`moor_ros.model.integrity.signatures`).
 2. **Baseline.** The filtered pose ``baseline_lag`` seconds ago, corrected for the change of the
    measured current and wind since then: the intact mooring's predicted response to them,
    quasi-static target and slow dynamics (:class:`~.signatures.IntactResponse`, one step per
-   history sample), so an environment change is no shift.
+   history sample), so an environment change is no shift; the linear model's error on a big
+   swing is allowed for (``environment_allowance`` of the predicted change on top of
+   ``min_shift``).
 3. **Event.** When the shift from the baseline exceeds ``min_shift`` (position, heading scaled by
    ``heading_length``) or a tension changes by more than ``min_tension_change``, the baseline is
    frozen.
@@ -140,6 +142,7 @@ class Identifier:
         self._first = None
         self._hist_t, self._hist_pose, self._hist_tension, self._hist_current = [], [], [], []
         self._hist_response, self._response = [], None  # the intact response to the environment
+        self._allowance = 0.0  # [m] the pose tolerance's share of that response's change
         self._next_history = -math.inf
         self._last_accepted = None
         self._jump_since = None
@@ -454,7 +457,10 @@ class Identifier:
             k = self._baseline_index(self._pose.t)
             pose, tensions = self._hist_pose[k], self._hist_tension[k]
             response = self._hist_response[k] if self._hist_response else None
-        shift = self._pose.value - pose - self._environment_effect(now, response)
+        effect = self._environment_effect(now, response)
+        shift = self._pose.value - pose - effect
+        self._allowance = self.settings.environment_allowance * float(
+            np.linalg.norm(effect * self._weights))
         now_t = self._tension.value if self._tension.value is not None else \
             np.full(len(self.line_names), math.nan)
         return shift, self._tension_change(now_t, tensions)
@@ -472,7 +478,7 @@ class Identifier:
 
     def _intact_residual(self, shift, tension_change) -> float:
         s = self.settings
-        r = float(np.linalg.norm(shift * self._weights)) / s.min_shift
+        r = float(np.linalg.norm(shift * self._weights)) / (s.min_shift + self._allowance)
         known = tension_change[np.isfinite(tension_change)]
         if known.size:
             r = max(r, float(np.abs(known).max()) / s.min_tension_change)

@@ -46,6 +46,9 @@ class IdentifySettings:
     current_filter_time_constant: float = 300.0  # [s] of the filter the measured current comes
     # through (the monitor's current_time_constant): the intact response to it undoes its lag
     wind_filter_time_constant: float = 150.0  # [s] the same for the wind (wind_time_constant)
+    environment_allowance: float = 0.1  # [-] the pose tolerance grows by this share of the
+    # intact response to the environment predicted since the baseline (the linear model's error
+    # on a big swing: 5-7 % of a 0.3 m/s current change's 60 m swing on paper-g2-ocimf)
 
     def __post_init__(self):
         """Every number must be finite and positive (ValueError naming it)."""

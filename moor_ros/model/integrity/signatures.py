@@ -141,6 +141,8 @@ class Signatures:
         wind_dynamics: the same at the intact equilibria under the winds of the table's
             directions and :data:`WIND_DYNAMICS_SPEEDS`, shape (directions, speeds, 6, 6), the
             first calm; None: not linearised again in the wind.
+        current_dynamics: d(intact_dynamics)/d(current x, y), shape (2, 6, 6), so the slow
+            dynamics follow the current too (its damping grows with the speed); None: not.
     """
 
     scenario_name: str
@@ -155,6 +157,7 @@ class Signatures:
     current_curvature: np.ndarray = None
     intact_dynamics: np.ndarray = None
     wind_dynamics: np.ndarray = None
+    current_dynamics: np.ndarray = None
 
     @property
     def intact(self) -> ConditionSummary:
@@ -287,8 +290,10 @@ def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0
         times, pose, tension, message = transient(result, intact, names, intact_tensions,
                                                   duration, interval, model)
         items.append(Signature(summarise(result), times, pose, tension, message))
-    sensitivity, curvature = _current_derivatives(scenario, intact)
     dynamics = _intact_dynamics(intact)
+    current_dynamics = []
+    sensitivity, curvature = _current_derivatives(scenario, intact, dynamics=current_dynamics
+                                                  if dynamics is not None else None)
     wind_dynamics = []
     wind_table = _wind_sensitivity(scenario, intact, wind_dynamics if dynamics is not None
                                    else None)
@@ -301,6 +306,7 @@ def compute(scenario: Scenario, duration: float = 3600.0, interval: float = 10.0
                       current_curvature=curvature,
                       intact_dynamics=dynamics,
                       wind_dynamics=wind_dynamics[0] if wind_dynamics else None,
+                      current_dynamics=current_dynamics[0] if current_dynamics else None,
                       elapsed=time.monotonic() - started)
 
 
@@ -339,26 +345,37 @@ CURRENT_STEP = 0.05
 """[m/s] step of the central differences of the intact pose in the current (x, y)."""
 
 
-def _current_derivatives(scenario: Scenario, intact, step: float = CURRENT_STEP) -> tuple:
+def _current_derivatives(scenario: Scenario, intact, step: float = CURRENT_STEP,
+                         dynamics=None) -> tuple:
     """Return d(intact x, y, yaw)/d(current x, y) (3, 2) and the second derivatives (3, 2, 2).
 
     Central differences (five more equilibria); where one fails, the first derivative is
-    one-sided and the second ones zero.
+    one-sided and the second ones zero. ``dynamics``: a list that gets d(intact slow
+    dynamics)/d(current x, y), shape (2, 6, 6), from the same equilibria (left empty when one
+    fails or is unstable).
     """
     speed, direction = scenario.current_speed, scenario.current_direction
     cx, cy = speed * math.cos(direction), speed * math.sin(direction)
     base = intact.equilibrium.state[3:6]
 
-    def pose(dx, dy):
+    jacobians = []
+
+    def pose(dx, dy, linearise=False):
         nx, ny = cx + dx, cy + dy
         system = MooringSystem(with_current(scenario, math.hypot(nx, ny), math.atan2(ny, nx)))
         eq = find_equilibrium(system, start=intact.equilibrium.state)
+        if linearise:
+            jacobians.append(_intact_dynamics(_Point(system, eq)) if eq.converged else None)
         return eq.state[3:6] - base if eq.converged else None
 
     first, second = np.zeros((3, 2)), np.zeros((3, 2, 2))
     units = ((step, 0.0), (0.0, step))
-    plus = [pose(*u) for u in units]
-    minus = [pose(-u[0], -u[1]) for u in units]
+    linearise = dynamics is not None
+    plus = [pose(*u, linearise) for u in units]
+    minus = [pose(-u[0], -u[1], linearise) for u in units]
+    if linearise and all(j is not None for j in jacobians):
+        dynamics.append(np.array([(jacobians[k] - jacobians[2 + k]) / (2.0 * step)
+                                  for k in range(2)]))
     for k in range(2):
         if plus[k] is not None and minus[k] is not None:
             first[:, k] = (plus[k] - minus[k]) / (2.0 * step)
@@ -371,13 +388,32 @@ def _current_derivatives(scenario: Scenario, intact, step: float = CURRENT_STEP)
     return first, second
 
 
+DYNAMICS_STEPS = (1e-3, 1e-3, 1e-6, 0.1, 0.1, 1e-4)
+"""Central-difference steps of the slow dynamics in (u, v, r, x, y, psi)."""
+DYNAMICS_FORCE_TOL = 1e-3
+"""[N] residual force on a buoy at its balance in those differences."""
+
+
 def _intact_dynamics(intact):
-    """Return the intact slow dynamics' Jacobian (6, 6) at its equilibrium; None if unstable."""
+    """Return the intact slow dynamics' Jacobian (6, 6) at its equilibrium; None if unstable.
+
+    Central differences of the reduced model's rates (:class:`.reduced.QuasiStatic`: the buoys
+    balanced, moving along their slow manifold), so the damping of the buoys' and the lines'
+    motion is in it (the Schur complement of the full Jacobian lacks that part: 26 % of the
+    surge damping of paper-g2).
+    """
+    system = intact.system
     try:
-        model = reduced.QuasiStatic(intact.system, intact.equilibrium.state)
+        model = reduced.QuasiStatic(system, intact.equilibrium.state)
         z = np.asarray(intact.equilibrium.state, dtype=float)[:6]
         model.state(z)
-        jacobian = model.jacobian(0.0, z)
+        jacobian = np.zeros((6, 6))
+        for k, h in enumerate(DYNAMICS_STEPS):
+            dz = np.zeros(6)
+            dz[k] = h
+            rates = [system.evaluate(model.state(z + sign * dz, DYNAMICS_FORCE_TOL),
+                                     jacobian=False).rates[:6] for sign in (1.0, -1.0)]
+            jacobian[:, k] = (rates[0] - rates[1]) / (2.0 * h)
     except (LineSolveError, reduced._BuoysFailed):
         return None
     return jacobian if _modes(jacobian) is not None else None
@@ -411,8 +447,8 @@ def _wind_sensitivity(scenario: Scenario, intact, dynamics=None) -> np.ndarray:
     two axes' responses 2 m).
 
     ``dynamics``: a list that gets the intact slow dynamics (:func:`_intact_dynamics`) at the
-    equilibria of :data:`WIND_DYNAMICS_SPEEDS`, shape (directions, speeds, 6, 6) (left empty
-    without windage or when one is unstable).
+    equilibria of :data:`WIND_DYNAMICS_SPEEDS`, shape (directions, speeds, 6, 6), NaN where
+    unstable (left empty without windage or when the calm one is unstable).
     """
     out = np.zeros((WIND_DIRECTIONS, len(WIND_SPEEDS), 3))
     if scenario.vessel.windage is None:
@@ -438,9 +474,8 @@ def _wind_sensitivity(scenario: Scenario, intact, dynamics=None) -> np.ndarray:
             start = eq.state if eq.converged else start
             if dynamics is not None and stable and j in WIND_DYNAMICS_SPEEDS:
                 jacobian = _intact_dynamics(_Point(system, eq)) if eq.converged else None
-                stable = jacobian is not None
-                if stable:
-                    jacobians[i, WIND_DYNAMICS_SPEEDS.index(j)] = jacobian
+                jacobians[i, WIND_DYNAMICS_SPEEDS.index(j)] = jacobian if jacobian is not None \
+                    else math.nan  # unstable there (region II): not used
     if dynamics is not None and stable:
         dynamics.append(jacobians)
     return out - base[3:6]
@@ -538,9 +573,11 @@ class IntactResponse:
     (unstable, or signatures without them) it is the quasi-static target itself.
 
     Noise is no change: each measured input (current, wind) drives the target only through a
-    play (backlash) of width the larger of its deadband and five root-two standard errors of
-    the filtered value, so a reading wandering within it moves nothing, and a real change
-    counts less that width.
+    play (backlash) of half-width the larger of its deadband and five root-two standard errors
+    of the filtered value, so a reading wandering within it moves nothing, and a real change
+    counts less that width. The play acts on each component along and across the intact
+    heading on its own: a current rising along the ship must not carry the across component's
+    noise with it (paper-g2: 700 m of sway per m/s of cross current).
 
     The vessel feels the environment as it is, the identifier gets it through the monitor's
     low-pass filters (time constant tau: a 10 m/s wind rise over 10 minutes is measured some
@@ -583,10 +620,13 @@ class IntactResponse:
                 continue
             noise = error if math.isfinite(error) else 0.0
             band = max(self._bands[g], 5.0 * math.sqrt(2.0) * noise)
+            c, s = math.cos(self._yaw0), math.sin(self._yaw0)
             gap = value - self._tracked[g]
-            size = float(np.linalg.norm(gap))
-            if size > band:
-                self._tracked[g] = self._tracked[g] + gap * (1.0 - band / size)
+            along, across = c * gap[0] + s * gap[1], -s * gap[0] + c * gap[1]
+            along -= math.copysign(min(abs(along), band), along)
+            across -= math.copysign(min(abs(across), band), across)
+            self._tracked[g] = self._tracked[g] + (c * along - s * across,
+                                                   s * along + c * across)
 
     def _equilibrium(self, inputs):
         """Return the intact equilibrium (u, v, r, x, y, yaw) under inputs, less the signatures'."""
@@ -605,17 +645,29 @@ class IntactResponse:
             out[1] = s * current[0] - c * current[1]
         return out
 
-    def _dynamics(self):
-        """Return the modes of the slow dynamics under the tracked wind (the intact ones else).
+    def _dynamics(self, inputs):
+        """Return the modes of the slow dynamics under ``inputs`` (current, wind as felt).
 
-        Linearised again with the wind (:attr:`Signatures.wind_dynamics`): a 10 m/s beam wind
+        Linearised again with the wind (:attr:`Signatures.wind_dynamics`: a 10 m/s beam wind
         turns a head-on tanker by 7 deg and changes its sway and yaw damping by tens of per
-        cent, which the dynamics about the calm equilibrium miss.
+        cent) and to first order in the current (:attr:`Signatures.current_dynamics`: the hull's
+        damping grows with the speed); the intact ones where that is unstable or unknown.
         """
-        table, wind = self.signatures.wind_dynamics, self._tracked[1]
-        if table is None or wind is None:
+        sig = self.signatures
+        if self._modes is None:
+            return None
+        table, (current, wind) = sig.wind_dynamics, inputs
+        jacobian = sig.intact_dynamics
+        if table is not None and wind is not None:
+            jacobian = _wind_jacobian(table, *wind)
+        if sig.current_dynamics is not None and current is not None:
+            speed, direction = sig.current
+            delta = np.asarray(current, dtype=float) - (speed * math.cos(direction),
+                                                        speed * math.sin(direction))
+            jacobian = jacobian + np.tensordot(delta, sig.current_dynamics, axes=1)
+        if not np.all(np.isfinite(jacobian)):
             return self._modes
-        modes = _modes(_wind_jacobian(table, *wind))
+        modes = _modes(jacobian)
         return modes if modes is not None else self._modes
 
     def step(self, t: float, environment, commit: bool = True) -> np.ndarray:
@@ -639,7 +691,7 @@ class IntactResponse:
             felt = [v if v is None or p is None else v + tau * (v - p) / dt
                     for v, p, tau in zip(self._tracked, self._previous, self._taus)]
             target = self._equilibrium(felt) - self._equilibrium(self._first)
-            values, vectors, inverse = self._dynamics()
+            values, vectors, inverse = self._dynamics(felt)
             grow = np.exp(values * dt)
             self._z = target + np.real(vectors @ (grow * (inverse @ (self._z - target))))
         self._t = float(t)
