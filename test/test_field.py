@@ -7,8 +7,8 @@ import math
 from moor_ros.model.errors import ModelError as Refused, ScenarioError
 from moor_ros.model.integrity.conditions import Condition, INTACT
 from moor_ros.model.integrity.field import (FieldVessel, ModelMismatch, next_condition, NO_NOISE,
-                                            SensorNoise, truth_raw)
-from moor_ros.model.scenario import apply_overrides, load_raw, parse
+                                            SensorNoise, truth_raw, Weather, WeatherSeries)
+from moor_ros.model.scenario import apply_overrides, load, load_raw, parse
 from moor_ros.model.system import MooringSystem
 import numpy as np
 import pytest
@@ -185,3 +185,50 @@ def test_bad_levels_and_scales_are_refused():
         ModelMismatch(hull_scale=0.0)
     with pytest.raises(Refused, match='external_load'):
         ModelMismatch(external_load=(1.0, math.inf, 0.0))
+
+
+def test_weather_is_seeded_with_the_asked_statistics():
+    """Check the slowly varying weather: seeded, its spread and time scale, held per step."""
+    scenario = load('paper-g2-ocimf', {'wind_speed': 10.0, 'wind_direction': 150.0})
+    weather = Weather(gust=0.07, gust_time=130.0, turn=10.0, turn_time=1800.0, current=0.05,
+                      current_time=3600.0, step=20.0)
+    series = WeatherSeries(weather, scenario, seed=1)
+    first = series.values(0.0)
+    assert first == {'wind_speed': 10.0, 'wind_direction': 150.0, 'current_speed': 1.0289,
+                     'current_direction': 180.0}  # it starts at the scenario's
+    assert series.values(19.9) == first and series.values(20.0) != first  # held per step
+    values = [series.values(20.0 * k) for k in range(60000)]  # 333 h
+    again = WeatherSeries(weather, scenario, seed=1)
+    assert [again.values(20.0 * k) for k in range(100)] == values[:100]
+    assert WeatherSeries(weather, scenario, seed=2).values(20.0) != values[1]
+    for key, mean, sd, scale in (('wind_speed', 10.0, 0.7, 130.0),
+                                 ('wind_direction', 150.0, 10.0, 1800.0),
+                                 ('current_speed', 1.0289, 0.05, 3600.0)):
+        x = np.array([v[key] for v in values]) - mean
+        lag = max(1, int(round(scale / 20.0)))
+        correlation = float(np.mean(x[:-lag] * x[lag:]) / np.mean(x * x))
+        print(key, x.std(), correlation)
+        assert abs(x.mean()) < 0.15 * sd and abs(x.std() / sd - 1.0) < 0.15
+        assert abs(correlation - math.exp(-lag * 20.0 / scale)) < 0.1  # one time scale: 1/e
+    assert all(v['current_direction'] == 180.0 for v in values)  # current_turn 0: it holds
+
+
+def test_field_vessel_follows_the_weather():
+    """Check the truth's wind and current follow the series, the damage stays, steady is none."""
+    scenario = load('paper-g2-ocimf', {'wind_speed': 10.0})
+    series = WeatherSeries(Weather(gust=0.1, current=0.05, step=10.0), scenario, seed=0)
+    vessel = FieldVessel(scenario.source, noise=NO_NOISE)
+    vessel.fail(Condition(failed_lines=('line3',)))
+    for t in (10.0, 20.0, 30.0):
+        vessel.advance(t)
+        assert vessel.follow(series, t)
+        assert not vessel.follow(series, t + 5.0)  # the same step: no restart
+        wanted = series.values(t)
+        reading = vessel.sample()
+        assert math.hypot(*reading.wind) == pytest.approx(wanted['wind_speed'], abs=1e-9)
+        assert math.hypot(*reading.current) == pytest.approx(wanted['current_speed'], abs=1e-9)
+        assert vessel.condition.label == 'line3 failed'
+    assert Weather().steady and not Weather(turn=1.0).steady
+    for bad in ({'gust': -0.1}, {'gust_time': 0.0}, {'step': math.inf}):
+        with pytest.raises(Refused, match=f'weather.{next(iter(bad))}'):
+            Weather(**bad)

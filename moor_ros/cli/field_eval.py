@@ -40,7 +40,7 @@ def add_arguments(parser):
                              'weight=chain weight factor, surge=N, sway=N, yaw=N m (default '
                              'none)')
     parser.add_argument('--weather', default='steady', metavar='steady|gust=G,turn=DEG,...',
-                        help='wind and current varying slowly about the scenario\'s, seeded '
+                        help="wind and current varying slowly about the scenario's, seeded "
                              'with --seed: gust=share of the mean wind speed, gust_time=s, '
                              'turn=deg, turn_time=s (the wind direction), current=m/s, '
                              'current_turn=deg, current_time=s, step=s (default steady; '

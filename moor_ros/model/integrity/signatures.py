@@ -492,18 +492,21 @@ class _Point:
 def _wind_pose(table: np.ndarray, wx: float, wy: float) -> np.ndarray:
     """Return the intact pose (less the signatures') under a wind (x, y) [m/s] from the table.
 
-    Bilinear in speed and direction (periodic); beyond the last speed, its last secant.
+    Linear in the direction (periodic) and in the SQUARE of the speed (the load is quadratic in
+    it: linear in the speed, the chord between 10 and 12.5 m/s overstates the move of a 1 m/s
+    gust at 10 m/s by 7 %); beyond the last speed, its last secant in the square.
     """
-    speed = math.hypot(wx, wy)
+    load = wx * wx + wy * wy
     n, speeds = table.shape[0], np.asarray(WIND_SPEEDS[:table.shape[1]])
+    loads = speeds ** 2
     a = (math.atan2(wy, wx) % (2.0 * math.pi)) / (2.0 * math.pi) * n
     i = int(math.floor(a)) % n
     f = a - math.floor(a)
     column = (1.0 - f) * table[i] + f * table[(i + 1) % n]  # (speeds, 3)
-    if speed >= speeds[-1]:
-        slope = (column[-1] - column[-2]) / (speeds[-1] - speeds[-2])
-        return column[-1] + slope * (speed - speeds[-1])
-    return np.array([np.interp(speed, speeds, column[:, c]) for c in range(3)])
+    if load >= loads[-1]:
+        slope = (column[-1] - column[-2]) / (loads[-1] - loads[-2])
+        return column[-1] + slope * (load - loads[-1])
+    return np.array([np.interp(load, loads, column[:, c]) for c in range(3)])
 
 
 def _wind_jacobian(table: np.ndarray, wx: float, wy: float) -> np.ndarray:
@@ -629,7 +632,7 @@ class IntactResponse:
                                                    s * along + c * across)
 
     def _equilibrium(self, inputs):
-        """Return the intact equilibrium (u, v, r, x, y, yaw) under inputs, less the signatures'."""
+        """Return the intact equilibrium (u, v, r, x, y, yaw) under inputs less the signatures'."""
         sig = self.signatures
         pose = np.zeros(3)
         current, wind = inputs
