@@ -85,6 +85,9 @@ def test_model_error_values():
     (['--intact', '--duration', 'nan'], '--duration nan'),
     (['--intact', '--model-error', 'hull=0'], 'must be a finite number > 0'),
     (['--intact', '--model-error', 'mass=2'], 'KEY one of hull, weight'),
+    (['--intact', '--weather', 'gust=-0.1'], 'weather.gust = -0.1: must be a finite number >= 0'),
+    (['--intact', '--weather', 'storm=2'], 'KEY one of gust, gust_time'),
+    (['--intact', '--weather', 'turn=far'], "'far' is not a number"),
     (['--intact', '--seed', 'x'], 'invalid int value'),
     (['--intact', '--seeds', '0'], '--seeds 0'),
     (['--intact', '--set', 'current_speed=-1'], 'must be >= 0'),
@@ -164,3 +167,33 @@ def test_the_monitor_node_and_field_eval_share_one_integrity_policy():
               'RECOMPUTE_SPEED', 'RECOMPUTE_TURN', 'SIGNATURE_DURATION', 'add_pose',
               'add_current', 'add_tensions'}
     assert not names & copied  # no identifier, far check or signature cache of its own
+
+
+WEATHER = 'gust=0.07,gust_time=130,turn=10,turn_time=1800,current=0.05,current_time=3600,step=20'
+"""The slowly varying weather of docs/validation.md §12 (NPD's slow gusts at 10 m/s)."""
+
+
+def test_a_failure_in_slowly_varying_weather_is_seen_and_located(capsys):
+    """Check the short CI version of the 3-hour weather runs (issue 20, partly met).
+
+    10 m/s of wind toward 150 deg with NPD's slow gusts, a turning wind and a varying current:
+    line3 failing after 5 minutes is an event at the first update after it, line3 failed is the
+    best-fitting condition by far and nothing wrong is identified. (It is not identified: the
+    environment correction's error before the failure, 2-2.5 m in these gusts, is in the fitted
+    history and keeps line3 failed just above the accept bar, residual 1.2; docs/validation.md
+    §12.)
+    """
+    code = main(['field-eval', '--scenario', 'paper-g2-ocimf', '--set', 'wind_speed=10',
+                 '--set', 'wind_direction=150', '--fail', 'line3@300', '--duration', '480',
+                 '--rate', '1', '--weather', WEATHER, '--json'])
+    out, _ = capsys.readouterr()
+    doc = json.loads(out)
+    assert code == 0
+    assert doc['settings']['weather'] == ('gust=0.07,gust_time=130,turn=10,turn_time=1800,'
+                                          'current=0.05,current_turn=0,current_time=3600,'
+                                          'step=20')
+    (run,) = doc['runs']
+    assert run['false_identifications'] == 0 and run['identified'] in (None, 'line3 failed')
+    assert 300.0 <= run['first_event'] <= 320.0 and run['events'] == 1
+    (best, best_r), (_, second_r) = [(b['key'], b['residual']) for b in run['best_two']]
+    assert best == 'line3_failed' and second_r > 3.0 * best_r
