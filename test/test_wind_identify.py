@@ -151,3 +151,10 @@ def test_a_line_failure_during_a_wind_rise_is_identified():
     assert verdict.state == 'identified' and verdict.key == 'line3_failed', verdict.message
     assert fail_at <= verdict.first_reached <= fail_at + 300.0
     assert largest < IdentifySettings().min_shift
+
+
+def test_the_identifier_undoes_the_monitors_own_filters():
+    """Check the filter time constants the response undoes are the monitor's by default."""
+    settings = IdentifySettings()
+    assert settings.current_filter_time_constant == CURRENT_TIME_CONSTANT
+    assert settings.wind_filter_time_constant == WIND_TIME_CONSTANT
