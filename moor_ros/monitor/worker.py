@@ -59,6 +59,7 @@ class ModelWorker:
         self._serve = serve
         self._lock = threading.Lock()
         self._send_lock = threading.Lock()
+        self._life_lock = threading.Lock()  # a process is started or ended under it: see close
         self._job = None
         self._busy = False
         self._wake = threading.Event()
@@ -108,23 +109,28 @@ class ModelWorker:
         its next check); if it is still running after ``grace`` [s], e.g. inside a long
         computation that never looks at the pipe, it is terminated (our own child, by its
         PID). ``timeout`` [s] bounds each further wait.
+
+        Close wins over a restart under way: the restart starts its process under the same
+        lock as this ends it, and only when closing has not begun, so no process is left
+        running after ``close()`` returns.
         """
         self._closing.set()
         self._wake.set()
-        if self._send_lock.acquire(timeout=grace):  # not behind a job stuck in a full pipe
-            try:
-                self._pipe.send(None)  # cancels a computation, then ends the loop
-            except (OSError, ValueError):
-                pass
-            finally:
-                self._send_lock.release()
-        self._process.join(grace)
-        if self._process.is_alive():
-            self._process.terminate()
-            self._process.join(timeout)
-        if self._process.is_alive():
-            self._process.kill()
-            self._process.join(timeout)
+        with self._life_lock:  # a restart past its check has started its process: end that one
+            if self._send_lock.acquire(timeout=grace):  # not behind a job stuck in a full pipe
+                try:
+                    self._pipe.send(None)  # cancels a computation, then ends the loop
+                except (OSError, ValueError):
+                    pass
+                finally:
+                    self._send_lock.release()
+            self._process.join(grace)
+            if self._process.is_alive():
+                self._process.terminate()
+                self._process.join(timeout)
+            if self._process.is_alive():
+                self._process.kill()
+                self._process.join(timeout)
         self._thread.join(timeout)  # its pipe ended with the process: it returns now
         self._pipe.close()
 
@@ -180,14 +186,17 @@ class ModelWorker:
             pass
         if self._closing.wait(delay):
             return
-        self._in_a_row += 1
-        self.restarts += 1
-        try:
-            self._start_process()
-        except OSError as err:
-            self.down = f'cannot restart the process: {one_line(err)}'
-            self._logger.error(f'{self._name}: {self.down}')
-            return
+        with self._life_lock:
+            if self._closing.is_set():  # close() began during the backoff's last moment
+                return
+            self._in_a_row += 1
+            self.restarts += 1
+            try:
+                self._start_process()
+            except OSError as err:
+                self.down = f'cannot restart the process: {one_line(err)}'
+                self._logger.error(f'{self._name}: {self.down}')
+                return
         self.down = None
         self._logger.warning(f'{self._name} worker restarted (pid {self._process.pid}, '
                              f'restart {self.restarts})')
