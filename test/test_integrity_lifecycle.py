@@ -32,7 +32,7 @@ from moor_ros.model.scenario import load
 from moor_ros.monitor import distances as live_distances, worker
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT
 from moor_ros.monitor.integrity import InProcess, Integrity, replay
-from moor_ros.monitor.integrity_status import integrity_status
+from moor_ros.monitor.integrity_status import integrity_status, IntegritySnapshot
 import psutil
 import pytest
 
@@ -104,8 +104,7 @@ def test_a_second_failure_after_a_first_is_identified_then_a_reset_learns_intact
                if integrity.history[0]['declared_s'] < t < second]
     assert ('intact', BUOY.label, BUOY.label) in between, between
     assert integrity.condition == both
-    level, message, values = integrity_status(integrity.verdict, integrity.signatures, None,
-                                              None, '', integrity.reference, integrity.values())
+    level, message, values = integrity_status(integrity.snapshot(failure=None))
     assert level == 'ERROR' and values['condition'] == both.label
     assert values['reference'] == BUOY.label
     assert values['history'].startswith(f'{BUOY.label} from ') and both.label in values['history']
@@ -126,8 +125,7 @@ def test_a_second_failure_after_a_first_is_identified_then_a_reset_learns_intact
     assert after[0][1] == 'learning', after[:3]
     assert after[-1][1:] == ('intact', 'intact'), after[-5:]
     assert all(state in ('learning', 'intact') for _, state, _ in after), after
-    level, _, values = integrity_status(integrity.verdict, integrity.signatures, None, None, '',
-                                        integrity.reference, integrity.values())
+    level, _, values = integrity_status(integrity.snapshot(failure=None))
     assert level == 'OK' and values['reference'] == 'intact' and values['history'] == 'none'
     print(f'sequence: identified {identified[0]} and {identified[-1]}; after the reset at '
           f'{end:.0f} s intact from {after[-1][0]:.0f} s')
@@ -223,8 +221,8 @@ def test_a_killed_worker_is_restarted_and_its_statuses_say_so_meanwhile(monkeypa
                 time.monotonic() < deadline:
             time.sleep(0.05)
         assert integrity.worker_state and 'SIGKILL' in integrity.worker_state
-        level, message, values = integrity_status(None, None, None, None, 'waiting',
-                                                  worker=integrity.worker_state)
+        level, message, values = integrity_status(IntegritySnapshot(
+            why='waiting', worker=integrity.worker_state))
         assert level == 'WARN' and 'signature worker down' in message
         values = {}
         level, message = found.raise_status(1.0, 'OK', 'region I', values)

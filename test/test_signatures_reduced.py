@@ -19,7 +19,7 @@ from moor_ros.model.integrity.conditions import (analyse_conditions, fairlead_te
                                                  single_conditions)
 from moor_ros.model.integrity.signatures import compute, expected_seconds, transient
 from moor_ros.model.scenario import load
-from moor_ros.monitor.integrity_status import integrity_status
+from moor_ros.monitor.integrity_status import integrity_status, IntegritySnapshot
 import numpy as np
 import pytest
 
@@ -144,9 +144,11 @@ def test_status_says_how_long_while_waiting():
         shift = (0.0, 0.0, 0.0)
         candidates, residuals, undetectable, confusable = (), {}, {}, {}
 
-    level, message, values = integrity_status(Learning(), None, None, None, 'x', expected_s=9.3)
+    level, message, values = integrity_status(
+        IntegritySnapshot(Learning(), why='x', expected_s=9.3))
     assert level == 'STALE'
     assert message == 'waiting for the model signatures (about 9 s)'
     assert values['signatures_expected_s'] == '9.3'
-    _, _, values = integrity_status(Learning(), None, 'no equilibrium', None, 'x', expected_s=9.3)
+    _, _, values = integrity_status(
+        IntegritySnapshot(Learning(), failure='no equilibrium', why='x', expected_s=9.3))
     assert 'signatures_expected_s' not in values  # a failure is said instead

@@ -47,6 +47,7 @@ from moor_ros.model.integrity.sample import SensorSample
 from moor_ros.model.integrity.settings import IdentifySettings
 from moor_ros.model.scenario import Scenario
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT
+from moor_ros.monitor.integrity_status import IntegritySnapshot
 from moor_ros.monitor.worker import ModelWorker
 
 SIGNATURE_DURATION = 3600.0  # [s] predicted transient per condition
@@ -243,11 +244,30 @@ class Integrity:
     def values(self) -> dict:
         """Diagnostic values of the sequence: ``reference`` and ``history``."""
         with self._lock:
-            history = list(self.history)
-            reference = self.reference
-        return {'reference': reference.label,
+            return self._values()
+
+    def _values(self) -> dict:
+        """:meth:`values` (the lock held)."""
+        return {'reference': self.reference.label,
                 'history': '; '.join(f'{h["label"]} from {h["t"]:.0f} s (declared '
-                                     f'{h["declared_s"]:.0f} s)' for h in history) or 'none'}
+                                     f'{h["declared_s"]:.0f} s)' for h in self.history)
+                or 'none'}
+
+    def snapshot(self, **given) -> IntegritySnapshot:
+        """Take what the integrity status is made of, at one moment (under the lock).
+
+        The verdict, signatures, failure, reference, sequence values, waiting and worker state
+        are this identification's; ``given`` (fields of
+        :class:`~moor_ros.monitor.integrity_status.IntegritySnapshot`) adds the others or
+        replaces them, e.g. the verdict the caller has just had from :meth:`update`.
+        """
+        with self._lock:
+            mine = {'verdict': self.verdict, 'signatures': self.signatures,
+                    'failure': self.failure, 'reference': self.reference,
+                    'sequence': self._values(), 'waiting': self.waiting}
+        mine['worker'] = self.worker_state
+        mine.update(given)
+        return IntegritySnapshot(**mine)
 
     # --- samples -------------------------------------------------------------------------------
 

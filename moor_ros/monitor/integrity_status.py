@@ -12,18 +12,23 @@ during an event, for an unexplained shift or while the signature worker is down 
 STALE while learning or without a verdict, else OK.
 """
 
+from dataclasses import dataclass
 import math
 
 LEVELS = {'identified': 'ERROR', 'unexplained': 'WARN', 'event': 'WARN', 'learning': 'STALE'}
 
 
-def integrity_status(verdict, signatures, failure, stability, why: str, reference=None,
-                     sequence=None, waiting=None, worker=None, expected_s: float = None) -> tuple:
-    """(level, message, values) of the identification.
+@dataclass(frozen=True)
+class IntegritySnapshot:
+    """What the integrity status is made of, taken at one moment.
 
-    Args:
+    :meth:`moor_ros.monitor.integrity.Integrity.snapshot` fills it from the monitor's
+    identification (under its lock, so that the parts belong together).
+
+    Attributes:
         verdict: the :class:`~moor_ros.model.integrity.identify.Verdict`, or None.
-        signatures: the :class:`~moor_ros.model.integrity.signatures.Signatures` in use, or None.
+        signatures: the :class:`~moor_ros.model.integrity.signatures.Signatures` in use, or
+            None.
         failure: why the signatures could not be computed, or None.
         stability: the last analysis' :class:`~moor_ros.model.stability.Stability`, or None.
         why: the message without a verdict.
@@ -36,10 +41,28 @@ def integrity_status(verdict, signatures, failure, stability, why: str, referenc
         expected_s: while there are no signatures (and no failure), about how long they take
             [s] (:func:`~moor_ros.model.integrity.signatures.expected_seconds`), or None.
     """
+
+    verdict: object = None
+    signatures: object = None
+    failure: str = None
+    stability: object = None
+    why: str = ''
+    reference: object = None
+    sequence: dict = None
+    waiting: str = None
+    worker: str = None
+    expected_s: float = None
+
+
+def integrity_status(snapshot: IntegritySnapshot) -> tuple:
+    """Return (level, message, values) of the identification in ``snapshot``."""
+    verdict, signatures, stability = snapshot.verdict, snapshot.signatures, snapshot.stability
+    failure, waiting, expected_s = snapshot.failure, snapshot.waiting, snapshot.expected_s
+    reference, worker = snapshot.reference, snapshot.worker
     values = {'condition': verdict.label if verdict is not None else 'unknown',
               'state': verdict.state if verdict is not None else 'learning'}
     if verdict is None:
-        level, message = 'STALE', why
+        level, message = 'STALE', snapshot.why
     else:
         values.update({
             'first_reached_s': f'{verdict.first_reached:.3f}',
@@ -72,7 +95,7 @@ def integrity_status(verdict, signatures, failure, stability, why: str, referenc
             message = f'{message} (about {max(1, round(expected_s))} s)'
     if waiting:
         values['signatures_waiting'] = waiting
-    values.update(sequence or {})
+    values.update(snapshot.sequence or {})
     if reference is not None and reference.damaged and (
             verdict is None or verdict.state != 'identified'):
         level = 'ERROR'

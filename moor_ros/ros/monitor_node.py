@@ -417,11 +417,10 @@ class MonitorNode(Node):
         return expected_seconds(self.system.scenario, SIGNATURE_DURATION)
 
     def _diagnose_integrity(self, verdict, sig, t, why='no odometry yet'):
-        level, message, values = integrity_status(
-            verdict, sig, self.integrity.failure,
-            self._analysed[1].stability if self._analysed is not None else None, why,
-            self.integrity.reference, self.integrity.values(), self.integrity.waiting,
-            self.integrity.worker_state, self._signatures_expected() if sig is None else None)
+        level, message, values = integrity_status(self.integrity.snapshot(
+            verdict=verdict, signatures=sig, why=why,
+            stability=self._analysed[1].stability if self._analysed is not None else None,
+            expected_s=self._signatures_expected() if sig is None else None))
         values['current_source'] = self.current.source_text('sensors')
         values['current_age_s'] = f'{self.sensors.current_age():.3f}'
         values['wind_source'] = self.wind.source_text('sensors')
