@@ -6,7 +6,9 @@ import contextlib
 import signal
 import subprocess
 import sys
+import threading
 import time
+import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray
 from moor_ros.ros import topics
@@ -58,6 +60,67 @@ def closing(thing):
         yield thing
     finally:
         thing.close()
+
+
+TEARDOWN_TIMEOUT = 30.0  # [s] for a test node's DDS teardown (see teardown)
+
+
+def teardown(context, executor=None, nodes=(), what='a test node', timeout=TEARDOWN_TIMEOUT):
+    """Shut ``executor`` down, destroy ``nodes`` and shut ``context`` down, bounded in time.
+
+    Fast DDS once hung for good while destroying a publisher (the suite then waited on that
+    worker): the teardown runs in a thread of its own and a hang past ``timeout`` [s] is a
+    warning rather than a stuck run (the teardown is not what a test checks). A node that is
+    None (never made) is left out. Returns whether the teardown finished.
+    """
+    def run():
+        if executor is not None:
+            for node in nodes:
+                if node is not None:
+                    executor.remove_node(node)
+            executor.shutdown()
+        for node in nodes:
+            if node is not None:
+                node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+    thread = threading.Thread(target=run, name=f'teardown of {what}', daemon=True)
+    thread.start()
+    thread.join(timeout)
+    if thread.is_alive():
+        warnings.warn(f'{what} did not finish its DDS teardown in {timeout:g} s')
+        return False
+    return True
+
+
+class SpinThread:
+    """Spin ``executor`` in a thread of its own until :meth:`stop` or ``limit`` [s] passes."""
+
+    def __init__(self, executor, limit, step=0.05):
+        self._executor, self._limit, self._step = executor, limit, step
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        deadline = time.monotonic() + self._limit
+        while not self._stop.is_set() and time.monotonic() < deadline:
+            self._executor.spin_once(timeout_sec=self._step)
+
+    def stop(self, timeout=10.0):
+        """Stop spinning; wait at most ``timeout`` [s] for the thread."""
+        self._stop.set()
+        self._thread.join(timeout)
+
+
+def wait_until(predicate, timeout, step=0.05):
+    """Wait until predicate() is true or timeout [s] passes (no spinning); returns predicate()."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(step)
+    return predicate()
 
 
 def spin_until(executor, predicate, timeout, step=0.05):
@@ -120,6 +183,4 @@ class Listener:
         return future.result().results[0]
 
     def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        teardown(self.context, self.executor, [self.node], 'the test listener')

@@ -9,10 +9,10 @@ import subprocess
 import sys
 import threading
 import time
-import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
+from graph_helpers import teardown
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros.dds import loopback_environment
 from nav_msgs.msg import Odometry
@@ -177,19 +177,8 @@ class _Counter:
     def close(self):
         self.stop.set()
         self.thread.join(timeout=10.0)
-        # Fast DDS once hung for good in destroying a publisher here (the suite then waited on
-        # this worker): the teardown runs in a thread of its own, bounded, and a hang is a
-        # warning rather than a stuck run (it is not what the test checks).
-        teardown = threading.Thread(target=self._teardown, daemon=True)
-        teardown.start()
-        teardown.join(timeout=30.0)
-        if teardown.is_alive():
-            warnings.warn('the counting node did not finish its DDS teardown in 30 s')
-
-    def _teardown(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        # Fast DDS once hung for good in destroying a publisher here: bounded, a hang warns
+        teardown(self.context, self.executor, [self.node], 'the counting node')
 
 
 def test_replay_republishes_every_message(demo):

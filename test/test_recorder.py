@@ -16,6 +16,7 @@ import threading
 import time
 import warnings
 
+from graph_helpers import teardown
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
@@ -319,12 +320,7 @@ def test_in_process_recorder_close(tmp_path):
         counts = recorder.message_counts()
         assert counts == {'/moor/state': 50, '/moor/scenario': 1}
     finally:
-        for node in (recorder, talker):
-            if node is not None:
-                executor.remove_node(node)
-                node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
+        teardown(context, executor, [recorder, talker], 'the in-process recorder')
     reader = BagReader(tmp_path / 'inproc')
     assert reader.indexed
     assert {k: v.message_count for k, v in reader.topics().items()} == counts
@@ -366,12 +362,7 @@ def test_in_process_recorder_uses_sim_time(tmp_path):
             executor.spin_once(timeout_sec=0.05)
         recorder.close()
     finally:
-        for node in (recorder, talker):
-            if node is not None:
-                executor.remove_node(node)
-                node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
+        teardown(context, executor, [recorder, talker], 'the in-process recorder')
     stamps = [m.log_time for m in BagReader(tmp_path / 'sim').messages()]
     assert stamps == [42_000_000_000, 42_000_000_000]
 

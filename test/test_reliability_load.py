@@ -20,7 +20,7 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from graph_helpers import stop
+from graph_helpers import stop, teardown
 from moor_ros.bag import BagReader
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
@@ -129,9 +129,7 @@ class _Diagnostics:
     def close(self):
         self._stop.set()
         self._thread.join(timeout=10.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        teardown(self.context, self.executor, [self.node], 'the diagnostics listener')
 
 
 def test_monitor_under_a_1khz_state_stream_keeps_rate_memory_and_reports_the_newest():

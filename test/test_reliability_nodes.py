@@ -16,7 +16,7 @@ import signal
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from graph_helpers import closing, node_process, spin_until, stop
+from graph_helpers import closing, node_process, spin_until, stop, teardown
 from moor_ros.model import equilibrium, scenario, system
 from moor_ros.ros import convert, topics
 import numpy as np
@@ -160,9 +160,7 @@ class Listener:
         return found[0]
 
     def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        teardown(self.context, self.executor, [self.node], 'the test listener')
 
 
 @pytest.fixture

@@ -15,6 +15,7 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from graph_helpers import teardown
 from mcap.records import Channel, Message
 from moor_ros.bag import BagReader, BagWriter, read_mcap_records
 from moor_ros.ros import topics
@@ -142,9 +143,7 @@ class _Counter:
     def close(self):
         self._stop.set()
         self._thread.join(timeout=10.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        teardown(self.context, self.executor, [self.node], 'the counting node')
 
 
 def _replay(bag_path, *args):
@@ -254,5 +253,4 @@ def test_replay_bag_function_counts_and_loops(bag):
         result = replay_bag(node, path, rate=1.0, stop=lambda: calls.append(1) or len(calls) > 5)
         assert result.interrupted and result.message_count < sum(expected.values())
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        teardown(context, None, [node], 'the replaying node')
