@@ -116,33 +116,61 @@ def pytest_runtest_protocol(item, nextitem):
 # ``xdist_group`` run one after the other on one worker. A module whose module-scoped fixture is
 # costly (a colcon build, a 600 s demo, Dask clusters) is a group, so that the fixture runs
 # once; the ROS end-to-end tests that assert rates, throughput or losses are one group,
-# ``ros_realtime``, so that they never run alongside each other. The longest groups start first
-# (setup.cfg turns off xdist's reordering by test count), in this order, and the other worker
-# fills in around them with the rest. The load tests (``ros_load``, marked ``exclusive``: they
-# need the whole machine, as in a serial run) come last, when the other workers have little
-# left to do and would soon be idle anyway.
-LONG_GROUPS_FIRST = ('colcon', 'ros_realtime', 'demo', 'sweep', 'bench', 'catastrophe',
-                     'reliability_cli')
+# ``ros_realtime``, so that they never run alongside each other. xdist hands out the work units
+# (a group, or one test) in the order of the collection, which setup.cfg keeps: the workers'
+# collection is sorted here, longest unit first (the durations of test/durations.txt, summed
+# over a group), so that no long unit is left to the end while the other worker is idle. A test
+# that file does not name counts as UNKNOWN_S. The load tests (``ros_load``, marked
+# ``exclusive``: they need the whole machine, as in a serial run) come last, when the other
+# workers have little left to do and would soon be idle anyway.
+DURATIONS = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'durations.txt')
+UNKNOWN_S = 0.5  # [s] the expected duration of a test durations.txt does not name
 GROUPS_LAST = ('ros_load',)
 
 
-def _group_rank(item):
-    """Return where ``item`` goes in the xdist work queue: its group's rank, or the middle."""
+def _group(item):
+    """Return the name of ``item``'s ``xdist_group``, or None."""
     mark = item.get_closest_marker('xdist_group')
-    name = None
-    if mark is not None:
-        name = mark.args[0] if mark.args else mark.kwargs.get('name')
-    if name in LONG_GROUPS_FIRST:
-        return LONG_GROUPS_FIRST.index(name)
-    if name in GROUPS_LAST:
-        return len(LONG_GROUPS_FIRST) + 1 + GROUPS_LAST.index(name)
-    return len(LONG_GROUPS_FIRST)
+    if mark is None:
+        return None
+    return mark.args[0] if mark.args else mark.kwargs.get('name')
+
+
+def read_durations(path=DURATIONS) -> dict:
+    """Return {test node id: seconds} from ``path`` (lines ``SECONDS NODEID``; # comments)."""
+    durations = {}
+    try:
+        with open(path) as handle:
+            for line in handle:
+                line = line.split('#', 1)[0].strip()
+                if line:
+                    seconds, nodeid = line.split(None, 1)
+                    durations[nodeid] = durations.get(nodeid, 0.0) + float(seconds)
+    except OSError:
+        pass  # no file: the collection order stays
+    return durations
+
+
+def schedule(items, durations):
+    """Sort ``items`` (in place) for xdist: longest unit first, ``GROUPS_LAST`` at the end.
+
+    A unit is a group (its tests stay in their order) or one test; units of equal length
+    keep the order of the collection.
+    """
+    units = [_group(item) or item.nodeid for item in items]
+    total, first = {}, {}
+    for k, (item, unit) in enumerate(zip(items, units)):
+        total[unit] = total.get(unit, 0.0) + durations.get(item.nodeid, UNKNOWN_S)
+        first.setdefault(unit, k)
+    keys = {id(item): (unit in GROUPS_LAST, -total[unit], first[unit])
+            for item, unit in zip(items, units)}
+    items.sort(key=lambda item: keys[id(item)])
 
 
 def pytest_collection_modifyitems(config, items):
-    """In an xdist worker, put the longest groups first and the load tests last (stable)."""
+    """In an xdist worker, put the longest units first and the load tests last."""
     if getattr(config, 'workerinput', None) is not None:
-        items.sort(key=_group_rank)
+        schedule(items, read_durations())
 
 
 SIGNAL_HANDLERS = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
