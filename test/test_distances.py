@@ -220,7 +220,7 @@ def test_distances_module_imports_no_ros():
     code = ('import sys\nimport moor_ros.model.catastrophe.distances\n'
             "bad = [m for m in sys.modules if m.startswith('rclpy') or m.endswith('_msgs')]\n"
             'assert not bad, bad\n')
-    subprocess.run([sys.executable, '-c', code], check=True)
+    subprocess.run([sys.executable, '-c', code], check=True, timeout=120)
 
 
 def test_worker_loop_answers_cancels_and_ends(g1):

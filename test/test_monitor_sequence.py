@@ -43,7 +43,7 @@ IDENTIFY_LEAD = 12.0  # [s] of sensor time the simulator may run ahead while ide
 # most 6 samples (0.5 Hz) between two updates, as at a time scale of 25 with 2 updates a second
 WAIT_LEAD = 20.0  # [s] ... otherwise: 10 samples, what the monitor's odometry queue holds
 TIME_SCALE = 200.0  # the simulator runs this fast up to its end_time: the monitor sets the pace
-INTEGRITY_RATE = 4.0  # [Hz] of the monitor's integrity updates (and statuses): the pace
+INTEGRITY_RATE = 8.0  # [Hz] of the monitor's integrity updates (and statuses): the pace
 
 pytestmark = [pytest.mark.timeout(900), pytest.mark.xdist_group('ros_realtime')]  # conftest.py
 
