@@ -28,11 +28,22 @@ import pytest
 PACKAGE = 'moor_ros'
 REPO = Path(__file__).resolve().parents[1]
 MARKER = 'MOOR_ROS_IN_COLCON'
-INNER_EXCLUDED = ' and '.join(f'not {m}' for m in (
-    'test_demo', 'test_reliability_load', 'test_catastrophe', 'test_distances',
-    'test_moorpy_oracle', 'test_bench', 'test_sweep', 'test_field', 'test_published_drag',
-    'test_identify', 'test_flake8', 'test_pep257', 'test_copyright', 'test_monitor_field',
-    'test_reliability_nodes', 'test_reliability_cli'))
+# The nested `colcon test` runs these modules only (``-k``; the names end in .py so that a test
+# function named like a module is not picked up elsewhere) and the tests named in INNER_TESTS:
+# it shows that the suite is collected and passes in the workspace, with the installed
+# simulator, monitor, recorder and replay nodes started (test_estimate_live, test_recorder's
+# and test_replay's cases below). Every other module, the long ones and the lint tests among
+# them, is left to the outer run, which runs them all anyway: a second run of nearly all of
+# them here took about 6 minutes of one CI core.
+INNER_MODULES = (
+    'test_colcon', 'test_bag_internals', 'test_buoy_naming', 'test_catenary',
+    'test_condition_spelling', 'test_current_path', 'test_dds_loopback', 'test_docs',
+    'test_equilibrium', 'test_errors', 'test_estimate', 'test_estimate_live',
+    'test_foxglove_layout', 'test_hull', 'test_hull_models', 'test_layouts', 'test_parameters',
+    'test_registries', 'test_scenario', 'test_schema')
+INNER_TESTS = {'test_signal_finishes_bag': 'test_recorder',
+               'test_every_message_republished_with_clock': 'test_replay'}
+INNER_SELECTED = ' or '.join([f'{m}.py' for m in INNER_MODULES] + list(INNER_TESTS))
 EXECUTABLES = {
     'moor_simulator': 'moor_ros.ros.simulator_node:main',
     'moor_monitor': 'moor_ros.ros.monitor_node:main',
@@ -258,11 +269,11 @@ def test_symlink_install_builds_too(workspace):
 def test_colcon_test_runs_the_suite_and_passes(workspace):
     root, env, colcon = workspace['root'], workspace['env'], workspace['colcon']
     # -x: the outer run has already reported every failure; stop the inner one at the first.
-    # The long-running modules (they take most of the outer run's time) are left to the outer
-    # run, so that CI stays within its time budget; a plain `colcon test` runs everything.
+    # INNER_SELECTED only: the other modules are left to the outer run, so that CI stays
+    # within its time budget; a plain `colcon test` runs everything.
     tested = _run(
         [colcon, 'test', '--return-code-on-test-failure', '--event-handlers',
-         'console_cohesion+', '--pytest-args', '-x', '-q', '-k', INNER_EXCLUDED],
+         'console_cohesion+', '--pytest-args', '-x', '-q', '-k', INNER_SELECTED],
         root, env, TEST_TIMEOUT,
     )
     results = _run(
@@ -283,3 +294,14 @@ def test_colcon_test_runs_the_suite_and_passes(workspace):
     mine = [c for c in junit.iter('testcase') if 'test_colcon' in c.get('classname', '')]
     assert mine, 'test_colcon.py was not collected by colcon test'
     assert all(c.find('skipped') is not None for c in mine), 'test_colcon.py did not step aside'
+    ran = {c.get('classname', '').split('.')[-1] for c in junit.iter('testcase')
+           if c.find('skipped') is None}
+    assert ran == set(INNER_MODULES) - {'test_colcon'} | set(INNER_TESTS.values()), ran
+
+
+def test_the_nested_run_selects_existing_modules_and_tests():
+    for name in INNER_MODULES:
+        assert (REPO / 'test' / f'{name}.py').is_file(), name
+    for test, module in INNER_TESTS.items():  # defined there, and nowhere else
+        assert [p.stem for p in (REPO / 'test').glob('*.py')
+                if f'def {test}(' in p.read_text()] == [module], test
