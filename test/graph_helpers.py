@@ -93,36 +93,6 @@ def teardown(context, executor=None, nodes=(), what='a test node', timeout=TEARD
     return True
 
 
-class SpinThread:
-    """Spin ``executor`` in a thread of its own until :meth:`stop` or ``limit`` [s] passes."""
-
-    def __init__(self, executor, limit, step=0.05):
-        self._executor, self._limit, self._step = executor, limit, step
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self):
-        deadline = time.monotonic() + self._limit
-        while not self._stop.is_set() and time.monotonic() < deadline:
-            self._executor.spin_once(timeout_sec=self._step)
-
-    def stop(self, timeout=10.0):
-        """Stop spinning; wait at most ``timeout`` [s] for the thread."""
-        self._stop.set()
-        self._thread.join(timeout)
-
-
-def wait_until(predicate, timeout, step=0.05):
-    """Wait until predicate() is true or timeout [s] passes (no spinning); returns predicate()."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(step)
-    return predicate()
-
-
 def spin_until(executor, predicate, timeout, step=0.05):
     """Spin until predicate() is true or timeout [s] passes; returns predicate()."""
     deadline = time.monotonic() + timeout
