@@ -93,6 +93,35 @@ def test_the_filtered_wind_replaces_the_scenarios_while_fresh():
     assert wind.scenario(same_current, 'sensors').wind_speed == 0.0
 
 
+def test_a_value_gone_stale_during_an_analysis_keeps_the_source_it_was_analysed_under():
+    """Check that a status pairs the speed used with the source it came from.
+
+    The wind (and the current) go stale between the scenario taken for an analysis and the
+    status of it (a slow update): the status still says ``measured (filtered)`` with the
+    measured speed; the next analysis says ``scenario`` with the scenario's 0 m/s. Seen once
+    live under load as ``scenario`` paired with 15 m/s.
+    """
+    sensors = _Sensors()
+    params = {'current_source': 'auto', 'current_timeout': 10.0, 'wind_source': 'auto',
+              'wind_timeout': 2.0}
+    current, wind = CurrentInUse(sensors, params.__getitem__), WindInUse(sensors,
+                                                                         params.__getitem__)
+    base = load(SCENARIO)
+    sensors.current = (0.0, -0.7)
+    sensors.wind = (0.0, 15.0)
+    analysed = wind.scenario(current.scenario(base, 'sensors'), 'sensors')
+    sensors.age = 5.0  # stale from here on, the analysis still running
+    values = {**current.values(analysed, 'sensors'), **wind.values(analysed, 'sensors')}
+    assert values['wind_source'] == 'measured (filtered)'
+    assert float(values['wind_speed_used']) == pytest.approx(15.0, abs=1e-6)
+    assert values['current_source'] == 'measured (filtered)'
+    assert float(values['current_speed_used']) == pytest.approx(0.7, abs=1e-6)
+    following = wind.scenario(current.scenario(base, 'sensors'), 'sensors')
+    values = wind.values(following, 'sensors')
+    assert values['wind_source'] == 'scenario'
+    assert float(values['wind_speed_used']) == pytest.approx(0.0, abs=1e-12)
+
+
 def test_the_sensor_inputs_filter_the_wind_and_refuse_bad_samples():
     """Check the wind's low-pass filter (own time constant) and its refusals, by reason."""
     sensors = SensorInputs(convert.MooringFrame(), 300.0, wind_time_constant=60.0)

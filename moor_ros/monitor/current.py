@@ -59,6 +59,7 @@ class MeasuredInUse:
         self._apply = apply
         self._rebuild = rebuild
         self._cached = (None, None)  # ((base scenario, speed, direction), Scenario)
+        self._cached_measured = False  # whether the cached scenario is under the measured value
 
     def _filtered(self):
         return getattr(self._sensors, f'filtered_{self._what}')()
@@ -109,16 +110,23 @@ class MeasuredInUse:
         if (speed, direction) != self._base(base):
             scenario = self._apply(base, speed, direction)
         self._cached = ((base, speed, direction), scenario)
+        self._cached_measured = measured
         return scenario
 
     def values(self, scenario: Scenario, source: str) -> dict:
         """Return the diagnostic values of the value the analysis of ``source`` uses.
 
-        ``scenario``: the one it is analysed under.
+        ``scenario``: the one it is analysed under. The source is that scenario's (the value
+        may have gone stale since the analysis began: its speed and source still belong
+        together).
         """
         speed, direction = self._base(scenario)
         w = self._what
-        return {f'{w}_source': self.source_text(source),
+        built = self._cached[1]
+        text = (self._SOURCES[self._cached_measured]
+                if built is not None and self._base(built) == (speed, direction)
+                else self.source_text(source))
+        return {f'{w}_source': text,
                 f'{w}_speed_used': f'{speed:.6f}',
                 f'{w}_direction_used_deg': f'{math.degrees(direction):.4f}',
                 f'{w}_age_s': f'{self._age():.3f}'}
@@ -128,7 +136,9 @@ class MeasuredInUse:
 
         ``measured (filtered)`` or ``scenario``.
         """
-        return 'measured (filtered)' if self.measured_used(source) else 'scenario'
+        return self._SOURCES[self.measured_used(source)]
+
+    _SOURCES = {True: 'measured (filtered)', False: 'scenario'}
 
 
 class CurrentInUse(MeasuredInUse):
