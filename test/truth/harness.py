@@ -380,6 +380,60 @@ class TruthVessel:
                 float(moordyn.GetLineFairTen(line)) for name, line in self._lines.items()}
 
 
+@dataclass(frozen=True)
+class SlowCurrent:
+    """A seeded, slowly varying current: the steady current's speed and direction drifting.
+
+    ``speed(t) = U (1 + speed_amplitude s(t))`` and ``direction(t) = D + direction_amplitude
+    d(t)``, where ``s`` and ``d`` are each a sum of ``components`` sines with periods drawn
+    uniformly in [``period_min_s``, ``period_max_s``], random phases and random weights that
+    sum to 1 (so ``|s|, |d| <= 1``); everything drawn from ``numpy.random.default_rng(seed)``.
+    A frozen value: its fields are part of the truth's cache key, so a drifting run is cached.
+
+    The defaults (docs/validation.md §10): periods of 20-60 min, speed within ±12 %, direction
+    within ±12°: the slow, sub-tidal variation of a current (eddies, internal tides and
+    inertial motion, seen over tens of minutes), faster than the 12.4 h tide and slower than
+    the monitor's 300 s current filter. They are this harness's assumption, not a measured
+    spectrum; a wave-frequency or gust-like current is not modelled.
+    """
+
+    seed: int = 0
+    speed_amplitude: float = 0.12
+    direction_amplitude: float = 12.0
+    period_min_s: float = 1200.0
+    period_max_s: float = 3600.0
+    components: int = 3
+
+    def _terms(self) -> tuple:
+        """Return (angular frequencies, phases, weights), each of shape (2, components)."""
+        rng = np.random.default_rng(self.seed)
+        shape = (2, self.components)
+        omega = 2.0 * math.pi / rng.uniform(self.period_min_s, self.period_max_s, shape)
+        phase = rng.uniform(0.0, 2.0 * math.pi, shape)
+        weight = rng.uniform(0.5, 1.0, shape)
+        return omega, phase, weight / weight.sum(axis=1, keepdims=True)
+
+    def function(self, speed: float, direction: float):
+        """Return t -> (speed [m/s], direction toward [deg]): a steady current, drifting."""
+        omega, phase, weight = self._terms()
+
+        def at(t):
+            s, d = (weight * np.sin(omega * t + phase)).sum(axis=1)
+            return (speed * (1.0 + self.speed_amplitude * float(s)),
+                    direction + self.direction_amplitude * float(d))
+        return at
+
+
+def _drift_function(scenario_name: str, current, drift: SlowCurrent):
+    """Return t -> (speed, deg): the scenario's or the (speed, deg) current, drifting."""
+    if callable(current):
+        raise ValueError('a drift applies to a steady current, not to a function')
+    if current is None:
+        _, scenario = truth_scenario(scenario_name)
+        current = (scenario.current_speed, math.degrees(scenario.current_direction))
+    return drift.function(*(float(v) for v in current))
+
+
 def _current_function(scenario, current):
     """Return t -> (cx, cy) [m/s]: the scenario's, a (speed, deg) or a t -> (speed, deg)."""
     if current is None:
@@ -424,15 +478,15 @@ _CACHE_SIZE = 4  # trajectories kept in memory (a 30-min run is about 2 MB)
 
 def trajectory(scenario_name: str, failure=None, at_s: float = 600.0,
                duration_s: float = 1800.0, current=None,
-               settings: TruthSettings = TruthSettings()) -> Trajectory:
+               settings: TruthSettings = TruthSettings(),
+               drift: SlowCurrent = None) -> Trajectory:
     """Return the noise-free truth of one run (cached in memory: seeds and load cells share it).
 
     Arguments as :func:`run_case`. The failure is applied at the first sample at or after
     ``at_s``.
     """
     condition = _condition(failure)
-    key = (scenario_name, condition, float(at_s), float(duration_s),
-           current if callable(current) or current is None else tuple(current), settings)
+    key = _key(scenario_name, condition, at_s, duration_s, current, settings, drift)
     hit = _TRAJECTORIES.get(key)
     if hit is not None:
         return hit
@@ -443,6 +497,8 @@ def trajectory(scenario_name: str, failure=None, at_s: float = 600.0,
                                 tuple(str(n) for n in data['names']), data['tensions'])
         _TRAJECTORIES[key] = result
         return result
+    if drift is not None:  # the drift around the scenario's or the given steady current
+        current = _drift_function(scenario_name, current, drift)
     steady = current if current is not None and not callable(current) else None
     if callable(current):
         steady = current(-settings.settle_s)
@@ -487,6 +543,28 @@ def trajectory(scenario_name: str, failure=None, at_s: float = 600.0,
 
 CACHE_ENV = 'MOOR_TRUTH_CACHE'
 """Environment variable naming a folder where trajectories are kept between processes."""
+
+
+def _key(scenario_name, condition, at_s, duration_s, current, settings, drift=None) -> tuple:
+    """Return a trajectory's key: what the truth depends on (not the sensors' noise).
+
+    ``settings.noise`` is left out (None): the noise does not change the truth, and a new
+    noise field would otherwise orphan every cached trajectory. A drift is appended only when
+    there is one.
+    """
+    key = (scenario_name, condition, float(at_s), float(duration_s),
+           current if callable(current) or current is None else tuple(current),
+           replace(settings, noise=None))
+    return key if drift is None else key + (drift,)
+
+
+def cached(scenario_name: str, failure=None, at_s: float = 600.0, duration_s: float = 1800.0,
+           current=None, settings: TruthSettings = TruthSettings(),
+           drift: SlowCurrent = None) -> bool:
+    """Return whether :func:`trajectory` of these arguments is in the disk cache already."""
+    path = _cache_file(_key(scenario_name, _condition(failure), at_s, duration_s, current,
+                            settings, drift))
+    return path is not None and path.exists()
 
 
 def _cache_file(key):
@@ -541,7 +619,7 @@ def _condition(failure) -> Condition:
 
 def run_case(scenario_name: str, failure=None, at_s: float = 600.0, duration_s: float = 1800.0,
              seed: int = 0, load_cells: bool = True, current=None, raw: bool = False,
-             settings: TruthSettings = TruthSettings()) -> list:
+             settings: TruthSettings = TruthSettings(), drift: SlowCurrent = None) -> list:
     """Return the sensor samples of one MoorDyn-truth run.
 
     Args:
@@ -557,9 +635,11 @@ def run_case(scenario_name: str, failure=None, at_s: float = 600.0, duration_s: 
             current is low-passed as the monitor does (``filter_current``, 300 s), which is what
             :func:`moor_ros.monitor.integrity.replay` must be given.
         settings: the discretisation (:class:`TruthSettings`).
+        drift: a :class:`SlowCurrent`: the steady current (``current`` or the scenario's)
+            drifts slowly in speed and direction (cacheable, unlike a function).
     """
-    samples = sensed(trajectory(scenario_name, failure, at_s, duration_s, current, settings),
-                     seed, load_cells, settings.noise)
+    samples = sensed(trajectory(scenario_name, failure, at_s, duration_s, current, settings,
+                                drift), seed, load_cells, settings.noise)
     if raw:
         return samples
     low = LowPass(CURRENT_TIME_CONSTANT)

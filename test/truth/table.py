@@ -11,7 +11,10 @@ so ``-m`` cannot reach it)::
 One MoorDyn truth per (scenario, current, condition) serves every seed and both load-cell
 settings (the noise does not change the physics). Each run appends one JSON line to ``--out``
 as soon as it is done, and runs already there are skipped, so an interrupted table resumes.
-``--summary`` prints the Markdown table of a runs file.
+``--summary`` prints the Markdown table of a runs file. ``--truth-only`` computes the truths
+(into ``MOOR_TRUTH_CACHE``) without identifying; ``--drift SEED`` lets the current drift slowly
+(:class:`truth.harness.SlowCurrent` of that seed; the case is then named e.g. ``head-drift0``);
+``--cached-only`` skips the cases whose truth is not cached yet (no MoorDyn run).
 """
 
 import argparse
@@ -29,7 +32,8 @@ from moor_ros.model.integrity.sample import filter_current  # noqa: E402
 from moor_ros.model.scenario import load  # noqa: E402
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT  # noqa: E402
 from truth.evaluate import identify  # noqa: E402
-from truth.harness import sensed, trajectory, truth_scenario  # noqa: E402
+from truth.harness import cached, sensed, SlowCurrent, trajectory  # noqa: E402
+from truth.harness import truth_scenario  # noqa: E402
 
 CURRENTS = {'head': 0.0, 'oblique': 30.0}
 """Current cases: degrees the current is turned from the scenario's own (head) direction."""
@@ -84,18 +88,30 @@ def run(args) -> None:
     """Run the cases and append one JSON line each to ``args.out``."""
     out = Path(args.out)
     done = _done(out)
+    drift = None if args.drift is None else SlowCurrent(seed=args.drift)
     for scenario_name in args.scenario:
-        for case in args.current:
-            current = _current(scenario_name, case)
+        for steady in args.current:
+            current = _current(scenario_name, steady)
+            case = steady if drift is None else f'{steady}-drift{drift.seed}'
             for condition in _conditions(scenario_name, args.conditions):
                 pending = [(lc, seed) for lc in args.load_cells for seed in args.seeds
                            if _key(scenario_name, case, condition.label, lc, seed) not in done]
                 if not pending:
                     continue
                 duration = args.intact_duration if not condition.damaged else args.duration
+                if args.cached_only and not cached(scenario_name, condition, args.at, duration,
+                                                   current, drift=drift):
+                    print(f'{scenario_name} {case} {condition.label}: not cached, skipped',
+                          flush=True)
+                    continue
                 started = time.monotonic()
-                truth = trajectory(scenario_name, condition, args.at, duration, current)
+                truth = trajectory(scenario_name, condition, args.at, duration, current,
+                                   drift=drift)
                 sim_wall = time.monotonic() - started
+                if args.truth_only:
+                    print(f'{scenario_name} {case} {condition.label}: truth in {sim_wall:.0f} s '
+                          'wall', flush=True)
+                    continue
                 x0, y0, psi0 = truth.eta[truth.t < args.at][-1] if condition.damaged \
                     else truth.eta[0]
                 x1, y1, psi1 = truth.eta[-1]
@@ -173,6 +189,12 @@ def main(argv=None) -> int:
     parser.add_argument('--at', type=float, default=600.0, help='failure time [s]')
     parser.add_argument('--duration', type=float, default=1800.0, help='failure runs [s]')
     parser.add_argument('--intact-duration', type=float, default=2400.0, help='intact runs [s]')
+    parser.add_argument('--drift', type=int, metavar='SEED',
+                        help='the current drifts slowly (SlowCurrent of this seed)')
+    parser.add_argument('--truth-only', action='store_true',
+                        help='compute the truths (into MOOR_TRUTH_CACHE) without identifying')
+    parser.add_argument('--cached-only', action='store_true',
+                        help='skip the cases whose truth is not in MOOR_TRUTH_CACHE yet')
     parser.add_argument('--out', default='truth_runs.jsonl')
     parser.add_argument('--summary', metavar='RUNS', help='print the table of a runs file')
     args = parser.parse_args(argv)
