@@ -39,9 +39,9 @@ import tempfile
 
 from moor_ros.model.equilibrium import find_equilibrium
 from moor_ros.model.integrity.conditions import Condition, INTACT
-from moor_ros.model.integrity.field import SensorNoise
+from moor_ros.model.integrity.field import noisy_sample, SensorNoise
 from moor_ros.model.integrity.lowpass import LowPass
-from moor_ros.model.integrity.sample import filter_current, SensorSample
+from moor_ros.model.integrity.sample import filter_current
 from moor_ros.model.moordyn import LineRow, write
 from moor_ros.model.moordyn_scenario import from_system
 from moor_ros.model.scenario import load_raw, parse
@@ -580,32 +580,20 @@ def sensed(truth: Trajectory, seed: int = 0, load_cells: bool = True,
            noise: SensorNoise = SensorNoise()) -> list:
     """Return the sensors' readings of a truth (raw :class:`SensorSample` list, seeded noise).
 
-    As :meth:`moor_ros.model.integrity.field.FieldVessel.sample`: one draw of 8 + lines normals
+    The field vessel's noise model (:func:`moor_ros.model.integrity.field.noisy_sample`, as
+    :meth:`~moor_ros.model.integrity.field.FieldVessel.sample`): one draw of 8 + lines normals
     per sample whether or not load cells are read; the load cells' noise is relative to each
-    line's fairlead tension at t = 0 (a failed line reads 0 plus noise).
+    line's fairlead tension at t = 0 (a failed line reads 0 plus noise); no anemometer.
     """
     rng = np.random.default_rng(seed)
     names = truth.names
-    ranges = truth.tensions[0]
-    out = []
-    for k in range(len(truth.t)):
-        e = rng.standard_normal(8 + len(names))
-        x, y, psi = (float(v) for v in truth.eta[k])
-        u, v, r = (float(a) for a in truth.nu[k])
-        cx, cy = (float(a) for a in truth.current[k])
-        pose = (x + noise.position * e[0], y + noise.position * e[1],
-                psi + math.radians(noise.heading) * e[2])
-        velocity = (u + noise.velocity * e[3], v + noise.velocity * e[4],
-                    r + math.radians(noise.yaw_rate) * e[5])
-        meter = (cx + noise.current * e[6], cy + noise.current * e[7])
-        readings = {}
-        if load_cells:
-            readings = {name: float(truth.tensions[k, i] + noise.tension * ranges[i] * e[8 + i])
-                        for i, name in enumerate(names)}
-        out.append(SensorSample(t=float(truth.t[k]), pose=tuple(float(a) for a in pose),
-                                velocity=tuple(float(a) for a in velocity),
-                                current=tuple(float(a) for a in meter), tensions=readings))
-    return out
+    ranges = dict(zip(names, truth.tensions[0].tolist()))
+    tensions = truth.tensions.tolist()
+    return [noisy_sample(noise, rng, t, pose, velocity, current, names,
+                         dict(zip(names, tensions[k])) if load_cells else None, ranges)
+            for k, (t, pose, velocity, current) in enumerate(zip(
+                truth.t.tolist(), truth.eta.tolist(), truth.nu.tolist(),
+                truth.current.tolist()))]
 
 
 def _condition(failure) -> Condition:

@@ -73,6 +73,53 @@ NO_NOISE = SensorNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 WIND_STREAM = 20  # the anemometer's noise: numpy Generator seeded (seed, WIND_STREAM)
 
 
+def noisy_sample(noise: SensorNoise, rng, t: float, pose, velocity, current, line_names=(),
+                 tensions=None, ranges=None, wind=None, wind_rng=None) -> SensorSample:
+    """Return what the sensors read of the true values at ``t``, with seeded Gaussian noise.
+
+    The one noise model of the field vessel and of the MoorDyn-truth harness (test/truth/).
+    Draws ``8 + len(line_names)`` standard normals from ``rng`` whether or not the load cells
+    are read, so the sequence does not depend on them (x, y, heading, u, v, r, cx, cy, then
+    one per line); the anemometer draws 2 from ``wind_rng``, a stream of its own.
+
+    Args:
+        noise: the noise levels.
+        rng: the numpy Generator of the readings.
+        t: sensor time [s].
+        pose: true (x [m], y [m], psi [rad]).
+        velocity: true velocity over ground, body frame (u, v [m/s], r [rad/s]).
+        current: true current (cx, cy) [m/s].
+        line_names: the nominal lines, in the order of their draws.
+        tensions: ``{line: true fairlead tension [N]}`` (a line not in it reads 0 plus noise),
+            or None: no load cells read (empty tensions).
+        ranges: ``{line: load cell range [N]}``, the scale of :attr:`SensorNoise.tension`.
+        wind: true wind (wx, wy) [m/s], read with ``wind_rng``; None: no anemometer.
+        wind_rng: the anemometer's numpy Generator.
+    """
+    e = rng.standard_normal(8 + len(line_names))
+    x, y, psi = pose
+    u, v, r = velocity
+    reading = (x + noise.position * e[0], y + noise.position * e[1],
+               psi + math.radians(noise.heading) * e[2])
+    over_ground = (u + noise.velocity * e[3], v + noise.velocity * e[4],
+                   r + math.radians(noise.yaw_rate) * e[5])
+    meter = (current[0] + noise.current * e[6], current[1] + noise.current * e[7])
+    readings = {}
+    if tensions is not None:
+        for k, name in enumerate(line_names):
+            readings[name] = float(tensions.get(name, 0.0)
+                                   + noise.tension * ranges[name] * float(e[8 + k]))
+    anemometer = None
+    if wind is not None:
+        w = wind_rng.standard_normal(2)
+        anemometer = tuple(float(a) for a in (wind[0] + noise.wind * w[0],
+                                              wind[1] + noise.wind * w[1]))
+    return SensorSample(t=t, pose=tuple(float(a) for a in reading),
+                        velocity=tuple(float(a) for a in over_ground),
+                        current=tuple(float(a) for a in meter), tensions=readings,
+                        wind=anemometer)
+
+
 @dataclass(frozen=True)
 class ModelMismatch:
     """How the real vessel differs from the nominal model.
@@ -333,29 +380,16 @@ class FieldVessel:
         With seeded Gaussian noise; the same number of draws with or without ``tensions``, so
         the sequence does not depend on it.
         """
-        n = self.noise
-        e = self._rng.standard_normal(8 + len(self.line_names))
         x = self._state
         psi = float(x[5])
         c, s = math.cos(psi), math.sin(psi)
         cx, cy = float(self.system.current[0]), float(self.system.current[1])
-        pose = (float(x[3]) + n.position * e[0], float(x[4]) + n.position * e[1],
-                psi + math.radians(n.heading) * e[2])
-        velocity = (float(x[0]) + c * cx + s * cy + n.velocity * e[3],
-                    float(x[1]) - s * cx + c * cy + n.velocity * e[4],
-                    float(x[2]) + math.radians(n.yaw_rate) * e[5])
-        current = (cx + n.current * e[6], cy + n.current * e[7])
-        scenario, w = self.system.scenario, self._wind_rng.standard_normal(2)
-        wind = (scenario.wind_speed * math.cos(scenario.wind_direction) + n.wind * w[0],
-                scenario.wind_speed * math.sin(scenario.wind_direction) + n.wind * w[1])
-        readings = {}
-        if tensions:
-            true = dict(zip((line.name for line in self.system.lines),
-                            self.system.fairlead_tensions(x)))
-            for k, name in enumerate(self.line_names):
-                readings[name] = (true.get(name, 0.0)
-                                  + n.tension * self._range[name] * float(e[8 + k]))
-        return SensorSample(t=self._t, pose=tuple(float(v) for v in pose),
-                            velocity=tuple(float(v) for v in velocity),
-                            current=tuple(float(v) for v in current), tensions=readings,
-                            wind=tuple(float(v) for v in wind))
+        scenario = self.system.scenario
+        wind = (scenario.wind_speed * math.cos(scenario.wind_direction),
+                scenario.wind_speed * math.sin(scenario.wind_direction))
+        true = dict(zip((line.name for line in self.system.lines),
+                        self.system.fairlead_tensions(x))) if tensions else None
+        return noisy_sample(self.noise, self._rng, self._t, (float(x[3]), float(x[4]), psi),
+                            (float(x[0]) + c * cx + s * cy, float(x[1]) - s * cx + c * cy,
+                             float(x[2])), (cx, cy), self.line_names, true, self._range,
+                            wind, self._wind_rng)
