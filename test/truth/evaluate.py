@@ -31,6 +31,8 @@ class Outcome:
         first_event: sensor time the state first became ``event`` (NaN when never).
         final_state: the identifier's state at the end.
         residuals: ``{condition key: residual}`` at the end.
+        events: how many times the state became ``event`` (an intact run's false alarms).
+        event_s: sensor time spent in ``event`` [s] (between the updates that reported it).
     """
 
     truth: str
@@ -41,6 +43,8 @@ class Outcome:
     first_event: float
     final_state: str
     residuals: dict
+    events: int = 0
+    event_s: float = 0.0
 
 
 def identify(scenario_name: str, samples, failure: Condition = INTACT,
@@ -51,14 +55,20 @@ def identify(scenario_name: str, samples, failure: Condition = INTACT,
     integrity.use(scenario, IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length))
     verdict, previous = None, None
     label, correct, delay, false, first_event = None, False, math.nan, 0, math.nan
+    events, event_s, last_t = 0, 0.0, None
 
     def scenario_for(sample):
         cx, cy = sample.current
         return with_current(scenario, math.hypot(cx, cy), math.atan2(cy, cx))
 
     for sample, verdict, _ in replay(integrity, iter(samples), scenario_for):
+        if previous == 'event':
+            event_s += sample.t - last_t
+        if verdict.state == 'event' and previous != 'event':
+            events += 1
         if verdict.state == 'event' and math.isnan(first_event):
             first_event = sample.t
+        last_t = sample.t
         if verdict.state == 'identified' and previous != 'identified':
             label = verdict.label
             truth_then = failure if verdict.first_reached >= at_s else INTACT
@@ -70,4 +80,5 @@ def identify(scenario_name: str, samples, failure: Condition = INTACT,
         previous = verdict.state
     residuals = dict(verdict.residuals) if verdict is not None else {}
     return Outcome(failure.label, label, correct, delay, false, first_event,
-                   verdict.state if verdict is not None else 'learning', residuals)
+                   verdict.state if verdict is not None else 'learning', residuals, events,
+                   event_s)

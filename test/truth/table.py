@@ -131,7 +131,8 @@ def run(args) -> None:
                            'duration_s': duration, 'verdict': outcome.verdict,
                            'correct': outcome.correct, 'delay_s': _num(outcome.delay),
                            'false': outcome.false, 'first_event_s': _num(outcome.first_event),
-                           'final_state': outcome.final_state,
+                           'final_state': outcome.final_state, 'events': outcome.events,
+                           'event_s': outcome.event_s,
                            'residual_true': _num(outcome.residuals.get(condition.key,
                                                                        math.nan)),
                            'best': [[k, round(r, 3)] for k, r in ranked[:3]],
@@ -167,6 +168,9 @@ def summary(path: Path) -> str:
         false = sum(d['false'] for d in docs)
         states = sorted({d['final_state'] for d in docs if not d['correct']})
         verdict = f'{len(good)}/{n}' + (f' (others: {", ".join(states)})' if states else '')
+        if condition == 'intact' and all('events' in d for d in docs):
+            verdict += (f'; {sum(d["events"] for d in docs)} events, '
+                        f'{sum(d["event_s"] for d in docs):.0f} s in event')
         best = docs[0]['best']
         residuals = ', '.join(f'{k} {r:.2f}' for k, r in best)
         moved = f'{docs[0]["moved_m"]:.0f} m, {docs[0]["turned_deg"]:.1f}°'
