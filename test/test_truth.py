@@ -14,7 +14,9 @@ import time
 
 from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.bag import BagReader
-from moor_ros.model.integrity.conditions import Condition
+from moor_ros.model.integrity.conditions import Condition, INTACT
+from moor_ros.model.integrity.field import SensorNoise
+import numpy as np
 from moor_ros.ros import topics
 from moor_ros.ros.dds import loopback_environment
 from nav_msgs.msg import Odometry
@@ -23,7 +25,7 @@ from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 from truth.bag import ODOM, TENSION, write_bag
 from truth.evaluate import identify
-from truth.harness import Hull, run_case, trajectory
+from truth.harness import _key, Hull, run_case, SlowCurrent, trajectory, TruthSettings
 
 pytestmark = pytest.mark.timeout(600)
 
@@ -43,6 +45,24 @@ def test_the_truth_hull_tables_are_symmetric_and_oppose_a_head_current():
         a, b = hull.coefficients(alpha), hull.coefficients(-alpha)
         assert (b[0], b[1], b[2]) == pytest.approx((a[0], -a[1], -a[2]), rel=1e-12)
     assert hull.coefficients(math.pi / 2)[1] > 0.5  # beam flow: the lateral peak (~0.65)
+
+
+def test_the_slowly_varying_current_stays_in_its_band_and_is_keyed_by_its_seed():
+    drift = SlowCurrent(seed=3)
+    at = drift.function(1.0, 180.0)
+    t = np.arange(-300.0, 21600.0, 30.0)
+    speed, direction = np.array([at(x) for x in t]).T
+    assert np.all(np.abs(speed - 1.0) <= 0.12 + 1e-12)
+    assert np.all(np.abs(direction - 180.0) <= 12.0 + 1e-9)
+    assert speed.max() - speed.min() > 0.08  # it does drift
+    # and slowly: no faster than its shortest period allows (20 min: 3.8 % a minute)
+    assert np.abs(np.diff(speed)).max() <= 30.0 * 0.12 * 2.0 * math.pi / 1200.0
+    assert at(1234.5) == SlowCurrent(seed=3).function(1.0, 180.0)(1234.5)
+    # the truth's cache key: the drift's seed is in it, the sensors' noise is not
+    def key(drift, noise=SensorNoise()):
+        return _key('paper-g2', INTACT, 600.0, 21600.0, None, TruthSettings(noise=noise), drift)
+    assert key(drift) == key(SlowCurrent(seed=3), SensorNoise(position=3.0))
+    assert key(drift) != key(SlowCurrent(seed=4)) and key(None) != key(drift)
 
 
 def test_a_moordyn_line_failure_is_identified_with_load_cells_and_bagged(tmp_path):

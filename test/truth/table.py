@@ -33,7 +33,7 @@ from moor_ros.model.scenario import load  # noqa: E402
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT  # noqa: E402
 from truth.evaluate import identify  # noqa: E402
 from truth.harness import cached, sensed, SlowCurrent, trajectory  # noqa: E402
-from truth.harness import truth_scenario  # noqa: E402
+from truth.harness import truth_scenario, TruthSettings  # noqa: E402
 
 CURRENTS = {'head': 0.0, 'oblique': 30.0}
 """Current cases: degrees the current is turned from the scenario's own (head) direction."""
@@ -89,6 +89,8 @@ def run(args) -> None:
     out = Path(args.out)
     done = _done(out)
     drift = None if args.drift is None else SlowCurrent(seed=args.drift)
+    settings = TruthSettings() if args.dt_moordyn is None else \
+        TruthSettings(dt_moordyn=args.dt_moordyn)
     for scenario_name in args.scenario:
         for steady in args.current:
             current = _current(scenario_name, steady)
@@ -100,13 +102,13 @@ def run(args) -> None:
                     continue
                 duration = args.intact_duration if not condition.damaged else args.duration
                 if args.cached_only and not cached(scenario_name, condition, args.at, duration,
-                                                   current, drift=drift):
+                                                   current, settings, drift):
                     print(f'{scenario_name} {case} {condition.label}: not cached, skipped',
                           flush=True)
                     continue
                 started = time.monotonic()
                 truth = trajectory(scenario_name, condition, args.at, duration, current,
-                                   drift=drift)
+                                   settings, drift)
                 sim_wall = time.monotonic() - started
                 if args.truth_only:
                     print(f'{scenario_name} {case} {condition.label}: truth in {sim_wall:.0f} s '
@@ -131,6 +133,7 @@ def run(args) -> None:
                            'duration_s': duration, 'verdict': outcome.verdict,
                            'correct': outcome.correct, 'delay_s': _num(outcome.delay),
                            'false': outcome.false, 'first_event_s': _num(outcome.first_event),
+                           'dt_moordyn': settings.dt_moordyn,
                            'final_state': outcome.final_state, 'events': outcome.events,
                            'event_s': outcome.event_s,
                            'residual_true': _num(outcome.residuals.get(condition.key,
@@ -195,6 +198,8 @@ def main(argv=None) -> int:
     parser.add_argument('--intact-duration', type=float, default=2400.0, help='intact runs [s]')
     parser.add_argument('--drift', type=int, metavar='SEED',
                         help='the current drifts slowly (SlowCurrent of this seed)')
+    parser.add_argument('--dt-moordyn', type=float, metavar='S',
+                        help="MoorDyn's time step (default TruthSettings': 0.005 s)")
     parser.add_argument('--truth-only', action='store_true',
                         help='compute the truths (into MOOR_TRUTH_CACHE) without identifying')
     parser.add_argument('--cached-only', action='store_true',
