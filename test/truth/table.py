@@ -161,7 +161,13 @@ def summary(path: Path) -> str:
     out = ['| scenario | current | truth | load cells | moved | identified (seeds) | '
            'after the failure [s] | false | final residuals (best three) |',
            '|---|---|---|---|---|---|---|---|---|']
-    for (scenario, current, condition, lc), docs in rows.items():
+    def order(key):  # by system and current; line failures, buoy losses, intact; cells first
+        scenario, current, condition, lc = key
+        kind = 2 if condition == 'intact' else 1 if 'buoy' in condition else 0
+        return scenario, current, kind, condition, not lc
+
+    for (scenario, current, condition, lc), docs in sorted(rows.items(),
+                                                           key=lambda kv: order(kv[0])):
         docs.sort(key=lambda d: d['seed'])
         n = len(docs)
         good = [d for d in docs if d['correct']]
