@@ -16,10 +16,10 @@ from graph_helpers import closing, Listener, node_process, processes
 from moor_ros.bag import BagReader
 from moor_ros.model.integrity.conditions import Condition, INTACT
 from moor_ros.model.integrity.field import SensorNoise
-import numpy as np
 from moor_ros.ros import topics
 from moor_ros.ros.dds import loopback_environment
 from nav_msgs.msg import Odometry
+import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
@@ -58,6 +58,7 @@ def test_the_slowly_varying_current_stays_in_its_band_and_is_keyed_by_its_seed()
     # and slowly: no faster than its shortest period allows (20 min: 3.8 % a minute)
     assert np.abs(np.diff(speed)).max() <= 30.0 * 0.12 * 2.0 * math.pi / 1200.0
     assert at(1234.5) == SlowCurrent(seed=3).function(1.0, 180.0)(1234.5)
+
     # the truth's cache key: the drift's seed is in it, the sensors' noise is not
     def key(drift, noise=SensorNoise()):
         return _key('paper-g2', INTACT, 600.0, 21600.0, None, TruthSettings(noise=noise), drift)

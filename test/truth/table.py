@@ -161,6 +161,7 @@ def summary(path: Path) -> str:
     out = ['| scenario | current | truth | load cells | moved | identified (seeds) | '
            'after the failure [s] | false | final residuals (best three) |',
            '|---|---|---|---|---|---|---|---|---|']
+
     def order(key):  # by system and current; line failures, buoy losses, intact; cells first
         scenario, current, condition, lc = key
         kind = 2 if condition == 'intact' else 1 if 'buoy' in condition else 0
