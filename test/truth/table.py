@@ -11,7 +11,10 @@ so ``-m`` cannot reach it)::
 One MoorDyn truth per (scenario, current, condition) serves every seed and both load-cell
 settings (the noise does not change the physics). Each run appends one JSON line to ``--out``
 as soon as it is done, and runs already there are skipped, so an interrupted table resumes.
-``--summary`` prints the Markdown table of a runs file.
+``--summary`` prints the Markdown table of a runs file. ``--truth-only`` computes the truths
+(into ``MOOR_TRUTH_CACHE``) without identifying; ``--drift SEED`` lets the current drift slowly
+(:class:`truth.harness.SlowCurrent` of that seed; the case is then named e.g. ``head-drift0``);
+``--cached-only`` skips the cases whose truth is not cached yet (no MoorDyn run).
 """
 
 import argparse
@@ -29,7 +32,8 @@ from moor_ros.model.integrity.sample import filter_current  # noqa: E402
 from moor_ros.model.scenario import load  # noqa: E402
 from moor_ros.monitor.current import CURRENT_TIME_CONSTANT  # noqa: E402
 from truth.evaluate import identify  # noqa: E402
-from truth.harness import sensed, trajectory, truth_scenario  # noqa: E402
+from truth.harness import cached, sensed, SlowCurrent, trajectory  # noqa: E402
+from truth.harness import truth_scenario, TruthSettings  # noqa: E402
 
 CURRENTS = {'head': 0.0, 'oblique': 30.0}
 """Current cases: degrees the current is turned from the scenario's own (head) direction."""
@@ -84,18 +88,32 @@ def run(args) -> None:
     """Run the cases and append one JSON line each to ``args.out``."""
     out = Path(args.out)
     done = _done(out)
+    drift = None if args.drift is None else SlowCurrent(seed=args.drift)
+    settings = TruthSettings() if args.dt_moordyn is None else \
+        TruthSettings(dt_moordyn=args.dt_moordyn)
     for scenario_name in args.scenario:
-        for case in args.current:
-            current = _current(scenario_name, case)
+        for steady in args.current:
+            current = _current(scenario_name, steady)
+            case = steady if drift is None else f'{steady}-drift{drift.seed}'
             for condition in _conditions(scenario_name, args.conditions):
                 pending = [(lc, seed) for lc in args.load_cells for seed in args.seeds
                            if _key(scenario_name, case, condition.label, lc, seed) not in done]
                 if not pending:
                     continue
                 duration = args.intact_duration if not condition.damaged else args.duration
+                if args.cached_only and not cached(scenario_name, condition, args.at, duration,
+                                                   current, settings, drift):
+                    print(f'{scenario_name} {case} {condition.label}: not cached, skipped',
+                          flush=True)
+                    continue
                 started = time.monotonic()
-                truth = trajectory(scenario_name, condition, args.at, duration, current)
+                truth = trajectory(scenario_name, condition, args.at, duration, current,
+                                   settings, drift)
                 sim_wall = time.monotonic() - started
+                if args.truth_only:
+                    print(f'{scenario_name} {case} {condition.label}: truth in {sim_wall:.0f} s '
+                          'wall', flush=True)
+                    continue
                 x0, y0, psi0 = truth.eta[truth.t < args.at][-1] if condition.damaged \
                     else truth.eta[0]
                 x1, y1, psi1 = truth.eta[-1]
@@ -115,7 +133,9 @@ def run(args) -> None:
                            'duration_s': duration, 'verdict': outcome.verdict,
                            'correct': outcome.correct, 'delay_s': _num(outcome.delay),
                            'false': outcome.false, 'first_event_s': _num(outcome.first_event),
-                           'final_state': outcome.final_state,
+                           'dt_moordyn': settings.dt_moordyn,
+                           'final_state': outcome.final_state, 'events': outcome.events,
+                           'event_s': outcome.event_s,
                            'residual_true': _num(outcome.residuals.get(condition.key,
                                                                        math.nan)),
                            'best': [[k, round(r, 3)] for k, r in ranked[:3]],
@@ -141,7 +161,14 @@ def summary(path: Path) -> str:
     out = ['| scenario | current | truth | load cells | moved | identified (seeds) | '
            'after the failure [s] | false | final residuals (best three) |',
            '|---|---|---|---|---|---|---|---|---|']
-    for (scenario, current, condition, lc), docs in rows.items():
+
+    def order(key):  # by system and current; line failures, buoy losses, intact; cells first
+        scenario, current, condition, lc = key
+        kind = 2 if condition == 'intact' else 1 if 'buoy' in condition else 0
+        return scenario, current, kind, condition, not lc
+
+    for (scenario, current, condition, lc), docs in sorted(rows.items(),
+                                                           key=lambda kv: order(kv[0])):
         docs.sort(key=lambda d: d['seed'])
         n = len(docs)
         good = [d for d in docs if d['correct']]
@@ -151,6 +178,9 @@ def summary(path: Path) -> str:
         false = sum(d['false'] for d in docs)
         states = sorted({d['final_state'] for d in docs if not d['correct']})
         verdict = f'{len(good)}/{n}' + (f' (others: {", ".join(states)})' if states else '')
+        if condition == 'intact' and all('events' in d for d in docs):
+            verdict += (f'; {sum(d["events"] for d in docs)} events, '
+                        f'{sum(d["event_s"] for d in docs):.0f} s in event')
         best = docs[0]['best']
         residuals = ', '.join(f'{k} {r:.2f}' for k, r in best)
         moved = f'{docs[0]["moved_m"]:.0f} m, {docs[0]["turned_deg"]:.1f}°'
@@ -173,6 +203,14 @@ def main(argv=None) -> int:
     parser.add_argument('--at', type=float, default=600.0, help='failure time [s]')
     parser.add_argument('--duration', type=float, default=1800.0, help='failure runs [s]')
     parser.add_argument('--intact-duration', type=float, default=2400.0, help='intact runs [s]')
+    parser.add_argument('--drift', type=int, metavar='SEED',
+                        help='the current drifts slowly (SlowCurrent of this seed)')
+    parser.add_argument('--dt-moordyn', type=float, metavar='S',
+                        help="MoorDyn's time step (default TruthSettings': 0.005 s)")
+    parser.add_argument('--truth-only', action='store_true',
+                        help='compute the truths (into MOOR_TRUTH_CACHE) without identifying')
+    parser.add_argument('--cached-only', action='store_true',
+                        help='skip the cases whose truth is not in MOOR_TRUTH_CACHE yet')
     parser.add_argument('--out', default='truth_runs.jsonl')
     parser.add_argument('--summary', metavar='RUNS', help='print the table of a runs file')
     args = parser.parse_args(argv)
