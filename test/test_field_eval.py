@@ -3,6 +3,7 @@
 """`moor field-eval`: the identification on a simulated sensor stream, without ROS."""
 
 import ast
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -54,6 +55,25 @@ def test_intact_run_identifies_nothing(capsys):
     assert run['injected'] == [] and run['true_condition'] == 'intact'
     assert run['identified'] is None and run['false_identifications'] == 0
     assert run['final_state'] == 'intact'
+
+
+def test_the_table_marks_an_intact_run_as_nothing_to_identify():
+    """Check the ``ok`` column: ``-`` for an intact run, ``yes``/``loc``/``no`` for a failure."""
+    nan = math.nan
+    intact = field_eval.RunResult(
+        injected=(), true_condition='intact', identified=None, correct=False,
+        first_reached=nan, declared=nan, delay=nan, false_identifications=0, events=0,
+        first_event=nan, event_time=nan, final_state='intact', final_message='', residual_true=nan,
+        runner_up=(None, nan), best_two=(), undetectable=(), candidates=(), located=False, seed=0,
+        signature_currents=(), simulated=600.0, failure='', wall=1.0)
+    assert field_eval.run_line(intact).split()[:3] == ['intact', '-', '-']
+    missed = dataclasses.replace(intact, injected=((300.0, 'line3 failed'),),
+                                 true_condition='line3 failed', final_state='event')
+    assert field_eval.run_line(missed).split()[3] == 'no'
+    located = dataclasses.replace(missed, located=True)
+    assert field_eval.run_line(located).split()[3] == 'loc'
+    found = dataclasses.replace(missed, identified='line3 failed', correct=True)
+    assert field_eval.run_line(found).split()[4] == 'yes'
 
 
 def test_seeds_repeat_every_run_with_the_next_noise_seeds(capsys):

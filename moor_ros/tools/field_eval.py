@@ -334,7 +334,8 @@ def run_line(result: RunResult) -> str:
     injected = ', '.join(f'{c}@{at:g}' for at, c in result.injected) or 'intact'
     runner = f'{result.runner_up[0]} {f(result.runner_up[1], ".2f")}' \
         if result.runner_up[0] else '-'
-    ok = 'yes' if result.correct else ('loc' if result.located else 'no')
+    ok = '-' if not result.injected else (  # an intact run has nothing to identify
+        'yes' if result.correct else ('loc' if result.located else 'no'))
     return (f'{injected:<26} {result.identified or "-":<20} {ok:<3}'
             f' {f(result.first_reached):>6} {f(result.declared):>6} {f(result.delay):>5}'
             f' {result.false_identifications:>5} {result.final_state:<11}'
