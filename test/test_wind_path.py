@@ -122,6 +122,31 @@ def test_a_value_gone_stale_during_an_analysis_keeps_the_source_it_was_analysed_
     assert float(values['wind_speed_used']) == pytest.approx(0.0, abs=1e-12)
 
 
+def test_a_measured_value_within_the_rebuild_step_of_the_scenarios_is_named_measured():
+    """Check the source named when the measured current is the scenario's within a rebuild step.
+
+    The first analysis runs before any current message (the scenario's current); then a
+    measured current 0.002 m/s off the scenario's arrives: the cached scenario serves it, and the
+    status says ``measured (filtered)``, not ``scenario`` (CI once waited 120 s for that).
+    When it goes stale the status says ``scenario`` again.
+    """
+    sensors = _Sensors()
+    params = {'current_source': 'auto', 'current_timeout': 10.0}
+    current = CurrentInUse(sensors, params.__getitem__)
+    base = load(SCENARIO)
+    first = current.scenario(base, 'sensors')
+    assert first is base and current.values(first, 'sensors')['current_source'] == 'scenario'
+    vx, vy = base.current_speed * math.cos(base.current_direction), \
+        base.current_speed * math.sin(base.current_direction)
+    sensors.current = (vx + 0.002, vy)
+    served = current.scenario(base, 'sensors')
+    assert served is base  # within CURRENT_REBUILD: the same object
+    assert current.values(served, 'sensors')['current_source'] == 'measured (filtered)'
+    sensors.current = None  # no measurement any more
+    again = current.scenario(base, 'sensors')
+    assert again is base and current.values(again, 'sensors')['current_source'] == 'scenario'
+
+
 def test_the_sensor_inputs_filter_the_wind_and_refuse_bad_samples():
     """Check the wind's low-pass filter (own time constant) and its refusals, by reason."""
     sensors = SensorInputs(convert.MooringFrame(), 300.0, wind_time_constant=60.0)

@@ -34,6 +34,7 @@ WIND_TIME_CONSTANT = 150.0
 ``wind_time_constant``. Shorter than the current's: a wind changes in minutes. From trial runs of
 paper-g2-ocimf's 10-minute 10 m/s rise at 60, 150, 220 and 300 s: 60 s runs ahead of the
 vessel's slow turn, 300 s behind its drift (test/test_wind_identify.py)."""
+_HANDED_OUT_KEPT = 8  # scenarios whose source a status can still name (analyses in flight)
 CURRENT_REBUILD = 0.005  # [m/s] the analysis follows the filtered current in steps this small
 WIND_REBUILD = 0.05  # [m/s] the analysis follows the filtered wind in steps this small
 
@@ -59,7 +60,9 @@ class MeasuredInUse:
         self._apply = apply
         self._rebuild = rebuild
         self._cached = (None, None)  # ((base scenario, speed, direction), Scenario)
-        self._cached_measured = False  # whether the cached scenario is under the measured value
+        # (speed, direction) of the scenarios handed out lately -> whether each was handed out
+        # for the measured value (a cached scenario can serve both: within the rebuild step)
+        self._handed_out = {}
 
     def _filtered(self):
         return getattr(self._sensors, f'filtered_{self._what}')()
@@ -105,12 +108,19 @@ class MeasuredInUse:
                 math.hypot(key[1] * math.cos(key[2]) - speed * math.cos(direction),
                            key[1] * math.sin(key[2]) - speed * math.sin(direction))
                 <= self._rebuild if measured else (key[1], key[2]) == (speed, direction)):
-            return scenario
+            return self._hand_out(scenario, measured)
         scenario = base
         if (speed, direction) != self._base(base):
             scenario = self._apply(base, speed, direction)
         self._cached = ((base, speed, direction), scenario)
-        self._cached_measured = measured
+        return self._hand_out(scenario, measured)
+
+    def _hand_out(self, scenario: Scenario, measured: bool) -> Scenario:
+        key = self._base(scenario)
+        self._handed_out.pop(key, None)
+        self._handed_out[key] = measured
+        while len(self._handed_out) > _HANDED_OUT_KEPT:
+            self._handed_out.pop(next(iter(self._handed_out)))
         return scenario
 
     def values(self, scenario: Scenario, source: str) -> dict:
@@ -122,10 +132,8 @@ class MeasuredInUse:
         """
         speed, direction = self._base(scenario)
         w = self._what
-        built = self._cached[1]
-        text = (self._SOURCES[self._cached_measured]
-                if built is not None and self._base(built) == (speed, direction)
-                else self.source_text(source))
+        measured = self._handed_out.get((speed, direction))
+        text = (self.source_text(source) if measured is None else self._SOURCES[measured])
         return {f'{w}_source': text,
                 f'{w}_speed_used': f'{speed:.6f}',
                 f'{w}_direction_used_deg': f'{math.degrees(direction):.4f}',

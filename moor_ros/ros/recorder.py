@@ -245,6 +245,22 @@ class RecorderNode(Node):
         with self._lock:
             return dict(self._types)
 
+    def matched_publishers(self) -> Dict[str, int]:
+        """Return topic name to the number of publishers its subscription has matched.
+
+        A publisher that counts this recorder's subscription may not yet be matched by it (DDS
+        discovery runs both ways); what it publishes before is not received.
+        """
+        with self._lock:
+            subs = dict(self._topic_subs)
+        out = {}
+        for name, sub in subs.items():
+            try:
+                out[name] = sub.get_publisher_count()
+            except Exception:  # noqa: B902 - destroyed meanwhile (closing)
+                out[name] = 0
+        return out
+
     def message_counts(self) -> Dict[str, int]:
         """Return the number of messages received per recorded topic.
 

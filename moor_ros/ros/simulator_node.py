@@ -16,6 +16,7 @@ nominal intact one whatever fails; otherwise a failure re-publishes the damaged 
 the full state.
 """
 
+import collections
 import math
 import sys
 import time
@@ -108,6 +109,7 @@ class SimulatorNode(Node):
         self.nominal, self.condition = system, INTACT
         condition = next_condition(system.scenario, INTACT,
                                    {k: self.get_parameter(k).value for k in DAMAGE})
+        self.published = collections.Counter()  # publisher key -> samples published
         self._start(*self._engine(system, condition, None, 0.0), 0.0)
         self.condition = condition
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -119,6 +121,10 @@ class SimulatorNode(Node):
     def publishers(self) -> list:
         """The node's publishers, to check that a recorder has subscribed to all."""
         return list(self._pub.values())
+
+    def published_counts(self) -> dict:
+        """Return topic name to the number of samples published on it (clock, state, ...)."""
+        return {self._pub[key].topic_name: n for key, n in self.published.items() if n}
 
     def _declare_field_parameters(self):
         self.declare_parameter('sensors_only', False, ParameterDescriptor(
@@ -335,8 +341,10 @@ class SimulatorNode(Node):
         self._last_state = state
         self._published_t = t
         self._pub['clock'].publish(convert.clock(t))
+        self.published['clock'] += 1
         for key, msg in messages:
             self._pub[key].publish(msg)
+            self.published[key] += 1
         self._diagnose('OK', f'integrating, t = {t:.1f} s', t)
 
     def _messages(self, t, state) -> list:

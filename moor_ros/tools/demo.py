@@ -11,6 +11,7 @@ With ``field`` the simulator plays a real vessel (``sensors_only``, default nois
 given failures are injected at their simulated times (:mod:`moor_ros.tools.demo_field`).
 """
 
+import collections
 import math
 import os
 from pathlib import Path
@@ -63,6 +64,25 @@ def _wait_for_quiet(recorder, timeout=10.0):
             return
         last = counts
         time.sleep(0.3)
+
+
+def _matched(recorder, nodes, ours) -> bool:
+    """Tell whether the recorder and our publishers have matched each other, both ways.
+
+    Discovery runs both ways: a publisher that counts the recorder's subscription may not yet
+    be matched by it, and what it publishes before that is not received (seen once in CI: 6000
+    of 6001 states recorded; that run did not wait for this nor for :func:`_received`).
+    """
+    if not all(p.get_subscription_count() > 0 for node in nodes for p in node.publishers):
+        return False
+    matched = recorder.matched_publishers()
+    return all(matched.get(topic, 0) >= n for topic, n in ours.items())
+
+
+def _received(recorder, published) -> bool:
+    """Tell whether the recorder has received every sample the simulator published."""
+    counts = recorder.message_counts()
+    return all(counts.get(topic, 0) >= n for topic, n in published.items())
 
 
 def _spin(executor, stop):
@@ -166,9 +186,9 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
                                                              value=monitor_rate)],
                               context=context)
         nodes.append(monitor)
-        _wait_until(lambda: all(p.get_subscription_count() > 0
-                                for node in (simulator, monitor) for p in node.publishers),
-                    10.0)  # the recorder has subscribed: nothing is published unrecorded
+        ours = collections.Counter(p.topic_name for node in (simulator, monitor)
+                                   for p in node.publishers)
+        _wait_until(lambda: _matched(recorder, (simulator, monitor), ours), 10.0)
         executor.add_node(simulator)
         executor.add_node(monitor)
         running = True
@@ -193,6 +213,7 @@ def run_demo(scenario: str, overrides: dict, duration: float, output: str, time_
         executor.remove_node(simulator)
         for _ in range(20):  # the monitor's last update
             executor.spin_once(timeout_sec=0.01)
+        _wait_until(lambda: _received(recorder, simulator.published_counts()), 30.0)
         _wait_for_quiet(recorder)
         if progress is not None:
             progress.write('\n')
