@@ -131,6 +131,49 @@ def test_a_second_failure_after_a_first_is_identified_then_a_reset_learns_intact
           f'{end:.0f} s intact from {after[-1][0]:.0f} s')
 
 
+def test_after_an_unexplained_shift_the_identifier_learns_again_and_a_later_failure_is_found():
+    """paper-g2: two buoys lost at 400 s (no single condition explains it), line1 at 3700 s.
+
+    Offline as ``moor field-eval`` (no ``sequence``), ``unexplained_after`` 600 s to keep it
+    short. Measured (seed 1, 1 Hz): the event at 410 s, ``unexplained`` at 1010 s (89 m); the
+    vessel settled at 3190 s and the identifier learned again (intact from 3380 s); line1 failed
+    identified at +70 s. Before, the unexplained event never closed and line1 was never found.
+    The status stays WARN naming the unexplained shift until the operator's reset.
+    """
+    scenario = load('paper-g2')
+    vessel = FieldVessel(scenario.source, seed=1)
+    integrity = Integrity(_Logger(), compute=InProcess)
+    integrity.use(scenario, IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length,
+                                             unexplained_after=600.0))
+    both_buoys = Condition.from_spec('line3.buoy1').union(Condition.from_spec('line4.buoy1'))
+    line1 = Condition.from_spec('line1')
+    seen = []  # (t, state, label, status level, status message)
+    for sample, verdict, _ in replay(integrity, _stream(vessel, {400.0: both_buoys,
+                                                                 3700.0: line1}, 4100.0),
+                                     _scenario_for(scenario)):
+        level, message, _ = integrity_status(integrity.snapshot(failure=None))
+        seen.append((sample.t, verdict.state, verdict.label, level, message))
+    unexplained = [row for row in seen if row[1] == 'unexplained']
+    assert unexplained and 900.0 < unexplained[0][0] < 1200.0, [r[:2] for r in seen[::20]]
+    assert all(level == 'WARN' and 'learning again once the vessel has settled' in message
+               for _, _, _, level, message in unexplained), unexplained[-1]
+    again = [row for row in seen if row[0] > unexplained[-1][0] and row[0] < 3700.0]
+    assert again and again[0][1] == 'learning', again[:2]
+    assert 'again after an unexplained shift' in again[0][4], again[0]
+    intact = [row for row in again if row[1] == 'intact']
+    assert intact and intact[-1][0] > 3600.0, again[-3:]  # watching again before line1 fails
+    assert all(level == 'WARN' and 'unexplained shift from' in message
+               for _, _, _, level, message in intact), intact[-1]
+    found = [row for row in seen if row[1] == 'identified']
+    assert found and found[0][2] == line1.label and 3700.0 < found[0][0] <= 3700.0 + 300.0, \
+        found[:1]
+    assert [h['key'] for h in integrity.history] == ['unexplained', line1.key]
+    assert 400.0 <= integrity.history[0]['t'] < integrity.history[0]['declared_s'] < 1200.0
+    integrity.reset()
+    assert integrity.history == []
+    assert integrity.snapshot(failure=None).unexplained is None
+
+
 class _Recorder:
     """A signature computation that records the currents it is asked for (answers none)."""
 

@@ -30,6 +30,14 @@ damaged system and a new identifier learns on it, so a further failure is identi
 label is the combined condition's (``line1 failed, line3 failed``). :meth:`Integrity.reset`
 (the monitor's ``~/reset_integrity``, after a repair or a false alarm) goes back to the
 nominal scenario and learns again, once the vessel has settled.
+
+**After an unexplained shift.** A verdict ``unexplained`` (a shift no condition explains) goes
+to the history too (key :data:`UNEXPLAINED`); once the vessel has settled, judged on its pose
+less the intact response to the environment (weather that keeps moving it is no unrest), the
+identifier learns a new baseline on the same reference and watches again, also without
+``sequence``: an unexplained event that never closed would blind it to every later failure. The
+status stays WARN, naming the unexplained shift, until the operator's reset clears the history
+(:mod:`moor_ros.monitor.integrity_status`).
 """
 
 import dataclasses
@@ -56,6 +64,8 @@ RECOMPUTE_SPEED = 0.1  # [m/s] signatures are recomputed when the current moves 
 RECOMPUTE_TURN = math.radians(10.0)  # ... or turns this much [rad]
 UPDATE_INTERVAL = 10.0  # [s] sensor time between the verdicts of :func:`replay`
 JUDGING = ('event', 'identified', 'unexplained')  # states whose signatures are kept
+UNEXPLAINED = 'unexplained'  # the history's key of an unexplained shift
+RELEARN = ('reset', 'unexplained')  # pending references taken also without ``sequence``
 CACHE_SIZE = 16  # signature answers :class:`InProcess` keeps for the whole process
 CURRENT_SETTLED = 0.005  # [m/s] standard error of the filtered current the signatures wait for
 SETTLE_SHARE = 0.5  # a new reference waits for the vessel to move less than this share of the
@@ -262,9 +272,12 @@ class Integrity:
         replaces them, e.g. the verdict the caller has just had from :meth:`update`.
         """
         with self._lock:
+            unexplained = [h for h in self.history if h['key'] == UNEXPLAINED]
             mine = {'verdict': self.verdict, 'signatures': self.signatures,
                     'failure': self.failure, 'reference': self.reference,
-                    'sequence': self._values(), 'waiting': self.waiting}
+                    'sequence': self._values(), 'waiting': self.waiting,
+                    'unexplained': f'{unexplained[-1]["label"]} from {unexplained[-1]["t"]:.0f} s'
+                    if unexplained else None}
         mine['worker'] = self.worker_state
         mine.update(given)
         return IntegritySnapshot(**mine)
@@ -369,7 +382,7 @@ class Integrity:
             if self.identifier is None:
                 return None
             settling = self._pending is not None and self._raw is not None and (
-                self.sequence or self._pending[0] == 'reset')
+                self.sequence or self._pending[0] in RELEARN)
             # while the vessel settles for a new reference nothing is judged: no refits
             raw = self._raw if settling else self.identifier.update(t)
             self._raw = raw
@@ -379,13 +392,23 @@ class Integrity:
                 self.history.append({'t': raw.first_reached, 'key': total.key,
                                      'label': total.label, 'declared_s': raw.declared})
                 self._pending = ('identified', total)
+            elif raw.state == 'unexplained' and not self._judged:
+                self._judged = True
+                self.history.append({'t': raw.event_time, 'key': UNEXPLAINED,
+                                     'label': 'unexplained shift', 'declared_s': t})
+                self._pending = ('unexplained', self.reference)
             settled = None
-            if self._pending is not None and (self.sequence or self._pending[0] == 'reset'):
-                settled = self._settled()
+            if self._pending is not None and (self.sequence or self._pending[0] in RELEARN):
+                settled = self._settled(corrected=self._pending[0] == 'unexplained')
                 if settled is True:
                     self._logger.warning(f'integrity: the vessel has settled; watching the '
-                                         f'mooring as {self._pending[1].label}')
+                                         f'mooring as {self._pending[1].label}'
+                                         + (' again (after an unexplained shift)'
+                                            if self._pending[0] == 'unexplained' else ''))
+                    again = self._pending[0] == 'unexplained'
                     self._start(self._pending[1])
+                    if again:
+                        self.identifier.restart('again after an unexplained shift')
                     raw = self.identifier.update(t)
             self.verdict = self._published(raw, settled)
             return self.verdict
@@ -399,11 +422,15 @@ class Integrity:
             more = Condition.from_key(key)
         return self.reference.union(more)
 
-    def _settled(self):
-        """Return True when the vessel has settled for a new reference, else why not (a text)."""
+    def _settled(self, corrected: bool = False):
+        """Return True when the vessel has settled for a new reference, else why not (a text).
+
+        ``corrected``: judged on the pose less the intact response to the environment (after an
+        unexplained shift, in weather that keeps moving the vessel).
+        """
         s = self.settings
         window = 0.5 * s.baseline_lag
-        drift = self.identifier.drift(window)
+        drift = self.identifier.drift(window, corrected)
         if drift is None:
             return f'collecting {window:.0f} s of filtered pose to see it has settled'
         pose, tension = drift
@@ -411,6 +438,8 @@ class Integrity:
                 tension > SETTLE_SHARE * s.min_tension_change):
             return True
         text = f'moved {pose:.1f} m'
+        if corrected:
+            text += " beyond the environment's effect"
         if math.isfinite(tension):
             text += f', tensions {100.0 * tension:.1f} %'
         return f'{text} in the last {window:.0f} s'
@@ -421,6 +450,9 @@ class Integrity:
         if pending is not None and pending[0] == 'reset':
             return _learning(raw, f'reset by the operator: learning from the nominal scenario '
                                   f'once the vessel has settled ({settled})')
+        if pending is not None and pending[0] == 'unexplained' and raw.state == 'unexplained':
+            return dataclasses.replace(raw, message=f'{raw.message}; learning again once the '
+                                                    f'vessel has settled ({settled})')
         if raw.state == 'identified':
             total = self._total(raw.key)
             message = raw.message.replace(raw.label, total.label, 1)

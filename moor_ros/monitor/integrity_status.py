@@ -8,8 +8,9 @@ Level, message and values of the identifier's verdict (no ROS here;
 ERROR when a damaged condition is identified (with the damaged mooring's region and margin),
 while a damaged mooring is the reference (failures in sequence: the damage stays whatever the
 identifier of the next failure says) or the condition signatures could not be computed, WARN
-during an event, for an unexplained shift or while the signature worker is down (restarting),
-STALE while learning or without a verdict, else OK.
+during an event, for an unexplained shift (also after the identifier has learned again, until
+the operator's reset) or while the signature worker is down (restarting), STALE while learning
+or without a verdict, else OK.
 """
 
 from dataclasses import dataclass
@@ -40,6 +41,9 @@ class IntegritySnapshot:
         worker: why the signature worker is down (restarting), or None.
         expected_s: while there are no signatures (and no failure), about how long they take
             [s] (:func:`~moor_ros.model.integrity.signatures.expected_seconds`), or None.
+        unexplained: the latest unexplained shift of the history, for people (``unexplained
+            shift from 410 s``), or None: the status stays WARN after the identifier has
+            learned again, until the operator's reset clears the history.
     """
 
     verdict: object = None
@@ -52,6 +56,7 @@ class IntegritySnapshot:
     waiting: str = None
     worker: str = None
     expected_s: float = None
+    unexplained: str = None
 
 
 def integrity_status(snapshot: IntegritySnapshot) -> tuple:
@@ -102,6 +107,10 @@ def integrity_status(snapshot: IntegritySnapshot) -> tuple:
         message = f'{reference.label} (the reference now): {message}'
         if stability is not None:
             message += f'; damaged mooring in region {stability.region}'
+    if snapshot.unexplained and level in ('OK', 'STALE'):
+        level = 'WARN'
+        message = (f'{message}; {snapshot.unexplained} before, not identified '
+                   f'(~/reset_integrity clears it)')
     if worker:
         values['worker'] = worker
         if level in ('OK', 'STALE'):

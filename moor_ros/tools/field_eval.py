@@ -169,6 +169,8 @@ class RunResult:
         simulated: simulated time reached [s].
         failure: why the integration stopped early ('' when it did not).
         wall: wall time of the run [s].
+        state_time: sensor time spent in each state [s], ``{state: seconds}`` (each update's
+            state held until the next): how quiet a run was, beyond its count of events.
     """
 
     injected: tuple
@@ -195,6 +197,7 @@ class RunResult:
     simulated: float
     failure: str
     wall: float
+    state_time: dict = dataclasses.field(default_factory=dict)
 
 
 def _truth(injections, t):
@@ -248,7 +251,7 @@ def run_one(scenario, injections, settings: RunSettings) -> RunResult:
     integrity = Integrity(compute=InProcess)
     integrity.use(scenario, IdentifySettings(heading_length=0.5 * scenario.vessel.hull.length))
     current_filter = LowPass(CURRENT_TIME_CONSTANT)
-    computed, verdict, t = [], None, 0.0
+    computed, verdict, t, state_time = [], None, 0.0, {}
     declared, previous, false, events, first_event = math.nan, None, 0, 0, math.nan
     identified, correct, delay = None, False, math.nan
     weather = None if settings.weather.steady else \
@@ -256,6 +259,8 @@ def run_one(scenario, injections, settings: RunSettings) -> RunResult:
     for sample, verdict, requested in replay(
             integrity, _samples(vessel, injections, settings, current_filter, weather),
             lambda sample: with_current(scenario, *_current(sample))):
+        if previous is not None:
+            state_time[previous] = state_time.get(previous, 0.0) + sample.t - t
         t = sample.t
         if verdict.state == 'identified' and previous != 'identified':
             declared = t
@@ -294,7 +299,7 @@ def run_one(scenario, injections, settings: RunSettings) -> RunResult:
         candidates=candidates, located=not correct and _located(verdict, truth),
         seed=settings.seed, signature_currents=tuple(computed), simulated=vessel.t,
         failure=vessel.failure or '',
-        wall=time.monotonic() - started)
+        wall=time.monotonic() - started, state_time=state_time)
 
 
 def _located(verdict, truth) -> bool:

@@ -35,8 +35,10 @@ predicted shift history (:mod:`moor_ros.model.integrity.signatures`).
    come to rest (``settle_time``, ``settle_share``) each condition's new equilibrium must also
    match the shift (:meth:`.SignatureFit.equilibrium_residuals`): the residual is the larger of
    the two, so an overshoot peak the vessel did not make no longer explains it. A shift that no
-   condition explains for ``unexplained_after`` seconds is reported as unexplained. A verdict is
-   never revised automatically (a broken line does not heal).
+   condition explains for ``unexplained_after`` seconds is reported as unexplained (the
+   monitor's policy then learns again once the vessel has settled:
+   :class:`~moor_ros.monitor.integrity.Integrity`). A verdict is never revised automatically
+   (a broken line does not heal).
 6. **Undetectable** conditions (a predicted peak shift below twice ``min_shift`` and, without
    load cells, no tension signature) are reported as such with their numbers, never guessed.
 """
@@ -543,20 +545,27 @@ class Identifier:
         band = s.min_shift + s.settle_share * float(np.linalg.norm(shifts[-1]))
         return bool(np.linalg.norm(recent - shifts[-1], axis=1).max() <= band)
 
-    def drift(self, window: float) -> tuple:
+    def drift(self, window: float, corrected: bool = False) -> tuple:
         """How far the filtered pose and tensions moved over the last ``window`` seconds.
 
         (pose [m]: the largest weighted distance of a filtered pose of the window from its
         newest, heading scaled by ``heading_length``; tensions [-]: the same for the fairlead
         tensions relative to the intact ones, NaN without signatures or load cells), or None
         while the history does not cover the window. What the monitor asks before it takes a
-        new reference (:class:`~moor_ros.monitor.integrity.Integrity`).
+        new reference (:class:`~moor_ros.monitor.integrity.Integrity`). ``corrected``: the
+        poses less the intact response to the environment predicted for each (what is left
+        when the weather moves the vessel; as they are without signatures).
         """
         times = np.asarray(self._hist_t)
         if not self._hist_t or self._pose.t - times[0] < window:
             return None
         keep = times >= self._pose.t - window
         poses = np.vstack([p for p, k in zip(self._hist_pose, keep) if k] + [self._pose.value])
+        if corrected:
+            self._sync_response()
+            if self._response is not None and len(self._hist_response) == len(self._hist_t):
+                poses = poses - np.vstack([r for r, k in zip(self._hist_response, keep) if k]
+                                          + [self._response_now()])
         pose = float(np.linalg.norm((poses - poses[-1]) * self._weights, axis=1).max())
         tension = math.nan
         if self.signatures is not None and self._tension.value is not None:
