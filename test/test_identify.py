@@ -269,17 +269,25 @@ def _position_only(settings, magnitude, slower, failure=1200.0, duration=3000.0,
     It moves ``magnitude`` times ``drift`` (default the model's line2 failed), ``slower`` times
     more slowly than the model's transient; no load cells.
     """
+    return _noisy_stream(_two_failures(), settings, lambda lag: magnitude * drift * (
+        1.0 - math.exp(-lag / (slower * DRIFT_TAU))), failure, duration, seed, 10.0)
+
+
+def _noisy_stream(signatures, settings, path, failure, duration, seed, every):
+    """Return [(t, Verdict)] every ``every`` s of a vessel shifted ``path(lag)`` from failure.
+
+    One noisy pose (NOISE) a second from the intact pose, the current steady; no load cells.
+    """
     rng = np.random.default_rng(seed)
     ident = Identifier(LINES, settings)
-    ident.set_signatures(_two_failures())
+    ident.set_signatures(signatures)
     verdicts = []
     for t in np.arange(0.0, duration, 1.0):
-        lag = max(t - failure, 0.0)
-        pose = INTACT_POSE + magnitude * drift * (1.0 - math.exp(-lag / (slower * DRIFT_TAU)))
+        pose = INTACT_POSE + path(max(t - failure, 0.0))
         pose = pose + rng.normal(0.0, 1.0, 3) * (NOISE[0], NOISE[0], NOISE[1])
         ident.add_current(t, -1.0, 0.0)
         assert ident.add_pose(t, *pose) is None
-        if t % 10.0 == 0.0:
+        if t % every == 0.0:
             verdicts.append((t, ident.update(t)))
     return verdicts
 
@@ -359,18 +367,7 @@ def _stern_signatures():
 
 def _stern_run(path, settings=IdentifySettings(), failure=600.0, duration=3000.0, seed=5):
     """Return [(t, Verdict)] every 60 s of a vessel whose shift ``path(lag)`` starts at failure."""
-    rng = np.random.default_rng(seed)
-    ident = Identifier(LINES, settings)
-    ident.set_signatures(_stern_signatures())
-    verdicts = []
-    for t in np.arange(0.0, duration, 1.0):
-        pose = INTACT_POSE + path(max(t - failure, 0.0))
-        pose = pose + rng.normal(0.0, 1.0, 3) * (NOISE[0], NOISE[0], NOISE[1])
-        ident.add_current(t, -1.0, 0.0)
-        assert ident.add_pose(t, *pose) is None
-        if t % 60.0 == 0.0:
-            verdicts.append((t, ident.update(t)))
-    return verdicts
+    return _noisy_stream(_stern_signatures(), settings, path, failure, duration, seed, 60.0)
 
 
 def _no_overshoot(lag):

@@ -34,6 +34,28 @@ MODEL_ERROR_KEYS = ('hull', 'weight', 'surge', 'sway', 'yaw')
 WEATHER_KEYS = tuple(f.name for f in dataclasses.fields(Weather))
 
 
+def _key_values(option: str, text: str, plain: str, keys) -> dict:
+    """Parse an option's ``KEY=VALUE,...`` value into ``{key: float}``.
+
+    Raises:
+        ScenarioError: a malformed item, a key not in ``keys`` or a bad number (one line,
+            naming the option; ``plain`` is the option's one-word alternative).
+    """
+    values = {}
+    for item in text.split(','):
+        key, sep, value = item.partition('=')
+        key = key.strip()
+        if not sep or key not in keys:
+            raise ScenarioError(f'{option} {text!r}: expected {plain} or KEY=VALUE,... with '
+                                f'KEY one of {", ".join(keys)}')
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise ScenarioError(f'{option} {text!r}: {value.strip()!r} is not a '
+                                f'number') from None
+    return values
+
+
 def parse_model_error(text: str) -> ModelMismatch:
     """Parse the ``--model-error`` value.
 
@@ -46,17 +68,7 @@ def parse_model_error(text: str) -> ModelMismatch:
     if text.strip().lower() == 'none':
         return ModelMismatch()
     values = {'hull': 1.0, 'weight': 1.0, 'surge': 0.0, 'sway': 0.0, 'yaw': 0.0}
-    for item in text.split(','):
-        key, sep, value = item.partition('=')
-        key = key.strip()
-        if not sep or key not in MODEL_ERROR_KEYS:
-            raise ScenarioError(f'--model-error {text!r}: expected none or KEY=VALUE,... with '
-                                f'KEY one of {", ".join(MODEL_ERROR_KEYS)}')
-        try:
-            values[key] = float(value)
-        except ValueError:
-            raise ScenarioError(f'--model-error {text!r}: {value.strip()!r} is not a '
-                                f'number') from None
+    values.update(_key_values('--model-error', text, 'none', MODEL_ERROR_KEYS))
     try:
         return ModelMismatch(values['hull'], values['weight'],
                              (values['surge'], values['sway'], values['yaw']))
@@ -84,18 +96,7 @@ def parse_weather(text: str) -> Weather:
     """
     if text.strip().lower() == 'steady':
         return Weather()
-    values = {}
-    for item in text.split(','):
-        key, sep, value = item.partition('=')
-        key = key.strip()
-        if not sep or key not in WEATHER_KEYS:
-            raise ScenarioError(f'--weather {text!r}: expected steady or KEY=VALUE,... with KEY '
-                                f'one of {", ".join(WEATHER_KEYS)}')
-        try:
-            values[key] = float(value)
-        except ValueError:
-            raise ScenarioError(f'--weather {text!r}: {value.strip()!r} is not a '
-                                f'number') from None
+    values = _key_values('--weather', text, 'steady', WEATHER_KEYS)
     try:
         return Weather(**values)
     except ModelError as err:

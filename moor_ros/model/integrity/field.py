@@ -32,12 +32,16 @@ LOAD_AXES = ('surge', 'sway', 'yaw')
 MAX_ADVANCE_STEPS = 10 ** 6  # bound on integrator steps of one FieldVessel.advance
 
 
-def _check_levels(owner, names):
+def _check_levels(owner, names, prefix: str, positive=()):
+    """Refuse a level that is not a finite number >= 0 (> 0 for ``positive``; ModelError)."""
     for name in names:
         value = getattr(owner, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value) or value < 0.0:
-            raise errors.ModelError(f'noise.{name} = {value!r}: must be a finite number >= 0')
+        low_ok = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+            math.isfinite(value) and (value > 0.0 if name in positive else value >= 0.0)
+        if not low_ok:
+            bound = '> 0' if name in positive else '>= 0'
+            raise errors.ModelError(f'{prefix}.{name} = {value!r}: must be a finite number '
+                                    f'{bound}')
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,7 @@ class SensorNoise:
     def __post_init__(self):
         """Refuse negative or non-finite levels (ModelError naming the level)."""
         _check_levels(self, ('position', 'heading', 'current', 'tension', 'velocity',
-                             'yaw_rate', 'wind'))
+                             'yaw_rate', 'wind'), 'noise')
 
 
 NO_NOISE = SensorNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -160,14 +164,9 @@ class Weather:
 
     def __post_init__(self):
         """Refuse negative levels and non-positive times (ModelError naming the value)."""
-        for name, value in self.__dict__.items():
-            low_ok = value >= 0.0 if name in ('gust', 'turn', 'current', 'current_turn') \
-                else value > 0.0
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or not low_ok:
-                bound = '>= 0' if name in ('gust', 'turn', 'current', 'current_turn') else '> 0'
-                raise errors.ModelError(f'weather.{name} = {value!r}: must be a finite number '
-                                        f'{bound}')
+        levels = ('gust', 'turn', 'current', 'current_turn')
+        _check_levels(self, tuple(self.__dict__), 'weather',
+                      positive=tuple(n for n in self.__dict__ if n not in levels))
 
     @property
     def steady(self) -> bool:
