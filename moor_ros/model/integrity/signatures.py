@@ -563,6 +563,11 @@ def current_pose(signatures: Signatures, current) -> np.ndarray:
     return out
 
 
+PLAY_ERRORS = 5.0 * math.sqrt(2.0)
+"""Half-width of the play of a measured input, in standard errors of its filtered value (five
+root-two: five standard errors of the difference of two independent filtered values)."""
+
+
 class IntactResponse:
     """The intact mooring's predicted pose response to the measured environment, causally.
 
@@ -622,7 +627,7 @@ class IntactResponse:
                 self._first[g] = value.copy()
                 continue
             noise = error if math.isfinite(error) else 0.0
-            band = max(self._bands[g], 5.0 * math.sqrt(2.0) * noise)
+            band = max(self._bands[g], PLAY_ERRORS * noise)
             c, s = math.cos(self._yaw0), math.sin(self._yaw0)
             gap = value - self._tracked[g]
             along, across = c * gap[0] + s * gap[1], -s * gap[0] + c * gap[1]
