@@ -401,11 +401,11 @@ class Integrity:
             if self._pending is not None and (self.sequence or self._pending[0] in RELEARN):
                 settled = self._settled(corrected=self._pending[0] == 'unexplained')
                 if settled is True:
+                    again = self._pending[0] == 'unexplained'
                     self._logger.warning(f'integrity: the vessel has settled; watching the '
                                          f'mooring as {self._pending[1].label}'
-                                         + (' again (after an unexplained shift)'
-                                            if self._pending[0] == 'unexplained' else ''))
-                    again = self._pending[0] == 'unexplained'
+                                         + (' again (after an unexplained shift)' if again
+                                            else ''))
                     self._start(self._pending[1])
                     if again:
                         self.identifier.restart('again after an unexplained shift')
