@@ -50,6 +50,19 @@ class _Sensors:
         return self.age if self.wind is not None else math.inf
 
 
+def _in_use(wind_timeout: float):
+    """Return (sensors, params, CurrentInUse, WindInUse, the scenario) with ``auto`` sources.
+
+    The current goes stale after 10 s, the wind after ``wind_timeout`` [s]; ``params`` can be
+    changed by the test.
+    """
+    sensors = _Sensors()
+    params = {'current_source': 'auto', 'current_timeout': 10.0, 'wind_source': 'auto',
+              'wind_timeout': wind_timeout}
+    return (sensors, params, CurrentInUse(sensors, params.__getitem__),
+            WindInUse(sensors, params.__getitem__), load(SCENARIO))
+
+
 def test_the_filtered_wind_replaces_the_scenarios_while_fresh():
     """Check the scenario the analysis takes under a measured wind.
 
@@ -57,12 +70,7 @@ def test_the_filtered_wind_replaces_the_scenarios_while_fresh():
     rebuild step keeps the object, four halves make the next; a stale wind (older than
     ``wind_timeout``) or ``wind_source`` scenario gives the scenario's wind (0 m/s) back.
     """
-    sensors = _Sensors()
-    params = {'current_source': 'auto', 'current_timeout': 10.0, 'wind_source': 'auto',
-              'wind_timeout': 10.0}
-    current, wind = CurrentInUse(sensors, params.__getitem__), WindInUse(sensors,
-                                                                         params.__getitem__)
-    base = load(SCENARIO)
+    sensors, params, current, wind, base = _in_use(wind_timeout=10.0)
     assert base.wind_speed == 0.0
     assert wind.scenario(base, 'sensors') is base  # no wind message: the scenario's wind
     sensors.current = (0.6 * math.cos(math.radians(30.0)), 0.6 * math.sin(math.radians(30.0)))
@@ -101,12 +109,7 @@ def test_a_value_gone_stale_during_an_analysis_keeps_the_source_it_was_analysed_
     measured speed; the next analysis says ``scenario`` with the scenario's 0 m/s. Seen once
     live under load as ``scenario`` paired with 15 m/s.
     """
-    sensors = _Sensors()
-    params = {'current_source': 'auto', 'current_timeout': 10.0, 'wind_source': 'auto',
-              'wind_timeout': 2.0}
-    current, wind = CurrentInUse(sensors, params.__getitem__), WindInUse(sensors,
-                                                                         params.__getitem__)
-    base = load(SCENARIO)
+    sensors, _, current, wind, base = _in_use(wind_timeout=2.0)
     sensors.current = (0.0, -0.7)
     sensors.wind = (0.0, 15.0)
     analysed = wind.scenario(current.scenario(base, 'sensors'), 'sensors')
@@ -130,10 +133,7 @@ def test_a_measured_value_within_the_rebuild_step_of_the_scenarios_is_named_meas
     status says ``measured (filtered)``, not ``scenario`` (CI once waited 120 s for that).
     When it goes stale the status says ``scenario`` again.
     """
-    sensors = _Sensors()
-    params = {'current_source': 'auto', 'current_timeout': 10.0}
-    current = CurrentInUse(sensors, params.__getitem__)
-    base = load(SCENARIO)
+    sensors, _, current, _, base = _in_use(wind_timeout=10.0)
     first = current.scenario(base, 'sensors')
     assert first is base and current.values(first, 'sensors')['current_source'] == 'scenario'
     vx, vy = base.current_speed * math.cos(base.current_direction), \
